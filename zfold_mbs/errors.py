@@ -1,0 +1,5 @@
+"""User-facing input errors of zfold_mbs (model cards, CLI options)."""
+
+
+class InputError(ValueError):
+    """Invalid user input; the message is one line and names the key or value."""
