@@ -1,0 +1,198 @@
+"""Two-dimensional unsteady thin-aerofoil theory: the references for the UVLM.
+
+Theodorsen's function, Wagner's indicial function (R. T. Jones's two-term
+approximation and the exact function from the Fourier integral of C(k)),
+and the Theodorsen section lift and moment for harmonic heave and pitch.
+These are the 2-D limits that a high aspect ratio lattice must reproduce
+at mid-span (REFERENCE-VALUES.md Sec. 3; Bisplinghoff, Ashley & Halfman,
+*Aeroelasticity*, Ch. 5).
+
+Conventions (docs/conventions.md): z up, heave ``z`` positive up, pitch
+``alpha`` positive nose-up, lift positive up, moment positive nose-up.
+Theodorsen writes the heave ``h`` positive down; here ``h = -z``. The pitch
+axis is at ``a`` semichords aft of mid-chord (``a = -1/2`` is the quarter
+chord). Harmonic quantities are complex amplitudes of ``exp(i omega t)``.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import integrate, special
+
+from aero.errors import AeroInputError
+
+__all__ = [
+    "theodorsen",
+    "wagner_jones",
+    "wagner_exact",
+    "theodorsen_section_loads",
+    "wagner_section_lift",
+]
+
+# Jones's approximation of Wagner's function (REFERENCE-VALUES.md Sec. 3).
+_JONES_A = (0.165, 0.335)
+_JONES_B = (0.0455, 0.3)
+
+
+def theodorsen(k: np.ndarray | float) -> np.ndarray:
+    """Theodorsen's function C(k) = H1(k) / (H1(k) + i H0(k)), H = Hankel 2nd kind.
+
+    Parameters
+    ----------
+    k : array_like, shape (...)
+        Reduced frequency omega b / U [-], k >= 0. ``k = 0`` returns the
+        limit C(0) = 1.
+
+    Returns
+    -------
+    ndarray of complex, shape (...)
+    """
+    k = np.asarray(k, dtype=float)
+    if np.any(~np.isfinite(k)) or np.any(k < 0.0):
+        raise AeroInputError(f"reduced frequency k must be finite and >= 0, got {k!r}")
+    out = np.ones(k.shape, dtype=complex)
+    pos = k > 0.0
+    h1 = special.hankel2(1, k[pos])
+    h0 = special.hankel2(0, k[pos])
+    out[pos] = h1 / (h1 + 1j * h0)
+    return out
+
+
+def wagner_jones(s: np.ndarray | float) -> np.ndarray:
+    """Jones's approximation of Wagner's function, phi(s) = 1 - sum a_i exp(-b_i s).
+
+    Parameters
+    ----------
+    s : array_like, shape (...)
+        Reduced time U t / b [-] since the step, s >= 0.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        Ratio of circulatory lift to its final value; phi(0) = 1/2.
+    """
+    s = np.asarray(s, dtype=float)
+    if np.any(~np.isfinite(s)) or np.any(s < 0.0):
+        raise AeroInputError(f"reduced time s must be finite and >= 0, got {s!r}")
+    phi = np.ones_like(s)
+    for a, b in zip(_JONES_A, _JONES_B):
+        phi = phi - a * np.exp(-b * s)
+    return phi
+
+
+def _imag_theodorsen_over_k(k: float) -> float:
+    return float(theodorsen(k).imag) / k if k > 0.0 else 0.0
+
+
+def wagner_exact(s: np.ndarray | float) -> np.ndarray:
+    """Wagner's function from Theodorsen's, phi(s) = 1 + (2/pi) int_0^inf G(k)/k cos(ks) dk.
+
+    G = Im C. The integrand has an integrable log singularity at k = 0 and
+    decays like k^-2; the integral is split at k = 1 into a finite cosine-
+    weighted part (QUADPACK QAWO) and a Fourier tail (QAWF). Accuracy about
+    1e-6 in phi, cost a few ms per point.
+
+    Parameters
+    ----------
+    s : array_like, shape (...)
+        Reduced time U t / b [-], s > 0 (at s = 0 the value 1/2 is returned).
+
+    Returns
+    -------
+    ndarray, shape (...)
+    """
+    s = np.asarray(s, dtype=float)
+    if np.any(~np.isfinite(s)) or np.any(s < 0.0):
+        raise AeroInputError(f"reduced time s must be finite and >= 0, got {s!r}")
+    out = np.empty(s.shape)
+    for idx, si in np.ndenumerate(s):
+        if si == 0.0:
+            out[idx] = 0.5
+            continue
+        head, _ = integrate.quad(_imag_theodorsen_over_k, 0.0, 1.0, weight="cos",
+                                 wvar=si, limit=200)
+        tail, _ = integrate.quad(_imag_theodorsen_over_k, 1.0, np.inf, weight="cos",
+                                 wvar=si, limlst=100)
+        out[idx] = 1.0 + 2.0 / np.pi * (head + tail)
+    return out
+
+
+def theodorsen_section_loads(
+    k: np.ndarray | float,
+    *,
+    speed: float,
+    semichord: float,
+    rho: float,
+    heave: complex = 0.0,
+    pitch: complex = 0.0,
+    pitch_axis: float = -0.5,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Theodorsen lift and moment per unit span for harmonic heave and pitch.
+
+    With h = -z (Theodorsen's heave is positive down) and omega = k U / b::
+
+        L = pi rho b^2 (h'' + U a' - b a alpha'') + 2 pi rho U b C(k) Q
+        M = pi rho b^2 (b a h'' - U b (1/2 - a) alpha' - b^2 (1/8 + a^2) alpha'')
+            + 2 pi rho U b^2 (a + 1/2) C(k) Q
+        Q = h' + U alpha + b (1/2 - a) alpha'
+
+    Parameters
+    ----------
+    k : array_like, shape (...)
+        Reduced frequency omega b / U [-].
+    speed, semichord, rho : float
+        U [m/s], b [m], air density [kg/m^3].
+    heave, pitch : complex
+        Complex amplitudes of z (up) [m] and alpha (nose-up) [rad].
+    pitch_axis : float
+        Pitch axis a, semichords aft of mid-chord [-]; moment is about it.
+
+    Returns
+    -------
+    lift, moment : ndarray of complex, shape (...)
+        Complex amplitudes [N/m], [N m/m].
+    """
+    for name, val in (("speed", speed), ("semichord", semichord), ("rho", rho)):
+        if not (np.isfinite(val) and val > 0.0):
+            raise AeroInputError(f"{name} must be finite and > 0, got {val!r}")
+    k = np.asarray(k, dtype=float)
+    u, b, a = speed, semichord, pitch_axis
+    iw = 1j * k * u / b
+    h = -complex(heave)
+    alpha = complex(pitch)
+    ck = theodorsen(k)
+    q = iw * h + u * alpha + b * (0.5 - a) * iw * alpha
+    lift = (np.pi * rho * b**2 * (iw**2 * h + u * iw * alpha - b * a * iw**2 * alpha)
+            + 2.0 * np.pi * rho * u * b * ck * q)
+    moment = (np.pi * rho * b**2 * (b * a * iw**2 * h - u * b * (0.5 - a) * iw * alpha
+                                    - b**2 * (0.125 + a**2) * iw**2 * alpha)
+              + 2.0 * np.pi * rho * u * b**2 * (a + 0.5) * ck * q)
+    return lift, moment
+
+
+def wagner_section_lift(
+    s: np.ndarray | float,
+    *,
+    speed: float,
+    semichord: float,
+    rho: float,
+    alpha: float,
+    exact: bool = False,
+) -> np.ndarray:
+    """Circulatory lift per unit span after a step in angle of attack [N/m].
+
+    L(s) = 2 pi rho U^2 b alpha phi(s); the impulsive apparent-mass lift at
+    s = 0 is not included (it is a delta function for an ideal step).
+
+    Parameters
+    ----------
+    s : array_like, shape (...)
+        Reduced time U t / b since the step [-].
+    speed, semichord, rho : float
+        U [m/s], b [m], air density [kg/m^3].
+    alpha : float
+        Step in angle of attack [rad].
+    exact : bool
+        Use ``wagner_exact`` instead of Jones's approximation.
+    """
+    phi = wagner_exact(s) if exact else wagner_jones(s)
+    return 2.0 * np.pi * rho * speed**2 * semichord * alpha * phi
