@@ -1,0 +1,143 @@
+"""Normal-wash influence matrices of a lattice and its wake (Eq. 14a, 71).
+
+The discrete vortex-to-control-point map is factored as in App. C:
+oriented edge incidence of each structured ring grid
+(:func:`aero.kernels.grid_ring_normalwash`), Biot-Savart evaluation, and
+normal projection. With ``lattice.mirror`` the image of every grid
+(:func:`aero.lattice.mirror_grid`) is added with the same circulation, so
+the matrices have one column per *real* ring.
+
+All matrices are per unit circulation: entry ``[i, k]`` is the normal
+velocity [m/s] at field point ``i`` along ``normals[i]`` induced by ring
+(or wake strip) ``k`` of circulation 1 m^2/s.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from aero.errors import AeroInputError
+from aero.kernels import grid_ring_normalwash, semi_infinite_normalwash
+from aero.lattice import Lattice, mirror_grid, reflect
+
+
+def grid_influence(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray, mirror: bool) -> np.ndarray:
+    """Normal wash of a ring grid, plus its image when ``mirror``.
+
+    Parameters
+    ----------
+    points, normals : (N, 3) arrays
+    vertices : (nr+1, nc+1, 3) array [m]
+    mirror : bool
+
+    Returns
+    -------
+    (N, nr, nc) array [m/s per m^2/s]
+    """
+    w = grid_ring_normalwash(points, normals, vertices)
+    if mirror:
+        w = w + grid_ring_normalwash(points, normals, mirror_grid(vertices))[:, :, ::-1]
+    return w
+
+
+def bound_influence(lattice: Lattice, points: np.ndarray | None = None,
+                    normals: np.ndarray | None = None) -> np.ndarray:
+    """Influence of the bound rings, ``K1`` of Eq. (14a) for the default points.
+
+    Parameters
+    ----------
+    lattice : Lattice
+    points, normals : (N, 3) arrays, optional
+        Default: the lattice collocation points and normals.
+
+    Returns
+    -------
+    (N, P) array [m/s per m^2/s]
+    """
+    points = lattice.collocation if points is None else points
+    normals = lattice.normals if normals is None else normals
+    cols = [grid_influence(points, normals, v, lattice.mirror).reshape(len(points), -1)
+            for v in lattice.vertices]
+    return np.hstack(cols)
+
+
+def wake_grids(lattice: Lattice, n_rows: int, row_length: float,
+               direction=(1.0, 0.0, 0.0)) -> tuple[np.ndarray, ...]:
+    """Flat wake vertex grids behind every surface's trailing-edge ring segment.
+
+    Row ``m`` of strip ``j`` is the ring between
+    ``V_TE[j] + m dx d`` and ``V_TE[j] + (m+1) dx d`` (``V_TE`` the last ring
+    vertex row, a quarter panel behind the trailing edge).
+
+    Parameters
+    ----------
+    lattice : Lattice
+    n_rows : int
+        Number of wake rings per strip, >= 1.
+    row_length : float [m]
+        Row length ``dx``, > 0.
+    direction : (3,) array
+        Convection direction (normalized), default +x.
+
+    Returns
+    -------
+    tuple of (n_rows+1, nv+1, 3) arrays, one per surface
+    """
+    if isinstance(n_rows, bool) or not isinstance(n_rows, (int, np.integer)) or n_rows < 1:
+        raise AeroInputError(f"wake n_rows must be an integer >= 1, got {n_rows!r}")
+    if not np.isfinite(row_length) or row_length <= 0.0:
+        raise AeroInputError(f"wake row length (spacing) must be > 0, got {row_length!r}")
+    d = np.asarray(direction, dtype=float)
+    d = d / np.linalg.norm(d)
+    steps = (np.arange(n_rows + 1) * float(row_length))[:, None, None] * d
+    return tuple(lattice.trailing_edge_vertices(s)[None, :, :] + steps for s in range(lattice.n_surfaces))
+
+
+def wake_influence(lattice: Lattice, grids: Sequence[np.ndarray], points: np.ndarray | None = None,
+                   normals: np.ndarray | None = None) -> np.ndarray:
+    """Influence of wake rings, columns ordered row-major ``(row, strip)``.
+
+    Parameters
+    ----------
+    lattice : Lattice
+        Supplies the mirror flag and default points.
+    grids : tuple of (n_rows+1, nv+1, 3) arrays
+        Wake vertex grids per surface (e.g. :func:`wake_grids`), equal
+        ``n_rows`` for all surfaces.
+    points, normals : (N, 3) arrays, optional
+
+    Returns
+    -------
+    (N, n_rows, S) array [m/s per m^2/s]
+    """
+    points = lattice.collocation if points is None else points
+    normals = lattice.normals if normals is None else normals
+    return np.concatenate([grid_influence(points, normals, g, lattice.mirror) for g in grids], axis=2)
+
+
+def horseshoe_wake_influence(lattice: Lattice, direction=(1.0, 0.0, 0.0), points: np.ndarray | None = None,
+                             normals: np.ndarray | None = None) -> np.ndarray:
+    """Influence of semi-infinite trailing legs from every strip's TE ring segment.
+
+    Strip ``j`` contributes the leg ``V_TE[j] -> infinity`` minus the leg
+    ``V_TE[j+1] -> infinity`` (an infinitely long wake strip of constant
+    circulation, see :func:`aero.kernels.trailing_legs_velocity`).
+
+    Returns
+    -------
+    (N, S) array [m/s per m^2/s]
+    """
+    points = lattice.collocation if points is None else points
+    normals = lattice.normals if normals is None else normals
+    d = np.asarray(direction, dtype=float)
+    cols = []
+    for s in range(lattice.n_surfaces):
+        te = lattice.trailing_edge_vertices(s)
+        w = semi_infinite_normalwash(points, normals, te, d)
+        strip = w[:, :-1] - w[:, 1:]
+        if lattice.mirror:
+            wi = semi_infinite_normalwash(points, normals, reflect(te)[::-1], reflect(d))
+            strip = strip + (wi[:, :-1] - wi[:, 1:])[:, ::-1]
+        cols.append(strip)
+    return np.hstack(cols)
