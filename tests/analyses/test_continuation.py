@@ -57,6 +57,23 @@ def test_s_curve_two_folds():
     np.testing.assert_allclose(folds[1], [r, -2 * r / 3], atol=LOCATE_TOL)
 
 
+def test_space_curve_with_two_equations():
+    # F: R^3 -> R^2, sphere cut by the plane z = x (a tilted great circle),
+    # like beta_L = beta_H = 0 over (eps_A, phi, V*). Tangent ~ grad F1 x
+    # grad F2 = (2y, -2(x + z), 2y): turning points in z where y = 0, i.e.
+    # x = z = +-1/sqrt2; the monitor y - 1/2 vanishes at x = z = +-sqrt(3/8).
+    F = lambda x: np.array([x @ x - 1.0, x[2] - x[0]])
+    res = continue_curve(F, [0.1, 0.95, 0.1], monitors={"y": lambda x: x[1] - 0.5})
+    assert res.status == "closed"
+    assert np.max(res.residuals) < 1e-8
+    turning = sorted(e.x[2] for e in res.events_of("turning"))
+    np.testing.assert_allclose(turning, [-2 ** -0.5, 2 ** -0.5], atol=LOCATE_TOL)
+    for e in res.events_of("turning"):
+        np.testing.assert_allclose(e.x, [e.x[2], 0.0, e.x[2]], atol=LOCATE_TOL)
+    hits = sorted(e.x[0] for e in res.events_of("monitor"))
+    np.testing.assert_allclose(hits, [-np.sqrt(3 / 8), np.sqrt(3 / 8)], atol=LOCATE_TOL)
+
+
 def test_scaled_ellipse():
     # (x / 1e-3)^2 + (mu / 1e3)^2 = 1: widths 1e-3 and 1e3; with scale the
     # curve is the unit circle in box units. Turning points mu = +-1e3.
