@@ -1,0 +1,284 @@
+"""Right/left generalized eigenpairs of the descriptor pencil, normalized by Eq. (22).
+
+    L V = E V Lam,   W^H L = Lam W^H E,   W^H E V = I          (Eq. 22)
+
+Two paths give the same normalized pairs:
+
+* :func:`eig_dense` solves the whole pencil (LAPACK, via E^-1 L when E is
+  well conditioned, else QZ) and biorthonormalizes; clusters of (nearly)
+  equal eigenvalues are biorthonormalized blockwise.
+* :class:`TargetedSolver` finds only eigenpairs near given targets by Newton
+  iteration on the structural Schur complement (an n_q x n_q nonlinear
+  eigenproblem, wake eliminated exactly through a Schur form of A1 computed
+  once):
+
+      T(lam) = lam^2 M_e + lam C_e + K_e - U^2 C1 (lam I - U A1)^-1 B1 (U Nq1 + lam Nv)
+
+  and then rebuilds the full right and left descriptor eigenvectors. This is
+  the path for large full-order wakes, where dense eig at every speed is slow.
+
+Residuals are backward errors, reported per solve (:class:`Residuals`).
+:func:`phase_gauge` applies the phase convention of Eq. (79).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.sparse.csgraph import connected_components
+
+from analyses.descriptor import Primitives, assemble, effective_structure
+from analyses.errors import AnalysisInputError
+
+
+@dataclass(frozen=True)
+class Residuals:
+    """Eq. (22) verification metrics for a set of eigenpairs (all dimensionless).
+
+    right : max_j ||L v_j - lam_j E v_j|| / ((||L|| + |lam_j| ||E||) ||v_j||)
+    left : max_j ||w_j^H L - lam_j w_j^H E|| / ((||L|| + |lam_j| ||E||) ||w_j||)
+    biorth : max_ij |w_i^H E v_j - delta_ij| / (||w_i|| ||E|| ||v_j||)
+    biorth_abs : max_ij |w_i^H E v_j - delta_ij|
+    """
+
+    right: float
+    left: float
+    biorth: float
+    biorth_abs: float
+
+    def max(self) -> float:
+        """Largest of the relative residuals (right, left, biorth)."""
+        return max(self.right, self.left, self.biorth)
+
+
+@dataclass(frozen=True, eq=False)
+class EigenResult:
+    """Normalized eigenpairs: eigenvalues (k,) [1/s], right and left (n, k), W^H E V = I."""
+
+    eigenvalues: np.ndarray
+    right: np.ndarray
+    left: np.ndarray
+    residuals: Residuals
+
+    def __len__(self) -> int:
+        return self.eigenvalues.size
+
+    def take(self, idx) -> "EigenResult":
+        """Subset of pairs (residuals are kept from the parent set)."""
+        idx = np.asarray(idx, dtype=int)
+        return EigenResult(self.eigenvalues[idx], self.right[:, idx], self.left[:, idx], self.residuals)
+
+
+def residuals(E: np.ndarray, L: np.ndarray, lam: np.ndarray, V: np.ndarray, W: np.ndarray) -> Residuals:
+    """Backward-error residuals of Eq. (22) for eigenpairs (lam, V, W); see :class:`Residuals`."""
+    lam = np.asarray(lam)
+    if lam.size == 0:
+        return Residuals(0.0, 0.0, 0.0, 0.0)
+    nL, nE = np.linalg.norm(L, 2), np.linalg.norm(E, 2)
+    EV = E @ V
+    scale = nL + np.abs(lam) * nE
+    r = np.linalg.norm(L @ V - EV * lam, axis=0) / (scale * np.linalg.norm(V, axis=0))
+    WhE = W.conj().T @ E
+    l = np.linalg.norm(W.conj().T @ L - lam[:, None] * WhE, axis=1) / (scale * np.linalg.norm(W, axis=0))
+    G = W.conj().T @ EV - np.eye(lam.size)
+    Gr = np.abs(G) / (np.outer(np.linalg.norm(W, axis=0), np.linalg.norm(V, axis=0)) * nE)
+    return Residuals(float(r.max()), float(l.max()), float(Gr.max()), float(np.abs(G).max()))
+
+
+def _gauge_right(V: np.ndarray) -> np.ndarray:
+    # unit 2-norm, largest-modulus entry real positive: a deterministic gauge before Eq. (79)
+    V = V / np.linalg.norm(V, axis=0)
+    k = np.argmax(np.abs(V), axis=0)
+    ph = V[k, np.arange(V.shape[1])]
+    return V * (np.abs(ph) / ph)
+
+
+def biorthonormalize(E: np.ndarray, lam: np.ndarray, V: np.ndarray, W: np.ndarray,
+                     *, cluster_tol: float = 1e-8) -> tuple[np.ndarray, np.ndarray]:
+    """Scale left vectors so that W^H E V = I (Eq. 22); right vectors get unit norm.
+
+    Eigenvalues closer than cluster_tol * max(1, |lam|) form a cluster whose
+    left vectors are replaced by W_c S_c^-H with S_c = W_c^H E V_c, which makes
+    the block identity even inside a repeated (semisimple) eigenvalue.
+    """
+    V = _gauge_right(np.asarray(V, dtype=complex))
+    W = np.asarray(W, dtype=complex).copy()
+    k = lam.size
+    if k == 0:
+        return V, W
+    scale = np.maximum(1.0, np.abs(lam))
+    close = np.abs(lam[:, None] - lam[None, :]) <= cluster_tol * np.maximum(scale[:, None], scale[None, :])
+    n_c, comp = connected_components(close, directed=False)
+    EV = E @ V
+    for c in range(n_c):
+        idx = np.flatnonzero(comp == c)
+        S = W[:, idx].conj().T @ EV[:, idx]
+        if idx.size == 1:
+            if S[0, 0] == 0:
+                raise AnalysisInputError(f"eigenvalue {lam[idx[0]]} has w^H E v = 0 (infinite or defective)")
+            W[:, idx] = W[:, idx] / np.conj(S[0, 0])
+        else:
+            W[:, idx] = np.linalg.solve(S, W[:, idx].conj().T).conj().T
+    return V, W
+
+
+def _check_pencil(E, L):
+    E, L = np.asarray(E), np.asarray(L)
+    if E.ndim != 2 or E.shape[0] != E.shape[1] or L.shape != E.shape:
+        raise AnalysisInputError(f"E {E.shape} and L {L.shape} must be equal square matrices")
+    return E, L
+
+
+def eig_dense(E: np.ndarray, L: np.ndarray, *, select=None, method: str = "auto",
+              cluster_tol: float = 1e-8) -> EigenResult:
+    """All finite eigenpairs of L v = lam E v, normalized by Eq. (22).
+
+    Parameters
+    ----------
+    E, L : (n, n) pencil.
+    select : optional callable lam (k,) -> boolean mask or index array; only the
+        selected pairs are normalized and returned (residuals on them only).
+    method : 'standard' (eig of E^-1 L, left vectors mapped back by E^-H),
+        'qz' (generalized QZ) or 'auto' (standard when cond(E) < 1e8).
+    """
+    E, L = _check_pencil(E, L)
+    if method == "auto":
+        method = "standard" if np.linalg.cond(E) < 1e8 else "qz"
+    if method == "standard":
+        lu = sla.lu_factor(E)
+        A = sla.lu_solve(lu, L)
+        lam, Y, V = sla.eig(A, left=True, right=True)
+        W = None
+    elif method == "qz":
+        lam, W, V = sla.eig(L, E, left=True, right=True)
+        Y = None
+    else:
+        raise AnalysisInputError(f"unknown eig method {method!r}; use 'auto', 'standard' or 'qz'")
+    finite = np.isfinite(lam)
+    idx = np.flatnonzero(finite)
+    if select is not None:
+        m = np.asarray(select(lam[idx]))
+        idx = idx[m] if m.dtype == bool else idx[m.astype(int)]
+    lam = lam[idx]
+    V = V[:, idx]
+    if W is None:
+        W = sla.lu_solve(lu, Y[:, idx], trans=2)  # w = E^-H y
+    else:
+        W = W[:, idx]
+    V, W = biorthonormalize(E, lam, V, W, cluster_tol=cluster_tol)
+    return EigenResult(lam, V, W, residuals(E, L, lam, V, W))
+
+
+def phase_gauge(E: np.ndarray, v_prev: np.ndarray, w_prev: np.ndarray,
+                v_new: np.ndarray, w_new: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (79): rotate matched pairs so that (w_prev)^H E v_new is real positive.
+
+    All vector arguments are (n,) or (n, k) (columns matched pairwise). A common
+    phase factor is applied to v_new and w_new, so w_new^H E v_new is unchanged.
+    """
+    s = np.sum(np.conj(w_prev) * (E @ v_new), axis=0)
+    ph = np.exp(-1j * np.angle(s))
+    return v_new * ph, w_new * ph
+
+
+class TargetedSolver:
+    """Eigenpairs near targets via the structural Schur complement T(lam) (n_q x n_q).
+
+    The complex Schur form A1 = Q S Q^H is computed once (A1 does not depend on
+    speed), so every evaluation of T(lam) costs one triangular solve with n_q
+    right-hand sides instead of a factorization of the full pencil.
+
+    Parameters
+    ----------
+    prims : primitive set (full-order or reduced wake).
+    """
+
+    def __init__(self, prims: Primitives):
+        self.prims = prims
+        p = prims
+        if p.n_w:
+            S, Q = sla.schur(p.A1.astype(complex), output="complex")
+        else:
+            S, Q = np.zeros((0, 0), complex), np.zeros((0, 0), complex)
+        self._S, self._Q = S, Q
+        self._Ct = p.C1 @ Q                 # (n_q, n_w)
+        self._Bq = Q.conj().T @ (p.B1 @ p.Nq1)  # (n_w, n_q)
+        self._Bv = Q.conj().T @ (p.B1 @ p.Nv)   # (n_w, n_q)
+        self._Ct_h = self._Ct.conj().T
+
+    def _res(self, lam, U, X):
+        # R X = (lam I - U S)^-1 X, triangular
+        if X.shape[0] == 0:
+            return X
+        return sla.solve_triangular(lam * np.eye(self._S.shape[0]) - U * self._S, X)
+
+    def matrices(self, lam: complex, U: float, eff=None) -> tuple[np.ndarray, np.ndarray]:
+        """T(lam) and dT/dlam at speed U, each (n_q, n_q)."""
+        Me, Ce, Ke = eff if eff is not None else effective_structure(self.prims, U)
+        F = U * self._Bq + lam * self._Bv
+        Y1 = self._res(lam, U, F)
+        Y2 = self._res(lam, U, self._Bv - Y1)
+        T = lam**2 * Me + lam * Ce + Ke - U**2 * (self._Ct @ Y1)
+        dT = 2 * lam * Me + Ce - U**2 * (self._Ct @ Y2)
+        return T, dT
+
+    def _newton(self, sigma, U, eff, tol, maxiter):
+        T, _ = self.matrices(sigma, U, eff)
+        _, _, Vh = np.linalg.svd(T)
+        x = Vh[-1].conj()
+        c = x.copy()
+        lam = complex(sigma)
+        n = x.size
+        for _ in range(maxiter):
+            T, dT = self.matrices(lam, U, eff)
+            J = np.zeros((n + 1, n + 1), complex)
+            J[:n, :n], J[:n, n], J[n, :n] = T, dT @ x, c.conj()
+            rhs = -np.concatenate([T @ x, [c.conj() @ x - 1.0]])
+            d = np.linalg.solve(J, rhs)
+            x, lam = x + d[:n], lam + d[n]
+            if abs(d[n]) <= tol * max(1.0, abs(lam)):
+                return lam, True
+        return lam, False
+
+    def solve(self, U: float, targets: Sequence[complex], *, tol: float = 1e-14,
+              maxiter: int = 50) -> EigenResult:
+        """Eigenpairs at speed U [m/s] nearest (by Newton basin) to each target [1/s].
+
+        Returns one normalized pair per target, in target order. Raises
+        AnalysisInputError if Newton does not converge from a target.
+        """
+        p = self.prims
+        eff = effective_structure(p, U)
+        targets = np.atleast_1d(np.asarray(targets, dtype=complex))
+        lams, Vs, Ws = [], [], []
+        for sigma in targets:
+            lam, ok = self._newton(sigma, U, eff, tol, maxiter)
+            if not ok:
+                raise AnalysisInputError(f"targeted eigen-solve did not converge from target {sigma} at U={U}")
+            v, w = self._vectors(lam, U, eff)
+            lams.append(lam); Vs.append(v); Ws.append(w)
+        lam = np.array(lams)
+        V, W = np.array(Vs).T, np.array(Ws).T
+        pen = assemble(p, U)
+        V, W = biorthonormalize(pen.E, lam, V, W)
+        return EigenResult(lam, V, W, residuals(pen.E, pen.L, lam, V, W))
+
+    def _vectors(self, lam, U, eff):
+        # null vectors of T(lam) from its SVD, then rebuilt descriptor vectors (module docstring)
+        p = self.prims
+        Me, Ce, Ke = eff
+        T, _ = self.matrices(lam, U, eff)
+        Uu, _, Vh = np.linalg.svd(T)
+        x, y = Vh[-1].conj(), Uu[:, -1]
+        z = U * (self._Q @ self._res(lam, U, (U * self._Bq + lam * self._Bv) @ x))
+        v = np.concatenate([x, lam * x, z])
+        if p.n_w:
+            Sh = np.conj(lam) * np.eye(p.n_w) - U * self._S.conj().T
+            wz = U * (self._Q @ sla.solve_triangular(Sh, self._Ct_h @ y, lower=True))
+        else:
+            wz = np.zeros(0, complex)
+        wq = np.conj(lam) * (Me.conj().T @ y) + Ce.conj().T @ y - U * ((p.B1 @ p.Nv).conj().T @ wz)
+        w = np.concatenate([wq, y, wz])
+        return v, w

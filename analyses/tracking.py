@@ -1,0 +1,222 @@
+"""Branch tracking over speed by biorthogonal overlap and the phase gauge of Eq. (79).
+
+Branches are followed by eigenvector content, never by frequency order. For
+a branch j with normalized pair (v_j^-, w_j^-) at the previous speed and a
+candidate pair (v_k^+, w_k^+) at the new speed, the overlap is
+
+    o_jk = sqrt(|(w_j^-)^H E v_k^+| |(w_k^+)^H E v_j^-|),
+
+the geometric mean of the two biorthogonal overlaps. It is invariant under
+any rescaling allowed by Eq. (22) (v -> a v, w -> w / conj(a)), equals 1 for
+identical pairs and tends to 0 for different eigenvectors; in the Eq. (79)
+gauge it reduces to |(w_j^-)^H E v_k^+| for a small step. The assignment
+maximizes the total overlap (Hungarian algorithm). When the smallest matched
+overlap drops below a threshold, the step is halved.
+
+E does not depend on speed (M_e of Eq. 20 has no U factor), so the E of
+either speed gives the same overlap.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import eigh
+from scipy.optimize import linear_sum_assignment
+
+from analyses.descriptor import Primitives, assemble
+from analyses.eigen import EigenResult, TargetedSolver, eig_dense, phase_gauge
+from analyses.errors import AnalysisInputError
+from analyses.sensitivity import dlambda_dspeed
+
+
+@dataclass(frozen=True, eq=False)
+class TrackedBranches:
+    """Tracked oscillatory branches over a speed sweep.
+
+    Attributes
+    ----------
+    speeds : (k,) accepted speeds [m/s], the input grid plus refinement points.
+    eigenvalues : (nb, k) branch eigenvalues [1/s].
+    right, left : (k, n, nb) normalized pairs (Eq. 22) in the Eq. (79) gauge.
+    overlaps : (nb, k) matched overlap with the preceding speed (1 at the first).
+    residuals : tuple of k Residuals of the branch pairs at each speed.
+    low_overlap : (k,) True where the step was accepted below the overlap threshold
+        after the maximum number of halvings.
+    method : 'dense' or 'targeted'.
+    """
+
+    speeds: np.ndarray
+    eigenvalues: np.ndarray
+    right: np.ndarray
+    left: np.ndarray
+    overlaps: np.ndarray
+    residuals: tuple
+    low_overlap: np.ndarray
+    method: str
+
+    @property
+    def n_branches(self) -> int:
+        """Number of tracked branches."""
+        return self.eigenvalues.shape[0]
+
+    def pair(self, j: int, k: int) -> tuple[complex, np.ndarray, np.ndarray]:
+        """(lam, v, w) of branch j at speed index k."""
+        return complex(self.eigenvalues[j, k]), self.right[k, :, j], self.left[k, :, j]
+
+    def max_residual(self) -> float:
+        """Largest relative Eq. (22) residual over the sweep."""
+        return max(r.max() for r in self.residuals)
+
+
+def overlap_matrix(E: np.ndarray, V_prev, W_prev, V_new, W_new) -> np.ndarray:
+    """Scale-invariant biorthogonal overlaps o_jk (module docstring), shape (nb_prev, n_new)."""
+    a = np.abs(W_prev.conj().T @ (E @ V_new))
+    b = np.abs(W_new.conj().T @ (E @ V_prev)).T
+    return np.sqrt(a * b)
+
+
+def assign(E, V_prev, W_prev, V_new, W_new) -> tuple[np.ndarray, np.ndarray]:
+    """Hungarian assignment of previous pairs to new candidates by maximal total overlap.
+
+    Returns (column index for each previous pair, its overlap).
+    """
+    O = overlap_matrix(E, V_prev, W_prev, V_new, W_new)
+    if O.shape[1] < O.shape[0]:
+        raise AnalysisInputError(f"{O.shape[1]} candidates cannot match {O.shape[0]} branches")
+    rows, cols = linear_sum_assignment(-O)
+    out = np.empty(O.shape[0], dtype=int)
+    out[rows] = cols
+    return out, O[np.arange(O.shape[0]), out]
+
+
+class _Stepper:
+    """Solves for candidate pairs at a speed, dense or targeted, predicted from the previous pairs."""
+
+    def __init__(self, prims: Primitives, method: str, n_near: int = 4):
+        if method not in ("dense", "targeted"):
+            raise AnalysisInputError(f"unknown tracking method {method!r}; use 'dense' or 'targeted'")
+        self.prims, self.method, self.n_near = prims, method, n_near
+        self.E = assemble(prims, 0.0).E
+        self.targeted = TargetedSolver(prims) if method == "targeted" else None
+
+    def predict(self, U0, lam, V, W, U1):
+        dl = dlambda_dspeed(self.prims, U0, lam, V, W)
+        return lam + dl * (U1 - U0)
+
+    def candidates(self, U, lam_pred) -> EigenResult:
+        if self.method == "targeted":
+            return self.targeted.solve(U, lam_pred)
+        def near(lam):
+            keep = np.zeros(lam.size, bool)
+            upper = lam.imag >= -1e-10 * np.maximum(1.0, np.abs(lam))
+            for lp in lam_pred:
+                d = np.where(upper, np.abs(lam - lp), np.inf)
+                keep[np.argsort(d)[: self.n_near]] = True
+            return keep & upper
+
+        pen = assemble(self.prims, U)
+        return eig_dense(pen.E, pen.L, select=near)
+
+
+def _seed(stepper: _Stepper, U0, n_branches, freq_min, structural) -> EigenResult:
+    p = stepper.prims
+    if stepper.method == "targeted":
+        w2 = eigh(p.Ks, p.Ms, eigvals_only=True)
+        om = np.sqrt(np.clip(w2, 0.0, None))
+        om = om[om > freq_min]
+        if n_branches is not None:
+            om = om[:n_branches]
+        res = stepper.targeted.solve(U0, 1j * om)
+        return res
+    pen = assemble(p, U0)
+    res = eig_dense(pen.E, pen.L, select=lambda lam: lam.imag > freq_min)
+    idx = np.arange(len(res))
+    if structural and p.n_w:
+        # left-right participation (Eq. 33) of the structural states q, v
+        blk = p.blocks
+        s = np.r_[blk.index("q"), blk.index("v")]
+        u = pen.E.conj().T @ res.left
+        chi = np.abs(np.sum(np.conj(u[s]) * res.right[s], axis=0))
+        tot = chi + np.abs(np.sum(np.conj(u[blk.index("wake")]) * res.right[blk.index("wake")], axis=0))
+        idx = idx[chi / tot >= 0.5]
+    idx = idx[np.argsort(res.eigenvalues[idx].imag)]
+    if n_branches is not None:
+        idx = idx[:n_branches]
+    if idx.size == 0:
+        raise AnalysisInputError(f"no oscillatory branch above freq_min={freq_min} at U={U0}")
+    return res.take(idx)
+
+
+def march(stepper: _Stepper, U0: float, lam, V, W, U1: float, *, overlap_min: float,
+          max_halvings: int):
+    """Follow pairs (lam (nb,), V, W (n, nb)) from U0 to U1, halving steps on low overlap.
+
+    Returns a list of accepted (U, lam, V, W, overlaps, residuals, low) tuples, the last at U1.
+    """
+    out = []
+    U_cur = U0
+    while U_cur != U1:
+        h = U1 - U_cur
+        for halving in range(max_halvings + 1):
+            U_try = U1 if halving == 0 else U_cur + h
+            try:
+                cand = stepper.candidates(U_try, stepper.predict(U_cur, lam, V, W, U_try))
+                cols, ovl = assign(stepper.E, V, W, cand.right, cand.left)
+                ok = ovl.min() >= overlap_min
+            except AnalysisInputError:
+                if halving == max_halvings:
+                    raise
+                ok = False
+            if ok or halving == max_halvings:
+                break
+            h = h / 2
+        Vn, Wn = phase_gauge(stepper.E, V, W, cand.right[:, cols], cand.left[:, cols])
+        lam, V, W = cand.eigenvalues[cols], Vn, Wn
+        out.append((U_try, lam, V, W, ovl, cand.residuals, not ok))
+        U_cur = U_try
+    return out
+
+
+def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
+                   freq_min: float = 0.0, structural: bool = True, method: str = "dense",
+                   overlap_min: float = 0.8, max_halvings: int = 8) -> TrackedBranches:
+    """Track every oscillatory branch over an increasing speed grid.
+
+    Parameters
+    ----------
+    prims : primitive set.
+    speeds : (k,) strictly increasing speeds [m/s], speeds[0] > 0 recommended (at
+        U = 0 the wake eigenvalues collapse to zero).
+    n_branches : keep only the n lowest-frequency seeds (default: all).
+    freq_min : frequency floor [rad/s]; seeds need Im lam > freq_min.
+    structural : dense seeding keeps only pairs whose structural (q, v)
+        participation (Eq. 33) is at least one half, i.e. branches that descend
+        from structural modes rather than wake modes.
+    method : 'dense' (all eigenpairs per speed) or 'targeted' (Newton on the
+        structural Schur complement; seeds from the undamped modes of (Ks, Ms)).
+    overlap_min : threshold on the matched overlap below which the step is halved.
+    max_halvings : refinement depth per grid interval.
+    """
+    speeds = np.asarray(speeds, dtype=float).ravel()
+    if speeds.size < 2 or np.any(np.diff(speeds) <= 0) or not np.all(np.isfinite(speeds)):
+        raise AnalysisInputError("speeds must be a finite, strictly increasing grid of at least 2 values")
+    if not 0.0 < overlap_min < 1.0:
+        raise AnalysisInputError(f"overlap_min must lie in (0, 1), got {overlap_min}")
+    stepper = _Stepper(prims, method)
+    seed = _seed(stepper, speeds[0], n_branches, freq_min, structural)
+    lam, V, W = seed.eigenvalues, seed.right, seed.left
+    rec = [(speeds[0], lam, V, W, np.ones(lam.size), seed.residuals, False)]
+    for U0, U1 in zip(speeds[:-1], speeds[1:]):
+        steps = march(stepper, U0, lam, V, W, U1, overlap_min=overlap_min, max_halvings=max_halvings)
+        rec.extend(steps)
+        _, lam, V, W, *_ = steps[-1]
+    return TrackedBranches(
+        speeds=np.array([r[0] for r in rec]),
+        eigenvalues=np.array([r[1] for r in rec]).T,
+        right=np.array([r[2] for r in rec]),
+        left=np.array([r[3] for r in rec]),
+        overlaps=np.array([r[4] for r in rec]).T,
+        residuals=tuple(r[5] for r in rec),
+        low_overlap=np.array([r[6] for r in rec]),
+        method=method)
