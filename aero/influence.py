@@ -18,7 +18,7 @@ from typing import Sequence
 import numpy as np
 
 from aero.errors import AeroInputError
-from aero.kernels import grid_ring_normalwash, semi_infinite_normalwash
+from aero.kernels import grid_ring_normalwash, segment_normalwash, semi_infinite_normalwash
 from aero.lattice import Lattice, mirror_grid, reflect
 
 
@@ -116,13 +116,20 @@ def wake_influence(lattice: Lattice, grids: Sequence[np.ndarray], points: np.nda
     return np.concatenate([grid_influence(points, normals, g, lattice.mirror) for g in grids], axis=2)
 
 
+def _strip_normalwash(points, normals, te, d):
+    w = semi_infinite_normalwash(points, normals, te, d)
+    return w[:, :-1] - w[:, 1:] - segment_normalwash(points, normals, te[:-1], te[1:])
+
+
 def horseshoe_wake_influence(lattice: Lattice, direction=(1.0, 0.0, 0.0), points: np.ndarray | None = None,
                              normals: np.ndarray | None = None) -> np.ndarray:
-    """Influence of semi-infinite trailing legs from every strip's TE ring segment.
+    """Influence of infinitely long wake strips behind every strip's TE ring segment.
 
-    Strip ``j`` contributes the leg ``V_TE[j] -> infinity`` minus the leg
-    ``V_TE[j+1] -> infinity`` (an infinitely long wake strip of constant
-    circulation, see :func:`aero.kernels.trailing_legs_velocity`).
+    Strip ``j`` is the ring ``V_TE[j] -> infinity -> infinity -> V_TE[j+1]
+    -> V_TE[j]``: the leg ``V_TE[j] -> infinity``, minus the leg
+    ``V_TE[j+1] -> infinity``, plus the segment ``V_TE[j+1] -> V_TE[j]``
+    (which cancels the trailing-edge ring's trailing segment when added to
+    it: the horseshoe limit, see :func:`aero.kernels.trailing_legs_velocity`).
 
     Returns
     -------
@@ -134,10 +141,8 @@ def horseshoe_wake_influence(lattice: Lattice, direction=(1.0, 0.0, 0.0), points
     cols = []
     for s in range(lattice.n_surfaces):
         te = lattice.trailing_edge_vertices(s)
-        w = semi_infinite_normalwash(points, normals, te, d)
-        strip = w[:, :-1] - w[:, 1:]
+        strip = _strip_normalwash(points, normals, te, d)
         if lattice.mirror:
-            wi = semi_infinite_normalwash(points, normals, reflect(te)[::-1], reflect(d))
-            strip = strip + (wi[:, :-1] - wi[:, 1:])[:, ::-1]
+            strip = strip + _strip_normalwash(points, normals, reflect(te)[::-1], reflect(d))[:, ::-1]
         cols.append(strip)
     return np.hstack(cols)

@@ -191,14 +191,14 @@ def horseshoe_velocity(points: np.ndarray, a: np.ndarray, b: np.ndarray, directi
 
 
 def trailing_legs_velocity(points: np.ndarray, a: np.ndarray, b: np.ndarray, direction: np.ndarray) -> np.ndarray:
-    """Velocity of the two trailing legs that continue a ring edge ``b -> a``.
+    """Velocity of the two trailing legs at the ends of a ring edge ``a -> b``.
 
-    A flat wake strip of equal circulation behind a trailing-edge ring
-    segment ``a -> b`` (traversed ``a -> b`` by the ring) reduces, in the
-    limit of infinite length, to the leg from ``a`` to infinity and the leg
-    from infinity to ``b`` (the strip's own copy of ``a -> b`` is cancelled
-    by the ring's). This is the steady horseshoe wake of a vortex-ring
-    lattice.
+    The leg from ``a`` to infinity minus the leg from ``b`` to infinity
+    (i.e. the leg from infinity to ``b``), along ``direction``. An
+    infinitely long flat wake strip of constant circulation behind a
+    trailing-edge ring segment ``a -> b`` is these legs *plus* the segment
+    ``b -> a``; added to the ring, that segment cancels the ring's trailing
+    segment and leaves the steady horseshoe wake of a vortex-ring lattice.
 
     Returns
     -------
