@@ -17,8 +17,10 @@ Stencils (normalized coordinates):
 ``"tensor"`` (default)
     the 3**p grid {-1, 0, 1}**p; 9 samples for 6 coefficients when p = 2,
     fitted by least squares. The three redundant samples make the fit
-    residual a measure of the cubic and quartic content the chart drops,
-    and the symmetric grid keeps the fit invariant under mu_hat_a -> -mu_hat_a.
+    residual a measure of the content the chart drops (mixed terms such as
+    eps^2 phi or eps^2 phi^2; pure cubes eps^3 alias onto eps on three points
+    and are invisible), and the symmetric grid keeps the fit invariant
+    under mu_hat_a -> -mu_hat_a.
 ``"minimal"``
     1 + 2p + p(p-1)/2 points: the centre, the 2p axis points +-e_a and the
     diagonal points e_a + e_b (a < b); exactly as many samples as
@@ -28,16 +30,26 @@ Stencils (normalized coordinates):
 Both stencils reproduce quadratic data exactly; for smooth data the chart
 error inside a box of half-width h is O(h**3) and its derivative error
 O(h**2).
+
+:func:`pencil_actions` turns a chart of the primitive set into the pencil
+(E, L) and its parameter derivatives (product rule of Eq. 20-21 via
+:mod:`analyses.descriptor`, speed factors exact), and
+:func:`eigenvalue_action` applies Eq. (37) to them
+(:func:`analyses.sensitivity.eigenvalue_derivative`).
 """
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 from itertools import combinations_with_replacement, product
 
 import numpy as np
 
+from analyses.descriptor import (PRIMITIVE_NAMES, Primitives, assemble, primitive_derivative,
+                                 speed_derivative)
 from analyses.errors import AnalysisInputError
+from analyses.sensitivity import eigenvalue_derivative
 
 STENCILS = ("tensor", "minimal")
 
@@ -170,7 +182,17 @@ class QuadraticChart:
     coefficients: np.ndarray
     stencil: str
     residual: float
-    _expo: np.ndarray = field(repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        n_coef = len(exponents(self.box.n_params))
+        if np.shape(self.coefficients)[:1] != (n_coef,):
+            raise AnalysisInputError(
+                f"coefficients has leading dimension {np.shape(self.coefficients)[:1]}, "
+                f"expected {n_coef} for {self.box.n_params} parameters")
+
+    @cached_property
+    def _expo(self) -> np.ndarray:
+        return np.array(exponents(self.box.n_params))
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -219,7 +241,7 @@ def fit_chart(box: ChartBox, samples, kind: str = "tensor") -> QuadraticChart:
     scale = np.linalg.norm(flat)
     resid = np.linalg.norm(flat - design @ coef) / scale if scale > 0 else 0.0
     return QuadraticChart(box, coef.reshape((expo.shape[0],) + data.shape[1:]), kind,
-                          float(resid), expo)
+                          float(resid))
 
 
 def fit_chart_function(box: ChartBox, func: Callable[[np.ndarray], np.ndarray],
@@ -286,25 +308,50 @@ def fit_chart_set(box: ChartBox, samples: Mapping[str, object] | Callable,
     return ChartSet(box, {name: fit_chart(box, value, kind) for name, value in data.items()})
 
 
-def eigenvalue_derivative(lam: complex, v, w, E, dE, dL) -> complex:
-    """Eigenvalue action of a pencil perturbation (Eq. 37).
+@dataclass(frozen=True)
+class PencilActions:
+    """Pencil and its parameter actions at one point of a primitive chart.
 
-    dlambda = w^H (dL - lambda dE) v / (w^H E v); the denominator makes the
-    formula independent of the eigenvector normalization (it is 1 under
-    W^H E V = I, Eq. 22).
-
-    Parameters
-    ----------
-    lam : complex
-        Simple eigenvalue of L v = lam E v.
-    v, w : (n,) arrays
-        Right and left eigenvectors (w^H L = lam w^H E).
-    E, dE, dL : (n, n) arrays
-        Pencil mass and the derivatives of E and L with respect to one parameter.
+    E, L : (n, n) pencil of Eq. (21); dE, dL : (p + 1, n, n) derivatives with
+    respect to the p chart parameters (physical units, Appendix E) followed
+    by the speed U [per m/s] (exact U, U^2 factors of Eq. 19).
     """
-    v = np.asarray(v)
-    w = np.asarray(w)
-    denom = np.vdot(w, np.asarray(E) @ v)
-    if denom == 0:
-        raise AnalysisInputError("w^H E v is zero: eigenvalue is not simple or vectors mismatch")
-    return complex(np.vdot(w, (np.asarray(dL) - lam * np.asarray(dE)) @ v) / denom)
+
+    E: np.ndarray
+    L: np.ndarray
+    dE: np.ndarray
+    dL: np.ndarray
+
+
+def pencil_actions(charts: ChartSet, mu, U: float) -> PencilActions:
+    """(E, L) and their derivatives from a chart of the primitive set P.
+
+    The chart supplies P(mu) and dP/dmu_a (Eq. 36 and the formula after
+    Eq. 78); the assembly of Eq. (20)-(21) and its product rule are those of
+    :mod:`analyses.descriptor`. ``charts`` must name exactly the primitives
+    of :data:`analyses.descriptor.PRIMITIVE_NAMES`.
+    """
+    if set(charts.charts) != set(PRIMITIVE_NAMES):
+        raise AnalysisInputError(
+            f"charts names {sorted(charts.charts)}, expected {sorted(PRIMITIVE_NAMES)}")
+    prims = Primitives(**charts.evaluate(mu))
+    pencil = assemble(prims, U)
+    grads = charts.derivatives(mu)
+    dE, dL = [], []
+    for a in range(charts.box.n_params):
+        dEa, dLa = primitive_derivative(prims, U, {k: g[a] for k, g in grads.items()})
+        dE.append(dEa)
+        dL.append(dLa)
+    dEU, dLU = speed_derivative(prims, U)
+    return PencilActions(pencil.E, pencil.L, np.array(dE + [dEU]), np.array(dL + [dLU]))
+
+
+def eigenvalue_action(actions: PencilActions, lam: complex, v, w) -> np.ndarray:
+    """d lambda / d(mu_1 .. mu_p, U) of a simple eigenvalue, (p + 1,) complex (Eq. 37).
+
+    v, w : (n,) right and left eigenvectors of L v = lam E v (any scaling;
+    Eq. 37 is applied with the w^H E v denominator of
+    :func:`analyses.sensitivity.eigenvalue_derivative`).
+    """
+    return np.array([complex(eigenvalue_derivative(actions.E, lam, v, w, dE, dL))
+                     for dE, dL in zip(actions.dE, actions.dL)])

@@ -8,8 +8,9 @@ quadratic chart of a smooth non-polynomial function.
 import numpy as np
 import pytest
 
-from analyses.chart import (ChartBox, eigenvalue_derivative, exponents, fit_chart,
-                            fit_chart_function, fit_chart_set, stencil)
+from analyses.chart import (ChartBox, eigenvalue_action, exponents, fit_chart,
+                            fit_chart_function, fit_chart_set, pencil_actions, stencil)
+from analyses.descriptor import Primitives, assemble
 from analyses.errors import AnalysisInputError
 
 # A box like the paper's: eps_A around -0.243 with width 0.05, phi around
@@ -150,34 +151,6 @@ def test_chart_set_fits_named_primitives():
         assert np.max(np.abs(fd - dphi[name])) <= 1e-8 * np.max(np.abs(dphi[name]))
 
 
-def test_eigenvalue_action_matches_finite_difference():
-    rng = np.random.default_rng(11)
-    n = 6
-    E0, E1, L0, L1 = (rng.standard_normal((n, n)) for _ in range(4))
-    E0 += 4 * np.eye(n)
-
-    def pencil(s):
-        return E0 + s * E1 + s * s * E1.T, L0 + s * L1
-
-    E, L = pencil(0.2)
-    lam_all, V = np.linalg.eig(np.linalg.solve(E, L))
-    k = int(np.argmax(lam_all.imag))
-    lam, v = lam_all[k], V[:, k]
-    # left vector: w^H L = lam w^H E  <=>  E^-T L^T w = conj(lam) w (real E, L)
-    mu_all, Wl = np.linalg.eig(np.linalg.solve(E.T, L.T))
-    w = Wl[:, int(np.argmin(np.abs(mu_all - np.conj(lam))))]
-    dE, dL = E1 + 2 * 0.2 * E1.T, L1
-    dlam = eigenvalue_derivative(lam, v, 3.7 * w, E, dE, dL)    # scale-free in w
-    h = 1e-6
-
-    def track(s):
-        lams = np.linalg.eigvals(np.linalg.solve(*pencil(s)))
-        return lams[np.argmin(np.abs(lams - lam))]
-    fd = (track(0.2 + h) - track(0.2 - h)) / (2 * h)
-    # central difference error h^2 |lam'''| plus rounding eps/h: ~1e-9 relative
-    assert abs(dlam - fd) <= 1e-7 * abs(dlam)
-
-
 def test_bad_input_raises():
     with pytest.raises(AnalysisInputError, match="half_width"):
         ChartBox([0.0, 0.0], [0.1, -1.0])
@@ -185,3 +158,71 @@ def test_bad_input_raises():
         stencil(2, "star")
     with pytest.raises(AnalysisInputError, match="leading dimension"):
         fit_chart(BOX, np.zeros((6, 2, 2)))       # tensor needs 9 samples
+
+
+def aero_primitives(mu):
+    """A quadratic-in-(eps, phi) primitive set with n_q = 3, m = 4, n_w = 2."""
+    e, p = BOX.normalize(mu)
+    shapes = {"A1": (2, 2), "B1": (2, 4), "C1": (3, 2), "D1": (3, 4), "Ddot1": (3, 4),
+              "Nq1": (4, 3), "Nv": (4, 3), "Ms": (3, 3), "Cs": (3, 3), "Ks": (3, 3)}
+    rng = np.random.default_rng(21)
+    out = {}
+    for name, shape in shapes.items():
+        c = 0.2 * rng.standard_normal((6,) + shape)
+        out[name] = c[0] + c[1] * e + c[2] * p + c[3] * e * e + c[4] * e * p + c[5] * p * p
+    out["Ms"] = out["Ms"] + 3 * np.eye(3)
+    out["Ks"] = out["Ks"] + np.diag([4.0, 9.0, 16.0])
+    out["A1"] = out["A1"] - 2 * np.eye(2)
+    return out
+
+
+def test_pencil_actions_and_eigenvalue_action_match_finite_differences():
+    charts = fit_chart_set(BOX, aero_primitives)
+    mu, U = BOX.physical([0.3, -0.6]), 1.7
+    act = pencil_actions(charts, mu, U)
+
+    def pencil(mu_, U_):
+        pen = assemble(Primitives(**aero_primitives(mu_)), U_)
+        return pen.E, pen.L
+    E0, L0 = pencil(mu, U)
+    np.testing.assert_allclose(act.E, E0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(act.L, L0, rtol=0, atol=1e-12)
+    # products of quadratic primitives make the pencil quartic in mu: central
+    # differences err by ~(h / width)^2 |L| ~ 1e-9 plus rounding
+    # eps |L| width / h ~ 4e-9, against the 1e-8 relative bound below
+    steps = [1e-5 * BOX.half_width[0], 1e-5 * BOX.half_width[1], 1e-5]
+    for a, h in enumerate(steps):
+        dmu = np.zeros(2)
+        dU = 0.0
+        if a < 2:
+            dmu[a] = h
+        else:
+            dU = h
+        Ep, Lp = pencil(mu + dmu, U + dU)
+        Em, Lm = pencil(mu - dmu, U - dU)
+        for fd, ana in (((Ep - Em) / (2 * h), act.dE[a]), ((Lp - Lm) / (2 * h), act.dL[a])):
+            assert np.max(np.abs(fd - ana)) <= 1e-8 * max(np.max(np.abs(ana)), 1.0)
+
+    lams, V = np.linalg.eig(np.linalg.solve(act.E, act.L))
+    k = int(np.argmax(lams.imag))
+    lam, v = lams[k], V[:, k]
+    mus, Wl = np.linalg.eig(np.linalg.solve(act.E.T, act.L.T))
+    w = Wl[:, int(np.argmin(np.abs(mus - np.conj(lam))))]
+    dlam = eigenvalue_action(act, lam, v, w)
+
+    def track(mu_, U_):
+        E, L = pencil(mu_, U_)
+        ls = np.linalg.eigvals(np.linalg.solve(E, L))
+        return ls[np.argmin(np.abs(ls - lam))]
+    steps = [1e-4 * BOX.half_width[0], 1e-4 * BOX.half_width[1], 1e-4]
+    for a, h in enumerate(steps):
+        dmu = np.zeros(2)
+        dU = 0.0
+        if a < 2:
+            dmu[a] = h
+        else:
+            dU = h
+        fd = (track(mu + dmu, U + dU) - track(mu - dmu, U - dU)) / (2 * h)
+        # simple, well separated eigenvalue: central-difference error
+        # h^2 |lam'''| + eps |lam| / h ~ 1e-9 relative
+        assert abs(fd - dlam[a]) <= 1e-7 * abs(dlam[a])
