@@ -1,0 +1,401 @@
+"""Controllability and observability gramians of the speed-free wake system.
+
+The strictly proper wake subsystem of Eq. (19) and (75) is
+``x' = A1 x + B1 u, y = C1 x`` (speed-free blocks; the physical system is
+``(U A1, U B1, U C1)``). Its gramians solve
+
+    A1 P + P A1^T + B1 B1^T = 0,        A1^T Q + Q A1 + C1^T C1 = 0.
+
+Both are returned as low-rank Cholesky-type factors ``P ~ Z Z^T`` so that
+square-root balancing (:mod:`aero.reduction`) never forms an ``n x n``
+product it does not need.
+
+Structure exploited (Appendix C, Eq. 72b-73): the wake generator is
+
+    A1 = S1 + L R,
+
+with ``S1`` the sparse first-order row transport of Eq. (73) (bidiagonal,
+divided by the row spacing) and ``L R`` a low-rank term through the newly
+shed row (rank = number of spanwise strips). A shifted solve
+``(A1 + p I) x = b`` is a sparse LU of ``S1 + p I`` plus the
+Sherman-Morrison-Woodbury correction with a ``k x k`` capacitance matrix,
+so one solve costs O(n k) per right-hand side.
+
+Two paths, chosen by :func:`gramian_factor` (``method="auto"``):
+
+* ``"dense"`` -- Bartels-Stewart (``scipy.linalg.solve_continuous_lyapunov``)
+  and an eigen-factorization. Exact to round-off; O(n^3) time with a large
+  constant (about 7 s at n = 1200 on one core), so it is used up to
+  ``DENSE_MAX_STATES`` states and as the test reference.
+* ``"adi"`` -- the residual-based low-rank ADI iteration (Li & White 2002;
+  Benner, Kuerschner & Saak 2013, real handling of complex shift pairs) with
+  projection shifts chosen greedily (Penzl's heuristic on Ritz values).
+  Stops when the residual ``||A Z Z^T + Z Z^T A^T + B B^T||_2`` falls below
+  ``tol * ||B^T B||_2``; the residual norm is exact and cheap because the
+  residual is ``W W^T`` with ``W`` of size ``n x k``.
+
+Column compression: the right-hand side factor is compressed first (an
+SVD of B1 keeps the columns with singular value above ``rank_tol`` times
+the largest: B1 has m = control-point columns but rank <= strips; C1^T has
+p = panel columns with fast-decaying singular values). The factor ``Z`` is
+compressed at the end the same way (its singular values are the square
+roots of the gramian eigenvalues), so the discarded part of the gramian is
+below ``rank_tol**2`` relative in the 2-norm.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Literal
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from aero.errors import AeroInputError
+
+DENSE_MAX_STATES = 500
+"""Largest state dimension solved densely by ``method="auto"``."""
+
+Method = Literal["auto", "dense", "adi"]
+
+
+@dataclass(frozen=True)
+class SparsePlusLowRank:
+    """Wake generator in the structured form ``A = S + L R`` (Eq. 72b-73).
+
+    Parameters
+    ----------
+    sparse : scipy.sparse matrix, shape (n, n)
+        Row transport ``S1`` [1/m for the speed-free block].
+    left : ndarray, shape (n, k)
+        Left factor of the low-rank term (the newly-shed-row injection).
+    right : ndarray, shape (k, n)
+        Right factor (shed-row circulation as a function of the wake state).
+    """
+
+    sparse: sp.csc_matrix
+    left: np.ndarray
+    right: np.ndarray
+
+    def __post_init__(self) -> None:
+        s = sp.csc_matrix(self.sparse)
+        left = np.array(self.left, dtype=float, copy=True)
+        right = np.array(self.right, dtype=float, copy=True)
+        n = s.shape[0]
+        if s.shape != (n, n) or n == 0:
+            raise AeroInputError(f"sparse part must be square and non-empty, got shape {s.shape}")
+        if left.ndim != 2 or left.shape[0] != n:
+            raise AeroInputError(f"left factor must have shape ({n}, k), got {left.shape}")
+        if right.shape != (left.shape[1], n):
+            raise AeroInputError(f"right factor must have shape ({left.shape[1]}, {n}), got {right.shape}")
+        if not (np.all(np.isfinite(s.data)) and np.all(np.isfinite(left)) and np.all(np.isfinite(right))):
+            raise AeroInputError("structured generator contains non-finite entries")
+        object.__setattr__(self, "sparse", s)
+        object.__setattr__(self, "left", left)
+        object.__setattr__(self, "right", right)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.sparse.shape
+
+    @property
+    def rank(self) -> int:
+        """Rank k of the low-rank term."""
+        return self.left.shape[1]
+
+    def __matmul__(self, x: np.ndarray) -> np.ndarray:
+        return self.sparse @ x + self.left @ (self.right @ x)
+
+    def transpose(self) -> "SparsePlusLowRank":
+        """``A^T = S^T + R^T L^T`` in the same structured form."""
+        return SparsePlusLowRank(self.sparse.T.tocsc(), self.right.T, self.left.T)
+
+    @property
+    def T(self) -> "SparsePlusLowRank":
+        return self.transpose()
+
+    def toarray(self) -> np.ndarray:
+        """Dense ``(n, n)`` matrix (for small systems and tests)."""
+        return self.sparse.toarray() + self.left @ self.right
+
+    def shifted_solver(self, p: complex) -> Callable[[np.ndarray], np.ndarray]:
+        """Return ``x = solve(b)`` with ``(A + p I) x = b`` (Sherman-Morrison-Woodbury).
+
+        ``(S + pI + L R)^-1 = M^-1 - M^-1 L (I + R M^-1 L)^-1 R M^-1`` with
+        ``M = S + pI`` factored once by sparse LU; the capacitance matrix is
+        ``k x k``.
+        """
+        n = self.shape[0]
+        dtype = complex if np.iscomplexobj(p) and np.imag(p) != 0 else float
+        p = p if dtype is complex else float(np.real(p))
+        m_lu = spla.splu((self.sparse + p * sp.identity(n, format="csc")).astype(dtype).tocsc())
+        m_inv_l = m_lu.solve(self.left.astype(dtype))
+        capacitance = np.eye(self.rank) + self.right @ m_inv_l
+        cap_lu = sla.lu_factor(capacitance)
+
+        def solve(b: np.ndarray) -> np.ndarray:
+            b = np.asarray(b)
+            if dtype is float and np.iscomplexobj(b):
+                return solve(b.real) + 1j * solve(b.imag)
+            y = m_lu.solve(b.astype(dtype))
+            return y - m_inv_l @ sla.lu_solve(cap_lu, self.right @ y)
+
+        return solve
+
+
+Operator = "np.ndarray | SparsePlusLowRank"
+
+
+def as_operator(a) -> np.ndarray | SparsePlusLowRank:
+    """Validate a wake generator: a dense ``(n, n)`` array or :class:`SparsePlusLowRank`."""
+    if isinstance(a, SparsePlusLowRank):
+        return a
+    if sp.issparse(a):
+        n = a.shape[0]
+        return SparsePlusLowRank(a, np.zeros((n, 0)), np.zeros((0, n)))
+    arr = np.array(a, dtype=float, copy=True)
+    if arr.ndim != 2 or arr.shape[0] != arr.shape[1] or arr.shape[0] == 0:
+        raise AeroInputError(f"A1 must be a square non-empty matrix, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise AeroInputError("A1 contains non-finite entries")
+    return arr
+
+
+def dense_of(a: np.ndarray | SparsePlusLowRank) -> np.ndarray:
+    """Dense copy of an operator accepted by :func:`as_operator`."""
+    return a.toarray() if isinstance(a, SparsePlusLowRank) else np.asarray(a)
+
+
+def transpose_of(a: np.ndarray | SparsePlusLowRank) -> np.ndarray | SparsePlusLowRank:
+    return a.transpose() if isinstance(a, SparsePlusLowRank) else np.asarray(a).T
+
+
+def shifted_solver(a: np.ndarray | SparsePlusLowRank, p: complex) -> Callable[[np.ndarray], np.ndarray]:
+    """``x = solve(b)`` with ``(A + p I) x = b`` for a dense or structured ``A``."""
+    if isinstance(a, SparsePlusLowRank):
+        return a.shifted_solver(p)
+    lu = sla.lu_factor(a + p * np.eye(a.shape[0]))
+    return lambda b: sla.lu_solve(lu, b)
+
+
+def compress_columns(z: np.ndarray, rank_tol: float) -> np.ndarray:
+    """Column compression ``Z -> Z'`` with ``Z' Z'^T ~ Z Z^T`` (thin SVD).
+
+    Keeps the left singular vectors whose singular value exceeds
+    ``rank_tol * s_max``, scaled by the singular values, so the neglected part
+    of ``Z Z^T`` is below ``rank_tol**2 * ||Z Z^T||_2``.
+
+    Parameters
+    ----------
+    z : ndarray, shape (n, c)
+    rank_tol : float
+        Relative singular-value cut-off, in (0, 1).
+
+    Returns
+    -------
+    ndarray, shape (n, c') with c' <= min(n, c); columns ordered by decreasing norm.
+    """
+    n, c = z.shape
+    if c == 0:
+        return z
+    if c > n:
+        # wide factor (ADI with a many-column right-hand side): the Gram
+        # matrix is smaller than the SVD of z. Its eigenvalues carry an
+        # absolute error ~ eps ||Z Z^T||, i.e. singular values near the
+        # cut-off rank_tol ~ 1e-8 are only a few digits accurate, which only
+        # affects whether columns at the threshold are kept.
+        w, u = sla.eigh(z @ z.T)
+        s = np.sqrt(np.clip(w[::-1], 0.0, None))
+        u = u[:, ::-1]
+    else:
+        u, s, _ = sla.svd(z, full_matrices=False, lapack_driver="gesdd")
+    if s[0] == 0.0:
+        return z[:, :0]
+    keep = int(np.count_nonzero(s > rank_tol * s[0]))
+    return u[:, :keep] * s[:keep]
+
+
+@dataclass(frozen=True)
+class GramianFactor:
+    """Low-rank factor of a gramian, ``X ~ Z Z^T``.
+
+    Attributes
+    ----------
+    factor : ndarray, shape (n, r)
+        ``Z``; for the speed-free blocks the gramian has units of the
+        input/output squared times metres (``X`` of ``(U A1, U B1)`` is ``U X``).
+    method : str
+        ``"dense"`` or ``"adi"``.
+    residual : float
+        ``||A X + X A^T + B B^T||_2 / ||B^T B||_2`` of the returned factor
+        before the final column compression (ADI) or of the dense solve.
+    iterations : int
+        ADI steps (0 for the dense path).
+    shifts : ndarray, complex
+        ADI shifts used, in order.
+    """
+
+    factor: np.ndarray
+    method: str
+    residual: float
+    iterations: int
+    shifts: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
+
+    @property
+    def rank(self) -> int:
+        return self.factor.shape[1]
+
+    def toarray(self) -> np.ndarray:
+        return self.factor @ self.factor.T
+
+
+def _dense_factor(a: np.ndarray, b: np.ndarray, rank_tol: float) -> GramianFactor:
+    rhs = b @ b.T
+    x = sla.solve_continuous_lyapunov(a, -rhs)
+    x = 0.5 * (x + x.T)
+    resid = np.linalg.norm(a @ x + x @ a.T + rhs, 2) / max(np.linalg.norm(rhs, 2), np.finfo(float).tiny)
+    w, u = sla.eigh(x)
+    if w[0] < -1e-8 * max(w[-1], np.finfo(float).tiny):
+        # a stable A with B != 0 gives X >= 0; an indefinite X means A is not stable
+        raise AeroInputError(f"gramian is indefinite (min eigenvalue {w[0]:.3e}): A1 is not stable")
+    w = np.clip(w[::-1], 0.0, None)
+    u = u[:, ::-1]
+    keep = int(np.count_nonzero(np.sqrt(w) > rank_tol * np.sqrt(w[0]))) if w[0] > 0 else 0
+    return GramianFactor(u[:, :keep] * np.sqrt(w[:keep]), "dense", float(resid), 0)
+
+
+def _penzl_select(candidates: np.ndarray, used: np.ndarray, count: int) -> list[complex]:
+    """Greedy shift choice: repeatedly take the candidate where the ADI rational
+    ``prod |(t - conj p)/(t + p)|`` over all shifts so far is largest.
+
+    Candidates are stable Ritz values (Re < 0); complex ones come with their
+    conjugate, which is then used as the pair's second shift.
+    """
+    cands = candidates[np.imag(candidates) >= 0]
+    chosen: list[complex] = []
+    pool = list(used)
+    for _ in range(count):
+        if cands.size == 0:
+            break
+        mag = np.ones(cands.size)
+        for p in pool:
+            mag *= np.abs((cands - np.conj(p)) / (cands + p))
+        i = int(np.argmax(mag))
+        p = complex(cands[i])
+        cands = np.delete(cands, i)
+        chosen.append(p)
+        pool.append(p)
+        if p.imag != 0:
+            pool.append(np.conj(p))
+    return chosen
+
+
+def _ritz_shifts(a, basis: np.ndarray) -> np.ndarray:
+    q, _ = sla.qr(basis, mode="economic")
+    h = q.T @ (a @ q)
+    ritz = sla.eigvals(h)
+    # mirror unstable Ritz values into the left half plane (they still carry
+    # the frequency information); drop exact zeros
+    ritz = np.where(np.real(ritz) < 0, ritz, -np.conj(ritz))
+    ritz = ritz[np.abs(ritz) > 0]
+    ritz = np.where(np.abs(np.imag(ritz)) < 1e-10 * np.abs(ritz), np.real(ritz) + 0j, ritz)
+    return ritz
+
+
+def _adi_factor(a, b: np.ndarray, tol: float, rank_tol: float, max_iter: int,
+                shifts_per_cycle: int) -> GramianFactor:
+    w = b.copy()
+    b_norm = np.linalg.norm(b.T @ b, 2)
+    blocks: list[np.ndarray] = []
+    used: list[complex] = []
+    queue: list[complex] = []
+    resid = np.linalg.norm(w.T @ w, 2) / b_norm
+    basis = b
+    it = 0
+    while resid > tol and it < max_iter:
+        if not queue:
+            queue = _penzl_select(_ritz_shifts(a, basis), np.array(used), shifts_per_cycle)
+            if not queue:
+                raise AeroInputError("ADI found no stable shifts: is A1 stable?")
+        p = queue.pop(0)
+        v = shifted_solver(a, p)(w)
+        if p.imag == 0.0:
+            p = p.real
+            w = w - 2.0 * p * v
+            new = np.sqrt(-2.0 * p) * v
+            used.append(p)
+            it += 1
+        else:
+            gamma = 2.0 * np.sqrt(-p.real)
+            delta = p.real / p.imag
+            re_part = v.real + delta * v.imag
+            w = w + gamma**2 * re_part
+            new = np.hstack([gamma * re_part, gamma * np.sqrt(delta**2 + 1.0) * v.imag])
+            used += [p, np.conj(p)]
+            it += 2
+        blocks.append(new)
+        basis = new
+        resid = np.linalg.norm(w.T @ w, 2) / b_norm
+    if resid > tol:
+        raise AeroInputError(f"low-rank ADI did not reach tol={tol:g} in {max_iter} steps (residual {resid:.2e})")
+    z = compress_columns(np.hstack(blocks), rank_tol)
+    return GramianFactor(z, "adi", float(resid), it, np.array(used, dtype=complex))
+
+
+def gramian_factor(
+    a,
+    b: np.ndarray,
+    *,
+    method: Method = "auto",
+    tol: float = 1e-10,
+    rank_tol: float = 1e-8,
+    max_iter: int = 400,
+    shifts_per_cycle: int = 6,
+) -> GramianFactor:
+    """Low-rank factor ``Z`` of the solution of ``A X + X A^T + B B^T = 0``.
+
+    For the observability gramian call ``gramian_factor(A1^T, C1^T)``
+    (use :func:`transpose_of` for structured operators).
+
+    Parameters
+    ----------
+    a : ndarray (n, n) or SparsePlusLowRank
+        Stable generator (speed-free ``A1`` [1/m] or its transpose).
+    b : ndarray, shape (n, m)
+        Input factor (``B1`` or ``C1^T``).
+    method : {"auto", "dense", "adi"}
+        ``"auto"`` uses the dense path for ``n <= DENSE_MAX_STATES``.
+    tol : float
+        ADI stopping tolerance on the relative residual 2-norm.
+    rank_tol : float
+        Relative singular-value cut-off for compressing ``b`` and ``Z``
+        (gramian eigenvalues below ``rank_tol**2`` relative are dropped).
+    max_iter : int
+        Maximum number of ADI shifts.
+    shifts_per_cycle : int
+        Shifts chosen from each Ritz-value set before new Ritz values are computed.
+
+    Returns
+    -------
+    GramianFactor
+    """
+    a = as_operator(a)
+    n = a.shape[0]
+    b = np.array(b, dtype=float, copy=True)
+    if b.ndim != 2 or b.shape[0] != n:
+        raise AeroInputError(f"input factor must have shape ({n}, m), got {b.shape}")
+    if not np.all(np.isfinite(b)):
+        raise AeroInputError("input factor contains non-finite entries")
+    if not (0 < tol < 1 and 0 < rank_tol < 1):
+        raise AeroInputError(f"tol and rank_tol must lie in (0, 1), got {tol}, {rank_tol}")
+    if method not in ("auto", "dense", "adi"):
+        raise AeroInputError(f"method must be 'auto', 'dense' or 'adi', got {method!r}")
+    if method == "auto":
+        method = "dense" if n <= DENSE_MAX_STATES else "adi"
+    if method == "dense":
+        return _dense_factor(dense_of(a), b, rank_tol)
+    b = compress_columns(b, rank_tol)
+    if b.shape[1] == 0:
+        return GramianFactor(np.zeros((n, 0)), "adi", 0.0, 0)
+    return _adi_factor(a, b, tol, rank_tol, max_iter, shifts_per_cycle)

@@ -1,0 +1,261 @@
+"""Wake reduction (paper Eq. 26, 29, 35, 78) on UVLM-structured test systems.
+
+The synthetic systems have the structure of Appendix C: per-strip
+first-order row transport S1 (Eq. 73, bidiagonal / row spacing), a
+low-rank feedback through the newly shed row (A1 = S1 + L R, rank = strips),
+B1 = L M (inputs reach the wake only through the shed row) and a dense C1
+whose wake influence decays with the distance of the row from the trailing
+edge. References are the dense Lyapunov solutions and direct evaluations of
+the transfer function.
+"""
+import numpy as np
+import pytest
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from aero.errors import AeroInputError
+from aero.gramians import SparsePlusLowRank, gramian_factor, transpose_of
+from aero.reduction import (
+    balanced_truncation,
+    common_basis,
+    frequency_grid,
+    frf_error,
+    project_wake,
+    transfer,
+)
+
+SEMICHORD = 0.09  # Z-fold card, Table 2
+
+
+def structured_wake(strips=6, rows=20, dx=0.054, cp_per_strip=4, coupling=0.4, seed=0):
+    """Random stable (A1, B1, C1, D1, Ddot1) with the UVLM wake structure.
+
+    State order: row-major, index = row * strips + strip. ``coupling`` scales
+    the shed-row feedback (the wake's induced reduction of the trailing-edge
+    circulation), ~1/(1+row)^2 in row distance and smooth across strips.
+    """
+    rng = np.random.default_rng(seed)
+    n = strips * rows
+    transport = sp.diags([-np.ones(rows), np.ones(rows - 1)], [0, -1]) / dx
+    s1 = sp.kron(transport, sp.identity(strips)).tocsc()
+    left = np.zeros((n, strips))
+    left[:strips] = np.eye(strips) / dx
+    decay = 1.0 / (1.0 + np.arange(rows)) ** 2
+    j = np.arange(strips)
+    spread = np.exp(-0.5 * ((j[:, None] - j[None, :]) / 1.5) ** 2)
+    spread /= spread.sum(axis=1, keepdims=True)
+    right = -coupling * np.kron(decay[None, :], spread) * (1 + 0.1 * rng.standard_normal((strips, n)))
+    m = strips * cp_per_strip
+    shed_gain = np.kron(spread, np.ones((1, cp_per_strip))) * (1 + 0.2 * rng.standard_normal((strips, m)))
+    b1 = left @ shed_gain
+    chordwise = np.linspace(1.0, 0.2, cp_per_strip)[:, None]
+    c1 = np.kron(np.sqrt(decay)[None, :], np.kron(spread, chordwise))
+    c1 = c1 * (1 + 0.1 * rng.standard_normal(c1.shape))
+    d1 = rng.standard_normal((m, m))
+    ddot1 = 0.01 * rng.standard_normal((m, m))
+    return SparsePlusLowRank(s1, left, right), b1, c1, d1, ddot1
+
+
+@pytest.fixture(scope="module")
+def small():
+    return structured_wake()
+
+
+def test_structured_shifted_solve_matches_dense(small):
+    a1, b1, *_ = small
+    dense = a1.toarray()
+    for p in (3.0, 2.0 + 5.0j):
+        x = a1.shifted_solver(p)(b1)
+        ref = np.linalg.solve(dense + p * np.eye(dense.shape[0]), b1)
+        # SMW with a well-conditioned k x k capacitance matrix: round-off level
+        assert np.linalg.norm(x - ref) <= 1e-12 * np.linalg.norm(ref)
+
+
+def test_low_rank_gramians_match_dense_lyapunov():
+    a1, b1, c1, *_ = structured_wake(strips=10, rows=30)  # n = 300
+    dense = a1.toarray()
+    p_ref = sla.solve_continuous_lyapunov(dense, -b1 @ b1.T)
+    q_ref = sla.solve_continuous_lyapunov(dense.T, -c1.T @ c1)
+    zp = gramian_factor(a1, b1, method="adi", tol=1e-10, rank_tol=1e-8)
+    zq = gramian_factor(transpose_of(a1), c1.T, method="adi", tol=1e-10, rank_tol=1e-8)
+    assert zp.method == zq.method == "adi"
+    # ADI stops at residual 1e-10 ||B^T B||; for this well-damped generator
+    # (eigenvalues in Re < -2 / m) the gramian error is of the same order, and
+    # compression drops eigenvalues below rank_tol^2 = 1e-16 relative. 1e-8 leaves
+    # two orders of margin for the non-normality of the transport.
+    for z, ref in ((zp, p_ref), (zq, q_ref)):
+        err = np.linalg.norm(z.toarray() - ref, 2) / np.linalg.norm(ref, 2)
+        assert err < 1e-8
+    # B1 = L M enters through the shed row only: P is genuinely low rank
+    assert zp.rank < 0.8 * dense.shape[0]
+
+
+def test_dense_path_factor_reproduces_gramian(small):
+    a1, b1, *_ = small
+    z = gramian_factor(a1, b1, method="dense", rank_tol=1e-12)
+    ref = sla.solve_continuous_lyapunov(a1.toarray(), -b1 @ b1.T)
+    # eigen-factor of the same solve: only the rank cut (1e-24 relative) differs
+    assert np.linalg.norm(z.toarray() - ref, 2) <= 1e-12 * np.linalg.norm(ref, 2)
+
+
+@pytest.mark.parametrize("method", ["dense", "adi"])
+def test_biorthogonality_and_projection(small, method):
+    a1, b1, c1, *_ = small
+    bt = balanced_truncation(a1, b1, c1, 10, method=method)
+    assert np.abs(bt.W.T @ bt.V - np.eye(10)).max() < 1e-10
+    # reduced gramians of a balanced realization are diag(hsv[:r]): check via a
+    # dense Lyapunov solve of the reduced system (independent of the factors)
+    p_r = sla.solve_continuous_lyapunov(bt.a1r, -bt.b1r @ bt.b1r.T)
+    q_r = sla.solve_continuous_lyapunov(bt.a1r.T, -bt.c1r.T @ bt.c1r)
+    sig = np.diag(bt.retained_hsv)
+    # truncation perturbs the reduced gramians by the coupling to the discarded
+    # states, O(hsv[r]/hsv[0]) ~ 1e-2 here; 3 % of hsv[0] is a loose bound of that
+    assert np.abs(p_r - sig).max() < 0.03 * bt.hsv[0]
+    assert np.abs(q_r - sig).max() < 0.03 * bt.hsv[0]
+
+
+def test_adi_and_dense_balancing_agree(small):
+    a1, b1, c1, *_ = small
+    bd = balanced_truncation(a1, b1, c1, 6, method="dense")
+    ba = balanced_truncation(a1, b1, c1, 6, method="adi")
+    # HSVs from gramians accurate to ~1e-10 relative
+    assert np.allclose(ba.hsv[:10], bd.hsv[:10], rtol=1e-8, atol=0)
+    g = frequency_grid(SEMICHORD, 1.0, count=20)
+    zd, zp = np.zeros((b1.shape[1],) * 2), np.zeros((b1.shape[1],) * 2)
+    gd = transfer(bd.a1r, bd.b1r, bd.c1r, zd, zp, 1.0, g.omega)
+    ga = transfer(ba.a1r, ba.b1r, ba.c1r, zd, zp, 1.0, g.omega)
+    assert np.abs(ga - gd).max() < 1e-7 * np.abs(gd).max()
+
+
+def test_structured_transfer_matches_dense_formula(small):
+    a1, b1, c1, d1, ddot1 = small
+    speed = 7.3
+    omega = np.array([0.3, 5.0, 90.0])
+    g = transfer(a1, b1, c1, d1, ddot1, speed, omega)
+    dense = a1.toarray()
+    n = dense.shape[0]
+    for i, w in enumerate(omega):
+        ref = speed * c1 @ np.linalg.solve(1j * w * np.eye(n) - speed * dense, speed * b1) + speed * d1 + 1j * w * ddot1
+        assert np.abs(g[i] - ref).max() < 1e-11 * np.abs(ref).max()
+
+
+def test_glover_bound_and_dc_gain(small):
+    a1, b1, c1, *_ = small
+    zero = np.zeros((c1.shape[0], b1.shape[1]))
+    # strictly proper speed-free part on a dense grid of s' = i omega / U incl. 0
+    omega = np.concatenate([[0.0], np.geomspace(1e-2, 1e3, 300)])
+    g = transfer(a1, b1, c1, zero, zero, 1.0, omega)
+    dc_err = []
+    for r in range(1, 13):
+        bt = balanced_truncation(a1, b1, c1, r, method="dense")
+        gr = transfer(bt.a1r, bt.b1r, bt.c1r, zero, zero, 1.0, omega)
+        err = np.linalg.norm(g - gr, 2, axis=(1, 2))
+        # Glover: ||G - G_r||_inf <= 2 sum_{i>r} sigma_i (sampled max is below the sup)
+        assert err.max() <= bt.error_bound()
+        dc_err.append(err[0] / np.linalg.norm(g[0], 2))
+    # the DC gain approaches the full one: overall decrease by more than 10x
+    assert dc_err[-1] < 0.1 * dc_err[0]
+    assert dc_err[-1] < 2e-2
+
+
+def test_frf_error_falls_with_order_and_vanishes_at_full_order():
+    a1, b1, c1, d1, ddot1 = structured_wake(strips=3, rows=8, seed=2)  # n = 24
+    speed = 5.0
+    grid = frequency_grid(SEMICHORD, speed)
+    g = transfer(a1, b1, c1, d1, ddot1, speed, grid.omega)
+    errors = []
+    for r in range(1, 13):
+        bt = balanced_truncation(a1, b1, c1, r, method="dense", rank_tol=1e-14)
+        errors.append(frf_error(g, transfer(bt.a1r, bt.b1r, bt.c1r, d1, ddot1, speed, grid.omega), grid.weights))
+    errors = np.array(errors)
+    assert np.all(np.diff(errors) < 0)
+    full = balanced_truncation(a1, b1, c1, 24, method="dense", rank_tol=1e-14)
+    e_full = frf_error(g, transfer(full.a1r, full.b1r, full.c1r, d1, ddot1, speed, grid.omega), grid.weights)
+    # full order: a similarity transform of the full model; only round-off amplified
+    # by the balancing condition number sqrt(hsv[0]/hsv[-1]) remains
+    assert e_full < 1e-6
+
+
+def test_speed_independence_of_the_balanced_basis(small):
+    a1, b1, c1, *_ = small
+    speed = 7.3
+    scaled = SparsePlusLowRank(speed * a1.sparse, speed * a1.left, a1.right)
+    b1_bt = balanced_truncation(a1, b1, c1, 8, method="dense")
+    bu = balanced_truncation(scaled, speed * b1, speed * c1, 8, method="dense")
+    # gramians scale by U, hence the HSVs; the balancing transformation does not
+    assert np.allclose(bu.hsv[:20], speed * b1_bt.hsv[:20], rtol=1e-9, atol=0)
+    assert np.abs(bu.V - b1_bt.V).max() < 1e-8 * np.abs(b1_bt.V).max()
+    assert np.abs(bu.W - b1_bt.W).max() < 1e-8 * np.abs(b1_bt.W).max()
+    assert np.abs(bu.a1r - speed * b1_bt.a1r).max() < 1e-8 * np.abs(speed * b1_bt.a1r).max()
+
+
+def test_common_basis_of_copies_reproduces_single_sample(small):
+    a1, b1, c1, d1, ddot1 = small
+    bt = balanced_truncation(a1, b1, c1, 6, method="dense")
+    speed = 7.3
+    scaled = balanced_truncation(SparsePlusLowRank(speed * a1.sparse, speed * a1.left, a1.right),
+                                 speed * b1, speed * c1, 6, method="dense")
+    grid = frequency_grid(SEMICHORD, 4.0, count=25)
+    g_single = transfer(bt.a1r, bt.b1r, bt.c1r, d1, ddot1, 4.0, grid.omega)
+    # exact copies, and the same geometry sampled at two speeds (weights differ by U)
+    for samples in ([bt, bt, bt], [bt, scaled]):
+        cb = common_basis(samples, 6)
+        assert np.abs(cb.W.T @ cb.V - np.eye(6)).max() < 1e-10
+        a1r, b1r, c1r = project_wake(a1, b1, c1, cb.V, cb.W)
+        g_common = transfer(a1r, b1r, c1r, d1, ddot1, 4.0, grid.omega)
+        assert np.abs(g_common - g_single).max() < 1e-8 * np.abs(g_single).max()
+
+
+def test_common_basis_over_a_parameter_band_is_biorthogonal_and_accurate():
+    # three samples of a local band: shed-row coupling 0.40 +- 5 % (the paper's
+    # local charts span +-0.05 in eps_A and +-2.5 deg in fold angle)
+    systems = [structured_wake(coupling=c, seed=0) for c in (0.38, 0.40, 0.42)]
+    samples = [balanced_truncation(a, b, c, 8, method="dense") for a, b, c, *_ in systems]
+    speed = 4.0
+    grid = frequency_grid(SEMICHORD, speed, count=30)
+    for r in (4, 6, 8):
+        cb = common_basis(samples, r)
+        assert np.abs(cb.W.T @ cb.V - np.eye(r)).max() < 1e-10
+        for a, b, c, d, dd in systems:
+            g = transfer(a, b, c, d, dd, speed, grid.omega)
+            ar, br, cr = project_wake(a, b, c, cb.V, cb.W)
+            own = balanced_truncation(a, b, c, r, method="dense")
+            e_common = frf_error(g, transfer(ar, br, cr, d, dd, speed, grid.omega), grid.weights)
+            e_own = frf_error(g, transfer(own.a1r, own.b1r, own.c1r, d, dd, speed, grid.omega), grid.weights)
+            # one fixed basis for the band costs little against each sample's own
+            # balancing at the same order: measured within 1 %; 3 % allows for the
+            # +-5 % parameter spread rotating the dominant directions
+            assert e_common < 1.03 * e_own
+
+
+def test_ports_and_grid():
+    a1, b1, c1, d1, ddot1 = structured_wake(strips=3, rows=8)
+    rng = np.random.default_rng(5)
+    p_in = rng.standard_normal((b1.shape[1], 3))
+    p_out = rng.standard_normal((2, c1.shape[0]))
+    grid = frequency_grid(SEMICHORD, 3.0, count=11)
+    g = transfer(a1, b1, c1, d1, ddot1, 3.0, grid.omega)
+    gp = transfer(a1, b1, c1, d1, ddot1, 3.0, grid.omega, p_in=p_in, p_out=p_out)
+    assert np.abs(gp - p_out @ g @ p_in).max() < 1e-12 * np.abs(gp).max()
+    # trapezoidal weights in ln k integrate d(ln k) exactly over [k_min, k_max]
+    assert grid.weights.sum() == pytest.approx(np.log(2.0 / 0.01), rel=1e-14)
+    assert grid.omega == pytest.approx(grid.k * 3.0 / SEMICHORD, rel=1e-14)
+    # Eq. (29) against a hand-computed two-frequency example: errors 3 and 4 on
+    # unit references with weights 1 and 3 -> 100 sqrt((9 + 3*16)/(1 + 3))
+    ref = np.ones((2, 1, 1), complex)
+    app = ref + np.array([3.0, 4.0j])[:, None, None]
+    assert frf_error(ref, app, np.array([1.0, 3.0])) == pytest.approx(100 * np.sqrt(57 / 4), rel=1e-14)
+
+
+def test_bad_input_raises(small):
+    a1, b1, c1, *_ = small
+    with pytest.raises(AeroInputError, match="C1"):
+        balanced_truncation(a1, b1, c1[:, :-1], 3)
+    with pytest.raises(AeroInputError, match="order"):
+        balanced_truncation(a1, b1, c1, 0)
+    with pytest.raises(AeroInputError, match="not stable"):
+        gramian_factor(np.eye(4), np.ones((4, 1)), method="dense")
+    with pytest.raises(AeroInputError, match="speed"):
+        frequency_grid(SEMICHORD, -1.0)
+    with pytest.raises(AeroInputError, match="right factor"):
+        SparsePlusLowRank(sp.identity(4), np.ones((4, 2)), np.ones((1, 4)))
