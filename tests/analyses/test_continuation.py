@@ -94,6 +94,22 @@ def test_step_grows_on_quick_convergence():
     assert res.status == "closed"
 
 
+def test_step_shrinks_on_failure():
+    # a circle of radius 0.05 met with steps of 0.2: the first predictors
+    # leave the curve by four radii, the corrector or the turn-angle guard
+    # rejects them, and halving brings the step down until it is traced.
+    r0 = 0.05
+    F = lambda x: np.array([x[0] ** 2 + x[1] ** 2 - r0 ** 2])
+    res = continue_curve(F, [0.03, 0.04], settings=ContinuationSettings(step=0.2, max_step=0.2))
+    assert res.steps_rejected >= 1
+    assert res.status == "closed"
+    assert np.max(res.residuals) < 1e-8
+    chords = np.linalg.norm(np.diff(res.points, axis=0), axis=1)
+    assert np.max(chords) < r0              # every accepted step was shrunk
+    turning = sorted(e.x[1] for e in res.events_of("turning"))
+    np.testing.assert_allclose(turning, [-r0, r0], atol=LOCATE_TOL)
+
+
 def root_system(y):
     # Himmelblau-like with transcendental terms; root (3, 2) by construction
     return np.array([y[0] ** 2 + y[1] - 11.0 + np.sin(y[0] - 3.0),
