@@ -131,3 +131,18 @@ def match_distance(a, b) -> float:
     if a.size != b.size:
         raise ValueError("sets differ in size")
     return float(D[r, c].max())
+
+
+def crossing_primitives(coupling: float = 1e-3) -> Primitives:
+    """Two oscillators whose frequencies cross: omega_1 = 1, omega_2^2 = 2 - U^2 (cross at U = 1).
+
+    The aerodynamic stiffness -U^2 D1 Nq1 = -U^2 diag(0, 1) softens only mode 2;
+    damping differs (0.02 vs 0.06) so the eigenvalues pass each other at a
+    distance ~0.02 while their frequencies swap order; `coupling` is a small
+    stiffness coupling that keeps the eigenvectors slightly mixed.
+    """
+    D1 = np.diag([0.0, 1.0])
+    return Primitives(A1=np.zeros((0, 0)), B1=np.zeros((0, 2)), C1=np.zeros((2, 0)),
+                      D1=D1, Ddot1=np.zeros((2, 2)), Nq1=np.eye(2), Nv=np.zeros((2, 2)),
+                      Ms=np.eye(2), Cs=np.diag([0.02, 0.06]),
+                      Ks=np.array([[1.0, coupling], [coupling, 2.0]]))
