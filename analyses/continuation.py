@@ -243,8 +243,9 @@ class ContinuationResult:
     points : (m, n+1) accepted points; tangents : (m, n+1) unit tangents in
     physical coordinates; arclength : (m,) scaled arclength; residuals :
     (m,) ||F||_inf; monitors : name -> (m,) values; events : located events
-    in order; status : why the run stopped ("max_steps", "bounds", "closed",
-    "min_step").
+    in order; status : why the run stopped ("max_steps", "bounds", "closed"
+    when the curve returns to its start, "min_step" when halving fails);
+    steps_rejected : predictor-corrector attempts rejected and retried.
     """
 
     points: np.ndarray

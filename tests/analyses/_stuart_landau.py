@@ -28,9 +28,12 @@ def planar_jac(x):
     X, Y = x
     r2 = X * X + Y * Y
     lr, li = LC.real, LC.imag
+    # d/d(X, Y) of Re and Im of (A + i W) z + LC z |z|^2, z = X + i Y
     return np.array([
-        [A + lr * r2 + 2 * lr * X * X - 2 * li * X * Y, -(W + li * r2) + 2 * lr * X * Y - 2 * li * Y * Y],
-        [W + li * r2 + 2 * li * X * X + 2 * lr * X * Y, A + lr * r2 + 2 * li * X * Y + 2 * lr * Y * Y]])
+        [A + lr * r2 + 2 * lr * X * X - 2 * li * X * Y,
+         -(W + li * r2) + 2 * lr * X * Y - 2 * li * Y * Y],
+        [W + li * r2 + 2 * li * X * X + 2 * lr * X * Y,
+         A + lr * r2 + 2 * li * X * Y + 2 * lr * Y * Y]])
 
 
 P = np.array([[1.0, 0.3, -0.2], [0.1, 0.8, 0.4], [-0.5, 0.2, 1.1]])
