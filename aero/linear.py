@@ -1,0 +1,364 @@
+"""Speed-scaled continuous-time linear UVLM realization (paper Eq. 14, 18-19, 72-75).
+
+Linearized about the unloaded steady state (``Gamma = 0``) of a rigid flat
+or folded lattice in the freestream ``U e_x``. Unknowns:
+
+* ``Gamma_b`` (P,): bound ring circulation;
+* ``Gamma_w0`` (S,): newly shed row, one ring per spanwise strip, equal to
+  the trailing-edge ring circulation by the Kutta condition
+  (Eq. 14b: ``K4 = -E_TE``, ``K5 = I``, so ``T_shed = E_TE``);
+* ``Gamma_w`` (W = N_w S,): transported wake, rows ``m = 1..N_w`` of length
+  ``dx`` behind the shed row (state index ``(m-1) S + j``), fixed flat
+  along +x from the last ring vertex row (a quarter panel behind the
+  trailing edge). The modelled wake length is ``(N_w + 1) dx``.
+
+Row transport Eq. (73): ``dGamma_m/dt = U/dx (Gamma_{m-1} - Gamma_m)``
+with ``Gamma_0 = Gamma_w0``, i.e. ``K6 = U S1`` (bidiagonal), ``K7 = U E0/dx``.
+
+Input ``u_n`` (P,) [m/s]: control-point normal-velocity perturbation of
+Eq. (13); the collocation right-hand side is ``b_n = -u_n`` (Eq. 14a).
+Output ``f`` (P,) [N]: panel normal force ``f_p = A_p Delta p_p`` along the
+oriented normal (Eq. 15), with the linear pressure of Eq. (74)
+
+``f = C_Gamma Gamma_b + C_Gammadot dGamma_b/dt``,
+``C_Gamma = U C_Gamma1``: Kutta-Joukowski transport term on the bound
+segments, row ``p`` is ``rho n_p . (e_x x dl_p) (Gamma_p - Gamma_up(p))``
+(equal to ``-rho U A_p dGamma/dx`` on a flat panel);
+``C_Gammadot = -rho diag(A_p)`` (``phi_upper - phi_lower = -Gamma`` in the
+lattice orientation, see :mod:`aero.lattice`).
+
+Eliminating ``Gamma_b`` and ``Gamma_w0`` by Eq. (72a) with
+``M = K_Gamma^-1 K3`` and differentiating Eq. (72a) for the rate term
+gives, exactly and with every speed factor explicit (Eq. 19),
+
+``A_w = U A1``, ``A1 = S1 - E0/dx (E_TE M)`` (sparse transport + rank-S
+feedback through the shed row);
+``B_w = U B1``, ``B1 = E0/dx (E_TE K_Gamma^-1)``;
+``C_w = U C1``, ``C1 = -C_Gamma1 M - C_Gammadot M A1``;
+``D_w = U D1``, ``D1 = -C_Gamma1 K_Gamma^-1 - C_Gammadot M B1``;
+``Ddot_w = Ddot1 = -C_Gammadot K_Gamma^-1``;
+
+and ``G_a(s) = C_w (sI - A_w)^-1 B_w + D_w + s Ddot_w`` (Eq. 75). The
+density ``rho`` is inside ``C1``, ``D1`` and ``Ddot1``.
+
+Mirror: with ``lattice.mirror`` the image rings and image wake are added
+to the influence matrices; states, inputs and outputs are the real half.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from aero.errors import AeroInputError
+from aero.influence import bound_influence, wake_grids, wake_influence
+from aero.lattice import Lattice
+
+
+@dataclass(frozen=True)
+class WakeSettings:
+    """Fixed flat wake of the linear model.
+
+    Attributes
+    ----------
+    n_rows : int
+        Transported wake rows ``N_w`` (the shed row comes on top), >= 1.
+    row_length : float [m]
+        Row length ``dx`` (wake spacing times chord), > 0.
+    """
+
+    n_rows: int
+    row_length: float
+
+    def __post_init__(self):
+        n = self.n_rows
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise AeroInputError(f"wake n_rows must be an integer >= 1, got {n!r}")
+        if not np.isfinite(self.row_length) or self.row_length <= 0.0:
+            raise AeroInputError(f"wake row_length (spacing) must be > 0, got {self.row_length!r}")
+
+    @classmethod
+    def from_chords(cls, n_rows: int, spacing: float, chord: float) -> "WakeSettings":
+        """Rows of ``spacing`` chords (``spacing`` = ``Delta x_w / c``, Table 2)."""
+        if not np.isfinite(spacing) or spacing <= 0.0:
+            raise AeroInputError(f"wake spacing must be > 0 (in chords), got {spacing!r}")
+        if not np.isfinite(chord) or chord <= 0.0:
+            raise AeroInputError(f"chord must be > 0, got {chord!r}")
+        return cls(n_rows=n_rows, row_length=float(spacing) * float(chord))
+
+
+@dataclass(frozen=True, eq=False)
+class UVLMOperators:
+    """Intermediates of Eq. (14) and Eq. (74), speed factored out.
+
+    Attributes
+    ----------
+    K1 : (P, P)   bound-ring influence.
+    K2 : (P, S)   shed-row influence.
+    K3 : (P, W)   transported-wake influence.
+    K4 : (S, P)   Kutta: ``-E_TE`` (K5 = I).
+    K6_1 : sparse (W, W)   ``K6 / U`` = S1.
+    K7_1 : sparse (W, S)   ``K7 / U`` = E0 / dx.
+    C_gamma1 : sparse (P, P) [kg/m^2]   ``C_Gamma / U``.
+    C_gammadot : (P,) [kg/m]   diagonal of ``C_Gammadot`` (= -rho A_p).
+    """
+
+    K1: np.ndarray
+    K2: np.ndarray
+    K3: np.ndarray
+    K4: np.ndarray
+    K6_1: sp.csr_matrix
+    K7_1: sp.csr_matrix
+    C_gamma1: sp.csr_matrix
+    C_gammadot: np.ndarray
+
+
+class ScaledBlocks(NamedTuple):
+    """Dimensional blocks at one speed (Eq. 19)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    Ddot: np.ndarray
+
+
+def _check(name, arr, shape):
+    if arr.shape != shape:
+        raise AeroInputError(f"{name} must have shape {shape}, got {arr.shape}")
+
+
+@dataclass(frozen=True, eq=False)
+class LinearUVLM:
+    """Speed-free blocks of the linear UVLM (Eq. 19, 75); build with :func:`build_linear`.
+
+    Attributes
+    ----------
+    A1 : (W, W) [1/m]
+    B1 : (W, P) [-]
+    C1 : (P, W) [kg/m^2]   (``C_w`` [N s/m^2] maps Gamma_w [m^2/s] to f [N])
+    D1 : (P, P) [kg/m]     (``D_w`` [N s/m] maps u_n [m/s] to f)
+    Ddot1 : (P, P) [kg]    (maps du_n/dt [m/s^2] to f)
+    transport : sparse (W, W)
+        ``S1``, the bidiagonal row transport.
+    feedback_left : sparse (W, S), feedback_right : (S, W)
+        Rank-S factors, ``A1 = S1 + feedback_left @ feedback_right``.
+    input_left : sparse (W, S), input_right : (S, P)
+        ``B1 = input_left @ input_right`` (only the first wake row is driven).
+    n_rows, n_strips : int
+    row_length : float [m]
+    density : float [kg/m^3]
+    operators : UVLMOperators or None
+    """
+
+    A1: np.ndarray
+    B1: np.ndarray
+    C1: np.ndarray
+    D1: np.ndarray
+    Ddot1: np.ndarray
+    transport: sp.csr_matrix
+    feedback_left: sp.csr_matrix
+    feedback_right: np.ndarray
+    input_left: sp.csr_matrix
+    input_right: np.ndarray
+    n_rows: int
+    n_strips: int
+    row_length: float
+    density: float
+    operators: UVLMOperators | None = None
+
+    def __post_init__(self):
+        W = self.n_rows * self.n_strips
+        P = self.D1.shape[0] if self.D1.ndim == 2 else -1
+        S = self.n_strips
+        _check("A1", self.A1, (W, W))
+        _check("B1", self.B1, (W, P))
+        _check("C1", self.C1, (P, W))
+        _check("D1", self.D1, (P, P))
+        _check("Ddot1", self.Ddot1, (P, P))
+        _check("transport", self.transport, (W, W))
+        _check("feedback_left", self.feedback_left, (W, S))
+        _check("feedback_right", self.feedback_right, (S, W))
+        _check("input_left", self.input_left, (W, S))
+        _check("input_right", self.input_right, (S, P))
+
+    @property
+    def n_states(self) -> int:
+        """W = N_w S wake states."""
+        return self.A1.shape[0]
+
+    @property
+    def n_panels(self) -> int:
+        """P inputs (normal velocity) and outputs (panel normal force)."""
+        return self.D1.shape[0]
+
+    @property
+    def wake_row_strip(self) -> np.ndarray:
+        """(W, 2) int: (row m in 1..N_w, strip j) of every wake state."""
+        m, j = np.divmod(np.arange(self.n_states), self.n_strips)
+        return np.stack([m + 1, j], axis=1)
+
+    def scaled(self, speed: float) -> ScaledBlocks:
+        """Dimensional blocks ``A_w, B_w, C_w, D_w, Ddot_w`` at ``speed`` [m/s] (Eq. 19)."""
+        if not np.isfinite(speed) or speed <= 0.0:
+            raise AeroInputError(f"speed must be > 0, got {speed!r}")
+        U = float(speed)
+        return ScaledBlocks(U * self.A1, U * self.B1, U * self.C1, U * self.D1, self.Ddot1)
+
+    def frequency_response(self, omegas, speed: float, dense: bool = False) -> np.ndarray:
+        """Transfer ``G_a(i omega)`` of Eq. (75), normal velocity -> panel normal force.
+
+        Parameters
+        ----------
+        omegas : (K,) array [rad/s]
+        speed : float [m/s]
+        dense : bool
+            Solve ``(sI - A_w)`` densely instead of with the sparse
+            transport + rank-S (Woodbury) structure (a cross-check).
+
+        Returns
+        -------
+        (K, P, P) complex array [N s/m] (normal velocity [m/s] -> force [N])
+        """
+        if not np.isfinite(speed) or speed <= 0.0:
+            raise AeroInputError(f"speed must be > 0, got {speed!r}")
+        U = float(speed)
+        om = np.atleast_1d(np.asarray(omegas, dtype=float))
+        out = np.empty((om.size, self.n_panels, self.n_panels), dtype=complex)
+        for k, w in enumerate(om):
+            s = 1j * w
+            if dense:
+                X = np.linalg.solve(s * np.eye(self.n_states) - U * self.A1, U * self.B1)
+            else:
+                X = self._resolvent_times_b(s, U)
+            out[k] = U * (self.C1 @ X) + U * self.D1 + s * self.Ddot1
+        return out
+
+    def _transport_solve(self, s, U, rhs):
+        """Solve ``(sI - U S1) Y = rhs`` row by row (block lower bidiagonal)."""
+        S, nr = self.n_strips, self.n_rows
+        g = U / self.row_length
+        R = rhs.reshape(nr, S, -1)
+        Y = np.empty_like(R, dtype=complex)
+        prev = 0.0
+        for m in range(nr):
+            prev = (R[m] + g * prev) / (s + g)
+            Y[m] = prev
+        return Y.reshape(rhs.shape)
+
+    def _resolvent_times_b(self, s, U):
+        # (sI - U S1 - U L R)^-1 U B1 by Woodbury with J = sI - U S1 (cheap to solve)
+        S, P = self.n_strips, self.n_panels
+        rhs_b = np.zeros((self.n_states, P), dtype=complex)
+        rhs_b[:S] = U * (self.input_left[:S].toarray() @ self.input_right)
+        rhs_l = np.zeros((self.n_states, S), dtype=complex)
+        rhs_l[:S] = U * self.feedback_left[:S].toarray()
+        Y = self._transport_solve(s, U, rhs_b)
+        Z = self._transport_solve(s, U, rhs_l)
+        RZ = self.feedback_right @ Z
+        RY = self.feedback_right @ Y
+        return Y + Z @ np.linalg.solve(np.eye(S) - RZ, RY)
+
+    def static_gain(self, speed: float) -> np.ndarray:
+        """``G_a(0) = D_w - C_w A_w^-1 B_w`` [N s/m], (P, P), dense solve."""
+        blk = self.scaled(speed)
+        return blk.D - blk.C @ np.linalg.solve(blk.A, blk.B)
+
+
+def kutta_joukowski_transport(lattice: Lattice, density: float) -> sp.csr_matrix:
+    """``C_Gamma1``: bound-segment KJ normal force per unit speed and circulation.
+
+    Row ``p``: ``rho n_p . (e_x x dl_p)`` on ``Gamma_p`` and its negative on
+    the upstream ring of the same strip.
+
+    Returns
+    -------
+    sparse (P, P) [kg/m^2]
+    """
+    P = lattice.n_panels
+    c = density * np.einsum("pk,pk->p", lattice.normals, np.cross([1.0, 0.0, 0.0], lattice.bound_vectors))
+    up = lattice.upstream_panel
+    has = up >= 0
+    rows = np.concatenate([np.arange(P), np.arange(P)[has]])
+    cols = np.concatenate([np.arange(P), up[has]])
+    vals = np.concatenate([c, -c[has]])
+    return sp.csr_matrix((vals, (rows, cols)), shape=(P, P))
+
+
+def transport_matrices(n_rows: int, n_strips: int, row_length: float) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """Row transport Eq. (73) per unit speed: ``S1`` (W, W) and ``E0/dx`` (W, S)."""
+    W = n_rows * n_strips
+    g = 1.0 / row_length
+    S1 = sp.diags([np.full(W, -g), np.full(W - n_strips, g)], [0, -n_strips], shape=(W, W), format="csr")
+    E0 = sp.csr_matrix((np.full(n_strips, g), (np.arange(n_strips), np.arange(n_strips))), shape=(W, n_strips))
+    return S1, E0
+
+
+def build_linear(lattice: Lattice, wake: WakeSettings, density: float = 1.225,
+                 keep_operators: bool = True) -> LinearUVLM:
+    """Assemble the speed-free linear UVLM blocks of a rigid lattice.
+
+    Parameters
+    ----------
+    lattice : Lattice
+        Reference geometry (flat or folded); ``lattice.mirror`` adds images.
+    wake : WakeSettings
+        Number of transported rows and row length [m].
+    density : float [kg/m^3], > 0
+    keep_operators : bool
+        Keep the K1..K7 and pressure intermediates (:class:`UVLMOperators`).
+
+    Returns
+    -------
+    LinearUVLM
+    """
+    if not isinstance(wake, WakeSettings):
+        raise AeroInputError(f"wake must be aero.linear.WakeSettings, got {type(wake).__name__}")
+    if not np.isfinite(density) or density <= 0.0:
+        raise AeroInputError(f"density must be > 0, got {density!r}")
+    P, S, nr = lattice.n_panels, lattice.n_strips, wake.n_rows
+    W = nr * S
+    te = lattice.trailing_edge_panels
+
+    K1 = bound_influence(lattice)
+    Kw = wake_influence(lattice, wake_grids(lattice, nr + 1, wake.row_length))
+    K2 = np.ascontiguousarray(Kw[:, 0, :])
+    K3 = Kw[:, 1:, :].reshape(P, W)
+    del Kw
+
+    K_gamma = K1.copy()
+    np.add.at(K_gamma.T, te, K2.T)              # K1 + K2 T_shed, T_shed = E_TE
+    lu = sla.lu_factor(K_gamma)
+    M = sla.lu_solve(lu, K3)                    # K_Gamma^-1 K3, (P, W)
+    K_inv = sla.lu_solve(lu, np.eye(P))         # needed as such by Ddot1 and D1
+
+    # Gamma_b = K_Gamma^-1 (b_n - K3 Gamma_w) with b_n = -u_n, Gamma_w0 = E_TE Gamma_b:
+    # dGamma_w/dt = U [S1 Gamma_w + E0/dx Gamma_w0] = U [A1 Gamma_w + B1 u_n]
+    S1, E0 = transport_matrices(nr, S, wake.row_length)
+    E0_top = E0[:S].toarray()                   # only the first wake row sees the shed row
+    right_A = -M[te]                            # A1 = S1 + E0 @ right_A, (S, W)
+    right_B = -K_inv[te]                        # B1 = E0 @ right_B, (S, P)
+    A1 = S1.toarray()
+    A1[:S] += E0_top @ right_A
+    B1 = np.zeros((W, P))
+    B1[:S] = E0_top @ right_B
+
+    # f = U C_Gamma1 Gamma_b + C_Gammadot dGamma_b/dt, dGamma_b/dt = -K^-1 du_n/dt - M dGamma_w/dt
+    c_g1 = kutta_joukowski_transport(lattice, density)
+    c_gdot = -density * lattice.areas
+    MA1 = (S1.T @ M.T).T + (M[:, :S] @ E0_top) @ right_A     # M A1 without the dense product
+    C1 = -(c_g1 @ M) - c_gdot[:, None] * MA1
+    D1 = -(c_g1 @ K_inv) - c_gdot[:, None] * (M[:, :S] @ B1[:S])
+    Ddot1 = -c_gdot[:, None] * K_inv
+    ops = None
+    if keep_operators:
+        K4 = np.zeros((S, P))
+        K4[np.arange(S), te] = -1.0
+        ops = UVLMOperators(K1=K1, K2=K2, K3=K3, K4=K4, K6_1=S1, K7_1=E0, C_gamma1=c_g1, C_gammadot=c_gdot)
+    return LinearUVLM(A1=A1, B1=B1, C1=C1, D1=D1, Ddot1=Ddot1, transport=S1,
+                      feedback_left=E0, feedback_right=right_A, input_left=E0, input_right=right_B,
+                      n_rows=nr, n_strips=S, row_length=float(wake.row_length), density=float(density),
+                      operators=ops)
