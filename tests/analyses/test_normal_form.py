@@ -87,18 +87,19 @@ def test_hopf_gauge_shift_off_bifurcation():
             assert abs(2 * a * kappa) > 1e-3 * abs(expected)   # the shift is really there
 
 
-def kuznetsov_c1(A, B, C):
+def kuznetsov_c1(A, Bf, Cf, q=None):
     """c1 = g21 / 2 for x' = A x + B(x,x)/2 + C(x,x,x)/6 (Kuznetsov Sec. 3.5 / 8.7):
     g21 = <p,C(q,q,qb)> - 2<p,B(q,A^-1 B(q,qb))> + <p,B(qb,(2 i w - A)^-1 B(q,q))>,
-    |q| = 1, <p, q> = 1; Re c1 / omega = l1."""
+    A q = i w q (|q| = 1 unless q is given), <p, q> = 1; Re c1 / omega = l1.
+    Bf, Cf: bilinear / trilinear callables."""
     ev, R = np.linalg.eig(A)
-    i = int(np.argmax(ev.imag))
-    omega, q = ev[i].imag, R[:, i] / np.linalg.norm(R[:, i])
+    upper = np.flatnonzero(ev.imag > 0)
+    i = upper[np.argmin(np.abs(ev.real[upper]))]    # the critical root on the imaginary axis
+    omega = ev[i].imag
+    q = R[:, i] / np.linalg.norm(R[:, i]) if q is None else q
     evT, RT = np.linalg.eig(A.T)
     p = RT[:, int(np.argmin(np.abs(evT + 1j * omega)))]
     p = p / np.conj(np.vdot(p, q))
-    Bf = lambda x, y: np.einsum("ijk,j,k->i", B, x, y)             # noqa: E731
-    Cf = lambda x, y, z: np.einsum("ijkl,j,k,l->i", C, x, y, z)     # noqa: E731
     n = len(A)
     g21 = (np.vdot(p, Cf(q, q, q.conj()))
            - 2 * np.vdot(p, Bf(q, np.linalg.solve(A, Bf(q, q.conj()))))
@@ -106,16 +107,29 @@ def kuznetsov_c1(A, B, C):
     return g21 / 2, omega
 
 
+def hopf_matrix(rng, n, omega=1.3):
+    """Random real (n, n) matrix with eigenvalues +-i omega and the rest in Re < -0.3."""
+    P = rng.standard_normal((n, n)) + 2 * np.eye(n)
+    J = np.zeros((n, n))
+    J[:2, :2] = [[0.0, -omega], [omega, 0.0]]
+    J[2:, 2:] = models._stable_block(rng, n - 2)
+    return P @ J @ np.linalg.inv(P)
+
+
+def bilinear(T):
+    return lambda x, y: np.einsum("ijk,j,k->i", T, x, y)
+
+
+def trilinear(T):
+    return lambda x, y, z: np.einsum("ijkl,j,k,l->i", T, x, y, z)
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_hopf_matches_kuznetsov(seed):
     """Random 7-D descriptor systems at a Hopf point, F2, F3 as dense non-symmetric tensors."""
     rng = np.random.default_rng(seed)
     n = 7
-    P = rng.standard_normal((n, n)) + 2 * np.eye(n)
-    J = np.zeros((n, n))
-    J[:2, :2] = [[0.0, -1.3], [1.3, 0.0]]
-    J[2:, 2:] = models._stable_block(rng, n - 2)
-    A = P @ J @ np.linalg.inv(P)
+    A = hopf_matrix(rng, n)
     B = models.random_symmetric(rng, n, 2, 1.0)
     C = models.random_symmetric(rng, n, 3, 1.0)
     E = np.eye(n) + 0.4 * rng.standard_normal((n, n))
@@ -126,9 +140,55 @@ def test_hopf_matches_kuznetsov(seed):
     skew = rng.standard_normal((n, n, n))
     T2 = T2 + (skew - np.transpose(skew, (0, 2, 1)))
     nf = hopf_normal_form(E, E @ A, T2, T3, 1.3j)
-    c1, omega = kuznetsov_c1(A, B, C)
+    c1, omega = kuznetsov_c1(A, bilinear(B), trilinear(C))
     assert abs(nf.coefficient - c1) < 1e-8 * abs(c1)
     assert abs(nf.first_lyapunov - c1.real / omega) < 1e-8 * abs(c1)
+
+
+def test_hopf_on_singular_E_matches_reduced_ode():
+    """Index-1 descriptor system (E = blkdiag(E_d, 0), 4 differential + 3 algebraic
+    states, nonlinear algebraic rows): the pencil computation equals Kuznetsov's c1 of
+    the ODE obtained by eliminating the algebraic states to cubic order, evaluated with
+    q = the differential part of our v (so both use the same amplitude coordinate)."""
+    rng = np.random.default_rng(21)
+    nd, na = 4, 3
+    n = nd + na
+    A_t = hopf_matrix(rng, nd, omega=0.8)
+    E_d = np.eye(nd) + 0.4 * rng.standard_normal((nd, nd))
+    Bc, Cc = rng.standard_normal((nd, na)), rng.standard_normal((na, nd))
+    D = -2 * np.eye(na) + 0.4 * rng.standard_normal((na, na))
+    A = E_d @ A_t + Bc @ np.linalg.solve(D, Cc)    # so that the reduced matrix is A_t
+    E = np.zeros((n, n))
+    E[:nd, :nd] = E_d
+    L = np.block([[A, Bc], [Cc, D]])
+    T2 = models.random_symmetric(rng, n, 2, 0.5)
+    T3 = models.random_symmetric(rng, n, 3, 0.5)
+    F2, F3 = bilinear(T2), trilinear(T3)
+    Dinv = np.linalg.inv(D)
+
+    def state(x):
+        """z(x) = Z1 x + Z2(x,x) + Z3(x,x,x) solving the algebraic rows to cubic order."""
+        z1 = np.concatenate([x, -Dinv @ Cc @ x])
+        z2 = np.concatenate([np.zeros(nd), -Dinv @ F2(z1, z1)[nd:]])
+        z3 = np.concatenate([np.zeros(nd), -Dinv @ (2 * F2(z1, z2) + F3(z1, z1, z1))[nd:]])
+        return z1, z2, z3
+
+    def q2(x):   # quadratic form of the reduced right-hand side (times E_d)
+        z1, z2, _ = state(x)
+        return Bc @ z2[nd:] + F2(z1, z1)[:nd]
+
+    def q3(x):
+        z1, z2, z3 = state(x)
+        return Bc @ z3[nd:] + (2 * F2(z1, z2) + F3(z1, z1, z1))[:nd]
+
+    Ei = np.linalg.inv(E_d)
+    Bf = lambda x, y: 2 * Ei @ (q2(x + y) - q2(x - y)) / 4                    # noqa: E731
+    Cf = lambda x, y, z: 6 * Ei @ sum(s * t * q3(x + s * y + t * z)           # noqa: E731
+                                      for s in (1, -1) for t in (1, -1)) / 24
+    nf = hopf_normal_form(E, L, T2, T3, 0.8j)
+    c1, _ = kuznetsov_c1(A_t, Bf, Cf, q=nf.manifold.V[:nd, 0])
+    assert abs(nf.eigenvalue - 0.8j) < 1e-10
+    assert abs(nf.coefficient - c1) < 1e-8 * abs(c1)
 
 
 # ------------------------------------------------------------- 1:2 double Hopf
