@@ -144,9 +144,11 @@ class LinearUVLM:
     Ddot1 : (P, P) [kg]    (maps du_n/dt [m/s^2] to f)
     transport : sparse (W, W)
         ``S1``, the bidiagonal row transport.
-    feedback_left : sparse (W, S), feedback_right : (S, W)
-        Rank-S factors, ``A1 = S1 + feedback_left @ feedback_right``.
-    input_left : sparse (W, S), input_right : (S, P)
+    feedback_left : (W, S), feedback_right : (S, W)
+        Rank-S factors, ``A1 = S1 + feedback_left @ feedback_right``
+        (left: ``E0/dx``, injection into the first wake row; right:
+        ``-E_TE K_Gamma^-1 K3``, shed circulation from the wake state).
+    input_left : (W, S), input_right : (S, P)
         ``B1 = input_left @ input_right`` (only the first wake row is driven).
     n_rows, n_strips : int
     row_length : float [m]
@@ -160,9 +162,9 @@ class LinearUVLM:
     D1: np.ndarray
     Ddot1: np.ndarray
     transport: sp.csr_matrix
-    feedback_left: sp.csr_matrix
+    feedback_left: np.ndarray
     feedback_right: np.ndarray
-    input_left: sp.csr_matrix
+    input_left: np.ndarray
     input_right: np.ndarray
     n_rows: int
     n_strips: int
@@ -200,6 +202,10 @@ class LinearUVLM:
         """(W, 2) int: (row m in 1..N_w, strip j) of every wake state."""
         m, j = np.divmod(np.arange(self.n_states), self.n_strips)
         return np.stack([m + 1, j], axis=1)
+
+    def wake_generator_factors(self) -> tuple[sp.csc_matrix, np.ndarray, np.ndarray]:
+        """``(S1, L, R)`` with ``A1 = S1 + L @ R``: sparse transport and rank-S feedback."""
+        return self.transport.tocsc(), self.feedback_left, self.feedback_right
 
     def scaled(self, speed: float) -> ScaledBlocks:
         """Dimensional blocks ``A_w, B_w, C_w, D_w, Ddot_w`` at ``speed`` [m/s] (Eq. 19)."""
@@ -253,9 +259,9 @@ class LinearUVLM:
         # (sI - U S1 - U L R)^-1 U B1 by Woodbury with J = sI - U S1 (cheap to solve)
         S, P = self.n_strips, self.n_panels
         rhs_b = np.zeros((self.n_states, P), dtype=complex)
-        rhs_b[:S] = U * (self.input_left[:S].toarray() @ self.input_right)
+        rhs_b[:S] = U * (self.input_left[:S] @ self.input_right)
         rhs_l = np.zeros((self.n_states, S), dtype=complex)
-        rhs_l[:S] = U * self.feedback_left[:S].toarray()
+        rhs_l[:S] = U * self.feedback_left[:S]
         Y = self._transport_solve(s, U, rhs_b)
         Z = self._transport_solve(s, U, rhs_l)
         RZ = self.feedback_right @ Z
@@ -358,7 +364,8 @@ def build_linear(lattice: Lattice, wake: WakeSettings, density: float = 1.225,
         K4 = np.zeros((S, P))
         K4[np.arange(S), te] = -1.0
         ops = UVLMOperators(K1=K1, K2=K2, K3=K3, K4=K4, K6_1=S1, K7_1=E0, C_gamma1=c_g1, C_gammadot=c_gdot)
+    left = E0.toarray()
     return LinearUVLM(A1=A1, B1=B1, C1=C1, D1=D1, Ddot1=Ddot1, transport=S1,
-                      feedback_left=E0, feedback_right=right_A, input_left=E0, input_right=right_B,
+                      feedback_left=left, feedback_right=right_A, input_left=left, input_right=right_B,
                       n_rows=nr, n_strips=S, row_length=float(wake.row_length), density=float(density),
                       operators=ops)

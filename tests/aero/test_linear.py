@@ -130,8 +130,9 @@ def test_structure_factors_and_woodbury_frf():
     lat = _rect(True)
     lin = build_linear(lat, WakeSettings.from_chords(15, 0.3, C))
     # A1 = S1 + rank-S feedback, B1 = E0 (.) : the exposed factors reproduce the dense blocks
-    np.testing.assert_allclose(lin.transport.toarray() + lin.feedback_left @ lin.feedback_right, lin.A1,
-                               rtol=0, atol=1e-14 * np.abs(lin.A1).max())
+    S1, left, right = lin.wake_generator_factors()
+    np.testing.assert_allclose(S1.toarray() + left @ right, lin.A1, rtol=0, atol=1e-14 * np.abs(lin.A1).max())
+    assert S1.nnz == 2 * lin.n_states - lin.n_strips and left.shape[1] == lin.n_strips  # bidiagonal, rank S
     np.testing.assert_allclose(lin.input_left @ lin.input_right, lin.B1, rtol=0, atol=1e-15 * np.abs(lin.B1).max())
     # Woodbury resolvent vs dense solve of (sI - A_w): rounding only
     om = [0.3, 10.0, 200.0]
