@@ -7,7 +7,7 @@ from aero.kernels import (grid_ring_normalwash, ring_velocity, segment_normalwas
                           semi_infinite_normalwash, semi_infinite_velocity, trailing_legs_velocity)
 
 
-def _quadrature_velocity(p, a, b, n=20001):
+def _quadrature_velocity(p, a, b):
     # independent reference: Gauss-Legendre quadrature of dv = dl x r / (4 pi |r|^3)
     t, w = np.polynomial.legendre.leggauss(200)
     s = 0.5 * (t + 1.0)

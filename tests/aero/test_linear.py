@@ -5,7 +5,7 @@ import pytest
 
 from aero.errors import AeroInputError
 from aero.lattice import Surface, build_lattice, flat_chart
-from aero.linear import LinearUVLM, WakeSettings, build_linear
+from aero.linear import WakeSettings, build_linear
 from aero.steady import solve_steady
 
 C, L = 0.18, 0.75
