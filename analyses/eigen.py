@@ -22,6 +22,7 @@ Residuals are backward errors, reported per solve (:class:`Residuals`).
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -41,6 +42,10 @@ class Residuals:
     left : max_j ||w_j^H L - lam_j w_j^H E|| / ((||L|| + |lam_j| ||E||) ||w_j||)
     biorth : max_ij |w_i^H E v_j - delta_ij| / (||w_i|| ||E|| ||v_j||)
     biorth_abs : max_ij |w_i^H E v_j - delta_ij|
+
+    Vector norms are 2-norms; matrix norms are Frobenius norms (cheap for the
+    large full-order pencils, and an upper bound of the 2-norm, so the
+    relative residuals are never overstated by more than sqrt(n)).
     """
 
     right: float
@@ -76,7 +81,7 @@ def residuals(E: np.ndarray, L: np.ndarray, lam: np.ndarray, V: np.ndarray, W: n
     lam = np.asarray(lam)
     if lam.size == 0:
         return Residuals(0.0, 0.0, 0.0, 0.0)
-    nL, nE = np.linalg.norm(L, 2), np.linalg.norm(E, 2)
+    nL, nE = np.linalg.norm(L), np.linalg.norm(E)
     EV = E @ V
     scale = nL + np.abs(lam) * nE
     r = np.linalg.norm(L @ V - EV * lam, axis=0) / (scale * np.linalg.norm(V, axis=0))
@@ -120,7 +125,11 @@ def biorthonormalize(E: np.ndarray, lam: np.ndarray, V: np.ndarray, W: np.ndarra
                 raise AnalysisInputError(f"eigenvalue {lam[idx[0]]} has w^H E v = 0 (infinite or defective)")
             W[:, idx] = W[:, idx] / np.conj(S[0, 0])
         else:
-            W[:, idx] = np.linalg.solve(S, W[:, idx].conj().T).conj().T
+            try:
+                W[:, idx] = np.linalg.solve(S, W[:, idx].conj().T).conj().T
+            except np.linalg.LinAlgError:
+                raise AnalysisInputError(f"eigenvalue cluster near {lam[idx[0]]} is defective: "
+                                         "W^H E V = I is not attainable") from None
     return V, W
 
 
@@ -141,13 +150,20 @@ def eig_dense(E: np.ndarray, L: np.ndarray, *, select=None, method: str = "auto"
     select : optional callable lam (k,) -> boolean mask or index array; only the
         selected pairs are normalized and returned (residuals on them only).
     method : 'standard' (eig of E^-1 L, left vectors mapped back by E^-H),
-        'qz' (generalized QZ) or 'auto' (standard when cond(E) < 1e8).
+        'qz' (generalized QZ) or 'auto' (standard when the LAPACK 1-norm
+        condition estimate of E is below 1e8).
     """
     E, L = _check_pencil(E, L)
-    if method == "auto":
-        method = "standard" if np.linalg.cond(E) < 1e8 else "qz"
+    if method in ("auto", "standard"):
+        with warnings.catch_warnings():
+            # a singular E is legitimate (algebraic constraints): 'auto' then switches to QZ
+            warnings.simplefilter("ignore", sla.LinAlgWarning)
+            lu = sla.lu_factor(E, check_finite=False)
+        if method == "auto":
+            gecon = sla.get_lapack_funcs("gecon", (lu[0],))
+            rcond, _ = gecon(lu[0], np.linalg.norm(E, 1), norm="1")
+            method = "standard" if rcond > 1e-8 else "qz"
     if method == "standard":
-        lu = sla.lu_factor(E)
         A = sla.lu_solve(lu, L)
         lam, Y, V = sla.eig(A, left=True, right=True)
         W = None
@@ -207,12 +223,21 @@ class TargetedSolver:
         self._Bq = Q.conj().T @ (p.B1 @ p.Nq1)  # (n_w, n_q)
         self._Bv = Q.conj().T @ (p.B1 @ p.Nv)   # (n_w, n_q)
         self._Ct_h = self._Ct.conj().T
+        self._cache_U, self._work, self._diag = None, None, None
 
-    def _res(self, lam, U, X):
-        # R X = (lam I - U S)^-1 X, triangular
+    def _res(self, lam, U, X, trans="N"):
+        # R X = (lam I - U S)^-1 X (trans='C': (lam I - U S)^-H X), triangular. The matrix
+        # -U S is kept per speed and only its diagonal is shifted, so no n_w x n_w array is
+        # rebuilt per evaluation.
         if X.shape[0] == 0:
             return X
-        return sla.solve_triangular(lam * np.eye(self._S.shape[0]) - U * self._S, X)
+        if self._cache_U != U:
+            self._work = -U * self._S
+            self._diag = np.diag(self._work).copy()
+            self._cache_U = U
+        idx = np.diag_indices_from(self._work)
+        self._work[idx] = self._diag + lam
+        return sla.solve_triangular(self._work, X, trans=trans, check_finite=False)
 
     def matrices(self, lam: complex, U: float, eff=None) -> tuple[np.ndarray, np.ndarray]:
         """T(lam) and dT/dlam at speed U, each (n_q, n_q)."""
@@ -231,6 +256,7 @@ class TargetedSolver:
         c = x.copy()
         lam = complex(sigma)
         n = x.size
+        step_prev = np.inf
         for _ in range(maxiter):
             T, dT = self.matrices(lam, U, eff)
             J = np.zeros((n + 1, n + 1), complex)
@@ -238,8 +264,12 @@ class TargetedSolver:
             rhs = -np.concatenate([T @ x, [c.conj() @ x - 1.0]])
             d = np.linalg.solve(J, rhs)
             x, lam = x + d[:n], lam + d[n]
-            if abs(d[n]) <= tol * max(1.0, abs(lam)):
+            step = abs(d[n]) / max(1.0, abs(lam))
+            # converged, or stagnating at the rounding floor of an ill-conditioned eigenvalue
+            # (quadratic convergence has stopped while the step is already tiny)
+            if step <= tol or (step <= 1e-10 and step >= 0.5 * step_prev):
                 return lam, True
+            step_prev = step
         return lam, False
 
     def solve(self, U: float, targets: Sequence[complex], *, tol: float = 1e-14,
@@ -260,6 +290,9 @@ class TargetedSolver:
             v, w = self._vectors(lam, U, eff)
             lams.append(lam); Vs.append(v); Ws.append(w)
         lam = np.array(lams)
+        sep = np.abs(lam[:, None] - lam[None, :]) + np.diag(np.full(lam.size, np.inf))
+        if lam.size > 1 and sep.min() <= 1e-8 * max(1.0, np.abs(lam).max()):
+            raise AnalysisInputError(f"two targets converged to the same eigenvalue at U={U}")
         V, W = np.array(Vs).T, np.array(Ws).T
         pen = assemble(p, U)
         V, W = biorthonormalize(pen.E, lam, V, W)
@@ -274,11 +307,7 @@ class TargetedSolver:
         x, y = Vh[-1].conj(), Uu[:, -1]
         z = U * (self._Q @ self._res(lam, U, (U * self._Bq + lam * self._Bv) @ x))
         v = np.concatenate([x, lam * x, z])
-        if p.n_w:
-            Sh = np.conj(lam) * np.eye(p.n_w) - U * self._S.conj().T
-            wz = U * (self._Q @ sla.solve_triangular(Sh, self._Ct_h @ y, lower=True))
-        else:
-            wz = np.zeros(0, complex)
+        wz = U * (self._Q @ self._res(lam, U, self._Ct_h @ y, trans="C"))
         wq = np.conj(lam) * (Me.conj().T @ y) + Ce.conj().T @ y - U * ((p.B1 @ p.Nv).conj().T @ wz)
         w = np.concatenate([wq, y, wz])
         return v, w

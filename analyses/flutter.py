@@ -17,6 +17,7 @@ from typing import Mapping
 import numpy as np
 
 from analyses.descriptor import Primitives
+from analyses.eigen import TargetedSolver
 from analyses.errors import AnalysisInputError
 from analyses.sensitivity import dlambda_dspeed
 from analyses.tracking import TrackedBranches, _Stepper, march, track_branches
@@ -122,9 +123,14 @@ def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, 
                         right=V[:, 0], left=W[:, 0], dlam_dU=complex(dl[0]), direction=direction)
 
 
-def neutral_points(prims: Primitives, tracked: TrackedBranches, **kw) -> tuple[NeutralPoint, ...]:
-    """All neutral crossings of all tracked branches, ordered by speed."""
-    stepper = _Stepper(prims, tracked.method)
+def neutral_points(prims: Primitives, tracked: TrackedBranches, *,
+                   solver: TargetedSolver | None = None, **kw) -> tuple[NeutralPoint, ...]:
+    """All neutral crossings of all tracked branches, ordered by speed.
+
+    `solver` (method 'targeted') reuses a TargetedSolver; other keywords go to
+    :func:`refine_neutral`.
+    """
+    stepper = _Stepper(prims, tracked.method, solver)
     pts = [refine_neutral(prims, tracked, j, k, stepper=stepper, **kw)
            for j in range(tracked.n_branches) for k, _ in _bracket_indices(tracked, j)]
     return tuple(sorted(pts, key=lambda p: p.speed))
@@ -162,8 +168,10 @@ def flutter_analysis(prims: Primitives, speeds, **track_kw) -> FlutterResult:
 
     Keyword arguments go to :func:`analyses.tracking.track_branches`.
     """
+    if track_kw.get("method") == "targeted" and track_kw.get("solver") is None:
+        track_kw = dict(track_kw, solver=TargetedSolver(prims))  # one Schur form for both stages
     tracked = track_branches(prims, speeds, **track_kw)
-    ref_kw = {k: track_kw[k] for k in ("overlap_min", "max_halvings") if k in track_kw}
+    ref_kw = {k: track_kw[k] for k in ("overlap_min", "max_halvings", "solver") if k in track_kw}
     crossings = neutral_points(prims, tracked, **ref_kw)
     neutral = {}
     for p in crossings:

@@ -93,12 +93,18 @@ def assign(E, V_prev, W_prev, V_new, W_new) -> tuple[np.ndarray, np.ndarray]:
 class _Stepper:
     """Solves for candidate pairs at a speed, dense or targeted, predicted from the previous pairs."""
 
-    def __init__(self, prims: Primitives, method: str, n_near: int = 4):
+    def __init__(self, prims: Primitives, method: str, solver: TargetedSolver | None = None,
+                 n_near: int = 4):
         if method not in ("dense", "targeted"):
             raise AnalysisInputError(f"unknown tracking method {method!r}; use 'dense' or 'targeted'")
+        if solver is not None and solver.prims is not prims:
+            raise AnalysisInputError("solver was built for a different primitive set")
         self.prims, self.method, self.n_near = prims, method, n_near
         self.E = assemble(prims, 0.0).E
-        self.targeted = TargetedSolver(prims) if method == "targeted" else None
+        if method == "targeted":
+            self.targeted = solver if solver is not None else TargetedSolver(prims)
+        else:
+            self.targeted = None
 
     def predict(self, U0, lam, V, W, U1):
         dl = dlambda_dspeed(self.prims, U0, lam, V, W)
@@ -180,7 +186,8 @@ def march(stepper: _Stepper, U0: float, lam, V, W, U1: float, *, overlap_min: fl
 
 def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
                    freq_min: float = 0.0, structural: bool = True, method: str = "dense",
-                   overlap_min: float = 0.8, max_halvings: int = 8) -> TrackedBranches:
+                   overlap_min: float = 0.8, max_halvings: int = 8,
+                   solver: TargetedSolver | None = None) -> TrackedBranches:
     """Track every oscillatory branch over an increasing speed grid.
 
     Parameters
@@ -197,13 +204,15 @@ def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
         structural Schur complement; seeds from the undamped modes of (Ks, Ms)).
     overlap_min : threshold on the matched overlap below which the step is halved.
     max_halvings : refinement depth per grid interval.
+    solver : a TargetedSolver for `prims` to reuse (its Schur form of A1) with
+        method='targeted'; built here when omitted.
     """
     speeds = np.asarray(speeds, dtype=float).ravel()
     if speeds.size < 2 or np.any(np.diff(speeds) <= 0) or not np.all(np.isfinite(speeds)):
         raise AnalysisInputError("speeds must be a finite, strictly increasing grid of at least 2 values")
     if not 0.0 < overlap_min < 1.0:
         raise AnalysisInputError(f"overlap_min must lie in (0, 1), got {overlap_min}")
-    stepper = _Stepper(prims, method)
+    stepper = _Stepper(prims, method, solver)
     seed = _seed(stepper, speeds[0], n_branches, freq_min, structural)
     lam, V, W = seed.eigenvalues, seed.right, seed.left
     rec = [(speeds[0], lam, V, W, np.ones(lam.size), seed.residuals, False)]

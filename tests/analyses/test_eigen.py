@@ -92,3 +92,18 @@ def test_targeted_without_wake_and_bad_input():
     assert np.max(np.abs(t.eigenvalues - d.eigenvalues)) <= 1e-12
     with pytest.raises(AnalysisInputError, match="must be equal square"):
         eig_dense(np.eye(3), np.eye(4))
+
+
+def test_singular_E_uses_qz_and_drops_infinite_eigenvalues():
+    # E = diag(1, 1, 0): one algebraic constraint, two finite eigenvalues; 'auto' must
+    # detect the singular E (LAPACK condition estimate) and use QZ
+    rng = np.random.default_rng(4)
+    L = rng.standard_normal((3, 3))
+    E = np.diag([1.0, 1.0, 0.0])
+    r = eig_dense(E, L)
+    assert len(r) == 2
+    # independent: finite eigenvalues are those of the Schur complement of the constraint
+    S = L[:2, :2] - np.outer(L[:2, 2], L[2, :2]) / L[2, 2]
+    ref = np.linalg.eigvals(S)
+    assert np.max(np.min(np.abs(r.eigenvalues[:, None] - ref[None, :]), axis=1)) <= 1e-12
+    assert r.residuals.right < 1e-13 and r.residuals.biorth < 1e-12
