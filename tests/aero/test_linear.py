@@ -172,3 +172,24 @@ def test_constructor_checks_block_shapes():
     lin = build_linear(_rect(True, 2, 2), WakeSettings(3, 0.05))
     with pytest.raises(AeroInputError, match="C1 must have shape"):
         replace(lin, C1=lin.C1[:, :-1])
+
+
+def test_pressure_rate_block_tends_to_theodorsen_apparent_mass():
+    # As s -> oo, G_a(s) = s Ddot_w + D_w + O(1/s) (Eq. 75), and Theodorsen's plunge lift is
+    # pi rho b^2 dw/dt + 2 pi rho U b C(k) w with |C| bounded: the s-coefficient per unit span
+    # of a 2-D section is the apparent mass pi rho b^2 (Bisplinghoff-Ashley-Halfman Ch. 5).
+    # Mid-span of an AR-200 wing with the shed row a quarter panel long: the error is first
+    # order in the chordwise panel size (measured 22 %, 11 %, 6 % for 8, 16, 32 panels), so
+    # assert the observed order and that the Richardson extrapolation is within 1 %.
+    c, rho, aspect, nv = 1.0, 1.0, 200.0, 8
+    ratios = []
+    for nu in (8, 16, 32):
+        lat = build_lattice([Surface(flat_chart([0, 0, 0], [0, aspect * c / 2, 0], c), nu, nv)], mirror=True)
+        lin = build_linear(lat, WakeSettings.from_chords(4, 0.25 / nu, c), density=rho)
+        f = lin.Ddot1 @ np.ones(lat.n_panels)
+        per_span = np.bincount(lat.strip_of_panel, weights=f)[0] / (aspect * c / 2 / nv)
+        ratios.append(per_span / (np.pi * rho * (c / 2) ** 2))
+    e = np.array(ratios) - 1
+    order = np.log2(e[1] / e[2])
+    assert 0.8 < order < 1.2
+    assert abs(2 * ratios[2] - ratios[1] - 1) < 0.01
