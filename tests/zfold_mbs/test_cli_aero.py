@@ -16,7 +16,9 @@ BASELINE = MODELS / "zfold_baseline.toml"
 
 
 def _folded_card(tmp_path, fold_deg):
-    text = BASELINE.read_text().replace("fold_deg = 0.0", f"fold_deg = {fold_deg}")
+    text = BASELINE.read_text()
+    assert text.count("fold_deg = 0.0") == 1, "baseline card layout changed: update this helper"
+    text = text.replace("fold_deg = 0.0", f"fold_deg = {fold_deg}")
     path = tmp_path / "folded.toml"
     path.write_text(text)
     return path
@@ -26,6 +28,7 @@ def test_zfold_geometry_is_the_analytic_fold(tmp_path):
     # Z-fold (hinge signs +1, -1): component 2 turned up by phi, component 3 parallel to 1
     phi = np.deg2rad(30.0)
     card = load_card(_folded_card(tmp_path, 30.0))
+    assert card.configuration.fold_deg == 30.0
     s = component_surfaces(card)
     np.testing.assert_allclose([c.fold_angle for c in s], [0.0, phi, 0.0], atol=1e-15)
     np.testing.assert_allclose(s[2].root, [0.0, 0.75 * (1 + np.cos(phi)), 0.75 * np.sin(phi)], atol=1e-15)
