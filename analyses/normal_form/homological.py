@@ -34,6 +34,7 @@ is its complex conjugate, so K is real on conjugate-symmetric zeta.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -50,6 +51,9 @@ from analyses.normal_form.polynomial import (Monomial, Poly, derivative_along, m
 # meaningless); the default sits far above rounding (~1e-15) and far below any
 # detuning a user would call non-resonant.
 RESONANCE_TOL = 1e-8
+# Reciprocal condition number below which a bordered homological matrix is
+# singular to working precision (then K_m would carry no correct digits).
+SINGULAR_RCOND = 1e-13
 
 
 @dataclass(frozen=True)
@@ -181,7 +185,8 @@ def cubic_parameterization(E, L, F2: SymmetricMultilinear, F3: SymmetricMultilin
                 if abs(mu - lam[j]) < resonance_tol * scale:
                     raise AnalysisInputError(
                         f"monomial {m} is resonant with eigenvalue {j} (|m.lam - lam_j| = "
-                        f"{abs(mu - lam[j]):.2e}) but not kept; choose a resonance policy keeping it")
+                        f"{abs(mu - lam[j]):.2e}) but not kept; choose a resonance policy "
+                        "keeping it")
             h = H.get(m, np.zeros(len(E), complex))
             Kd[m], nR = _bordered_solve(E, L, mu, V[:, R], W[:, R], h, m)
             if R:
@@ -204,14 +209,18 @@ def _bordered_solve(E, L, mu, VR, WR, h, m):
         s = np.linalg.norm(A, 1) / max(np.linalg.norm(E @ VR, 1), 1e-300)
         M = np.block([[A, -s * (E @ VR)], [s * (WR.conj().T @ E), np.zeros((r, r))]])
         rhs = np.concatenate([-h, np.zeros(r)])
-    try:
-        lu, piv = sla.lu_factor(M, check_finite=True)
-    except ValueError as exc:
-        raise AnalysisInputError(f"homological matrix at monomial {m} is not finite") from exc
-    diag = np.abs(np.diag(lu))
-    if diag.min() <= 1e-14 * diag.max():
-        raise AnalysisInputError(f"homological matrix at monomial {m} is singular: m.lam = {mu:.6g} "
-                                 "is an eigenvalue of the pencil outside the critical set")
+    if not np.all(np.isfinite(M)) or not np.all(np.isfinite(rhs)):
+        raise AnalysisInputError(f"homological system at monomial {m} is not finite")
+    with warnings.catch_warnings():   # an exactly singular factor is reported below
+        warnings.simplefilter("ignore", sla.LinAlgWarning)
+        lu, piv = sla.lu_factor(M, check_finite=False)
+    gecon = sla.get_lapack_funcs("gecon", (lu,))
+    rcond, _ = gecon(lu, np.linalg.norm(M, 1))
+    if rcond < SINGULAR_RCOND:
+        raise AnalysisInputError(f"homological matrix at monomial {m} is singular "
+                                 f"(rcond {rcond:.1e}): "
+                                 f"m.lam = {mu:.6g} is an eigenvalue of the pencil outside the "
+                                 "critical set")
     sol = sla.lu_solve((lu, piv), rhs)
     n = len(h)
     return sol[:n], (s * sol[n:] if r else np.zeros(0, complex))

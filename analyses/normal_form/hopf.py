@@ -219,7 +219,8 @@ def double_hopf_normal_form(E, L, F2, F3, lam_L, lam_H, resonance: str | None = 
     lamL, vL, wL = hopf_pair(E, L, lam_L, "lam_L", refs[0])
     lamH, vH, wH = hopf_pair(E, L, lam_H, "lam_H", refs[1])
     if abs(lamL - lamH) < 1e-9 * max(1.0, abs(lamL)):
-        raise AnalysisInputError(f"lam_L={lam_L} and lam_H={lam_H} select the same eigenvalue {lamL:.6g}")
+        raise AnalysisInputError(f"lam_L={lam_L} and lam_H={lam_H} select the same eigenvalue "
+                                 f"{lamL:.6g}")
     if resonance == "1:2" and lamH.imag <= lamL.imag:
         raise AnalysisInputError(f"resonance '1:2' needs omega_H > omega_L, got {lamL.imag:.6g}, "
                                  f"{lamH.imag:.6g}")

@@ -99,7 +99,8 @@ def as_multilinear(F, n: int, order: int, name: str) -> SymmetricMultilinear:
         return SymmetricMultilinear(n, order, real_map)
     T = np.asarray(F)
     if T.shape != (n,) * (order + 1):
-        raise AnalysisInputError(f"{name} tensor must have shape {(n,) * (order + 1)}, got {T.shape}")
+        raise AnalysisInputError(f"{name} tensor must have shape {(n,) * (order + 1)}, "
+                                 f"got {T.shape}")
     if np.iscomplexobj(T) and np.any(T.imag != 0):
         raise AnalysisInputError(f"{name} tensor must be real")
     T = np.real(T).astype(float)

@@ -390,7 +390,8 @@ def test_polar_quotient_matches_cartesian():
     wH = 2 * wL + delta
     rL, rH, thL, thH = 0.3, 0.2, 0.4, -1.3
     zL, zH = rL * np.exp(1j * thL), rH * np.exp(1j * thH)
-    dzL = (bL + 1j * wL) * zL + co["c"] * np.conj(zL) * zH + zL * (co["a_LL"] * rL**2 + co["a_LH"] * rH**2)
+    dzL = ((bL + 1j * wL) * zL + co["c"] * np.conj(zL) * zH
+           + zL * (co["a_LL"] * rL**2 + co["a_LH"] * rH**2))
     dzH = (bH + 1j * wH) * zH + co["d"] * zL**2 + zH * (co["a_HL"] * rL**2 + co["a_HH"] * rH**2)
     ref = ((np.conj(zL) * dzL).real / rL, (np.conj(zH) * dzH).real / rH,
            (dzH / zH).imag - 2 * (dzL / zL).imag)
@@ -408,7 +409,8 @@ def test_scaled_field_is_eq44():
     c = nf.coefficients
     lL, lH = nf.scaled_eigenvalues
     zL, zH = 0.7 - 0.2j, -0.4 + 0.9j
-    ref_L = lL * zL + c["c"] * np.conj(zL) * zH + zL * (c["a_LL"] * abs(zL)**2 + c["a_LH"] * abs(zH)**2)
+    ref_L = (lL * zL + c["c"] * np.conj(zL) * zH
+             + zL * (c["a_LL"] * abs(zL)**2 + c["a_LH"] * abs(zH)**2))
     ref_H = lH * zH + c["d"] * zL**2 + zH * (c["a_HL"] * abs(zL)**2 + c["a_HH"] * abs(zH)**2)
     got = nf.N_hat(np.array([zL, np.conj(zL), zH, np.conj(zH)]))
     assert np.allclose(got, [ref_L, np.conj(ref_L), ref_H, np.conj(ref_H)], rtol=1e-12, atol=0)
@@ -431,3 +433,20 @@ def test_multilinear_inputs_agree():
         as_multilinear(lambda x, y: x * y[0], n, 2, "F2")
     with pytest.raises(AnalysisInputError, match="shape"):
         as_multilinear(np.zeros((n, n)), n, 2, "F2")
+
+
+def test_bad_input_raises():
+    """Internal resonance with a noncritical mode, unknown policy, same pair twice, bad scale."""
+    L = np.zeros((4, 4))
+    L[:2, :2] = [[0.0, -1.0], [1.0, 0.0]]
+    L[2:, 2:] = [[0.0, -2.0], [2.0, 0.0]]     # lam = 2i = (2, 0).lam: zeta^2 hits this mode
+    with pytest.raises(AnalysisInputError, match="singular"):
+        hopf_normal_form(np.eye(4), L, None, None, 1j)
+    system = models.one_two_system(COEFFS, 1j, 2j, seed=7)
+    args = (system.E, system.L, system.F2, system.F3)
+    with pytest.raises(AnalysisInputError, match="resonance"):
+        double_hopf_normal_form(*args, 1j, 2j, resonance="2:1")
+    with pytest.raises(AnalysisInputError, match="same eigenvalue"):
+        double_hopf_normal_form(*args, 1j, 1.01j)
+    with pytest.raises(AnalysisInputError, match="rho"):
+        double_hopf_normal_form(*args, 1j, 2j, rho=-1.0)
