@@ -34,13 +34,15 @@ Two paths, chosen by :func:`gramian_factor` (``method="auto"``):
   ``tol * ||B^T B||_2``; the residual norm is exact and cheap because the
   residual is ``W W^T`` with ``W`` of size ``n x k``.
 
-Column compression: the right-hand side factor is compressed first (an
-SVD of B1 keeps the columns with singular value above ``rank_tol`` times
-the largest: B1 has m = control-point columns but rank <= strips; C1^T has
-p = panel columns with fast-decaying singular values). The factor ``Z`` is
-compressed at the end the same way (its singular values are the square
-roots of the gramian eigenvalues), so the discarded part of the gramian is
-below ``rank_tol**2`` relative in the 2-norm.
+Column compression (:func:`compress_columns`): the right-hand side factor
+is compressed first (B1 has m = control-point columns but rank <= strips;
+C1^T has p = panel columns). The ADI factor ``Z`` is compressed at the end
+the same way (its singular values are the square roots of the gramian
+eigenvalues), so the discarded part of the gramian is below
+``rank_tol**2`` relative in the 2-norm (times n for the pivoted-Cholesky
+path used for wide factors). Defaults: ``tol = 1e-10`` (ADI residual),
+``rank_tol = 1e-8`` (gramian eigenvalues below 1e-16 relative dropped), so
+the gramian error is set by the ADI residual, not by the compression.
 """
 from __future__ import annotations
 
@@ -54,7 +56,7 @@ import scipy.sparse.linalg as spla
 
 from aero.errors import AeroInputError
 
-DENSE_MAX_STATES = 500
+DENSE_MAX_STATES = 300
 """Largest state dimension solved densely by ``method="auto"``."""
 
 Method = Literal["auto", "dense", "adi"]
@@ -180,11 +182,19 @@ def shifted_solver(a: np.ndarray | SparsePlusLowRank, p: complex) -> Callable[[n
 
 
 def compress_columns(z: np.ndarray, rank_tol: float) -> np.ndarray:
-    """Column compression ``Z -> Z'`` with ``Z' Z'^T ~ Z Z^T`` (thin SVD).
+    """Column compression ``Z -> Z'`` with ``Z' Z'^T ~ Z Z^T``.
 
-    Keeps the left singular vectors whose singular value exceeds
-    ``rank_tol * s_max``, scaled by the singular values, so the neglected part
-    of ``Z Z^T`` is below ``rank_tol**2 * ||Z Z^T||_2``.
+    Narrow factors (``c <= n/2`` columns): thin SVD, keeping the left singular
+    vectors with singular value above ``rank_tol * s_max`` (scaled by the
+    singular values); the neglected part of ``Z Z^T`` is below
+    ``rank_tol**2 * ||Z Z^T||_2``. Wide factors (ADI with a many-column
+    right-hand side, ``c > n/2``): Gram matrix ``X = Z Z^T`` (one GEMM) and a
+    pivoted Cholesky factorization (LAPACK ``pstrf``) stopped when the
+    largest remaining pivot falls below ``rank_tol**2 * max(diag X)``; the
+    neglected part is then below ``n * rank_tol**2 * ||X||_2`` (trace of the
+    remaining Schur complement). Both are rank revealing; the pivoted
+    Cholesky is several times faster than an SVD or eigen-decomposition of
+    an ``n x n`` matrix (level-3 BLAS throughout) and keeps slightly more columns.
 
     Parameters
     ----------
@@ -194,22 +204,23 @@ def compress_columns(z: np.ndarray, rank_tol: float) -> np.ndarray:
 
     Returns
     -------
-    ndarray, shape (n, c') with c' <= min(n, c); columns ordered by decreasing norm.
+    ndarray, shape (n, c') with c' <= min(n, c).
     """
     n, c = z.shape
     if c == 0:
         return z
-    if c > n:
-        # wide factor (ADI with a many-column right-hand side): the Gram
-        # matrix is smaller than the SVD of z. Its eigenvalues carry an
-        # absolute error ~ eps ||Z Z^T||, i.e. singular values near the
-        # cut-off rank_tol ~ 1e-8 are only a few digits accurate, which only
-        # affects whether columns at the threshold are kept.
-        w, u = sla.eigh(z @ z.T)
-        s = np.sqrt(np.clip(w[::-1], 0.0, None))
-        u = u[:, ::-1]
-    else:
-        u, s, _ = sla.svd(z, full_matrices=False, lapack_driver="gesdd")
+    if 2 * c > n:
+        x = z @ z.T
+        scale = float(np.max(np.diag(x)))
+        if scale <= 0.0:
+            return z[:, :0]
+        fac, piv, rank, info = sla.lapack.dpstrf(x, tol=rank_tol**2 * scale, lower=1)
+        if info < 0:
+            raise AeroInputError(f"pivoted Cholesky failed (LAPACK info {info})")
+        out = np.zeros((n, rank))
+        out[piv - 1] = np.tril(fac)[:, :rank]
+        return out
+    u, s, _ = sla.svd(z, full_matrices=False, lapack_driver="gesdd")
     if s[0] == 0.0:
         return z[:, :0]
     keep = int(np.count_nonzero(s > rank_tol * s[0]))

@@ -259,3 +259,69 @@ def test_bad_input_raises(small):
         frequency_grid(SEMICHORD, -1.0)
     with pytest.raises(AeroInputError, match="right factor"):
         SparsePlusLowRank(sp.identity(4), np.ones((4, 2)), np.ones((1, 4)))
+
+
+# --- the baseline Z-fold surface (Table 2) with the real linear UVLM (aero.linear) ---
+
+@pytest.fixture(scope="module")
+def zfold30():
+    from aero.linear import WakeSettings, build_linear
+    from zfold_mbs.card import load_card
+    from zfold_mbs.geometry import undeformed_lattice
+    from pathlib import Path
+
+    card = load_card(Path(__file__).resolve().parents[2] / "models" / "zfold_baseline.toml")
+    # 3 components 0.75 m x 0.18 m, 8 span x 6 chord panels each, Z fold (+30, -30 deg
+    # relative), mirrored about y = 0; 24 wake rows at 0.30 chord (Table 2)
+    assert (card.grid.span_panels_per_component, card.grid.chord_panels, card.grid.wake_rows) == (8, 6, 24)
+    lattice = undeformed_lattice(card, np.deg2rad(30.0))
+    lin = build_linear(lattice, WakeSettings.from_chords(24, 0.30, 0.18), density=1.225, keep_operators=False)
+    a1 = SparsePlusLowRank(*lin.wake_generator_factors())
+    return lin, a1, balanced_truncation(a1, lin.B1, lin.C1, 10)
+
+
+def test_zfold_transfer_matches_linear_uvlm(zfold30):
+    lin, a1, _ = zfold30
+    omega = np.array([0.0, 3.0, 40.0])
+    g = transfer(a1, lin.B1, lin.C1, lin.D1, lin.Ddot1, 5.0, omega)
+    # independent evaluation in aero.linear (dense resolvent): round-off only
+    ref = lin.frequency_response(omega, 5.0, dense=True)
+    assert np.abs(g - ref).max() < 1e-10 * np.abs(ref).max()
+
+
+def test_zfold_frf_error_falls_with_wake_order(zfold30):
+    lin, a1, bt = zfold30
+    speed = 5.0
+    grid = frequency_grid(SEMICHORD, speed)   # k = 0.01 .. 2, 60 points, trapezoidal in ln k
+    g = transfer(a1, lin.B1, lin.C1, lin.D1, lin.Ddot1, speed, grid.omega)
+    errors = []
+    for r in range(1, 11):
+        # balanced truncation is nested: order r = leading r balanced directions
+        ar, br, cr = project_wake(a1, lin.B1, lin.C1, bt.V[:, :r], bt.W[:, :r])
+        errors.append(frf_error(g, transfer(ar, br, cr, lin.D1, lin.Ddot1, speed, grid.omega), grid.weights))
+    errors = np.array(errors)
+    # measured (panel ports, identity): 3.56 2.25 1.49 1.03 0.78 0.64 0.50 0.40 0.32 0.25 %
+    assert np.all(np.diff(errors) < 0)
+    assert errors[7] < 1.0          # issue 3: below 1 % at r_w = 8
+    # Eq. (29) on a reduced-frequency grid is speed independent: G/U depends on k only
+    g20 = transfer(a1, lin.B1, lin.C1, lin.D1, lin.Ddot1, 20.0, frequency_grid(SEMICHORD, 20.0).omega)
+    ar, br, cr = project_wake(a1, lin.B1, lin.C1, bt.V[:, :8], bt.W[:, :8])
+    g20r = transfer(ar, br, cr, lin.D1, lin.Ddot1, 20.0, frequency_grid(SEMICHORD, 20.0).omega)
+    assert frf_error(g20, g20r, grid.weights) == pytest.approx(errors[7], rel=1e-9)
+
+
+def test_zfold_dc_gain_and_low_rank_gramians(zfold30):
+    lin, a1, bt = zfold30
+    g0 = lin.static_gain(5.0)   # dense D_w - C_w A_w^-1 B_w in aero.linear
+    dc = []
+    for r in (2, 4, 6, 8, 10):
+        ar, br, cr = project_wake(a1, lin.B1, lin.C1, bt.V[:, :r], bt.W[:, :r])
+        gr = transfer(ar, br, cr, lin.D1, lin.Ddot1, 5.0, [0.0])[0]
+        dc.append(np.linalg.norm(gr - g0) / np.linalg.norm(g0))
+    assert np.all(np.diff(dc) < 0) and dc[-1] < 5e-3
+    # the ADI gramians of the 576-state wake against the dense Lyapunov solves
+    assert bt.controllability.method == "adi"
+    dense = balanced_truncation(a1, lin.B1, lin.C1, 10, method="dense")
+    # HSVs from gramians with relative residual 1e-10: agree to ~1e-9
+    assert np.allclose(bt.hsv[:20], dense.hsv[:20], rtol=1e-7, atol=0)
+    assert np.abs(bt.W.T @ bt.V - np.eye(10)).max() < 1e-10
