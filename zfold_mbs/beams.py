@@ -37,7 +37,7 @@ SECTION_TO_NODE = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 #: chordwise-axis rotary inertia as a fraction of the polar inertia (thin plate ~ 0)
 ROTARY_FLOOR = 1.0e-3
 #: default EA = GA = RIGID_FACTOR * max(EI, GJ) / h^2 for cards that omit them
-RIGID_FACTOR = 1.0e4
+RIGID_FACTOR = 1.0e3
 
 
 def beam_section(comp: Component, element_length: float) -> exu.BeamSection:

@@ -196,8 +196,10 @@ def test_frequency_ratio_rule_gives_the_promised_stiffness(baseline):
 
 def test_hinge_mode_of_rigid_outboard_has_the_ratio_frequency(baseline):
     # Make the beams 1e5 x stiffer and the other hinge rigid: the lowest mode is the rigid
-    # outboard part turning on the hinge spring, f = r_J f0 sqrt(J / J_discrete): within the
-    # 0.3 % lumping error of J and the 1e-5 / sqrt(1e5) flexibility of the beams.
+    # outboard part turning on the hinge spring, f = r_J f0 sqrt(J_card / J_discrete) with the
+    # exact lumping excess J_discrete - J_card = n m h^2 L / 6 (see above). Remaining: the
+    # flexibility of the 1e5 x stiffer beams, which lowers f in proportion to 1 / stiffening
+    # (measured -10 %, -1.2 %, -0.13 % at 1e3, 1e4, 1e5): tolerance 0.3 %.
     stiff = tuple(dataclasses.replace(c, ei_out=c.ei_out * 1e5, ei_in=c.ei_in * 1e5, gj=c.gj * 1e5) for c in baseline.components)
     base = dataclasses.replace(baseline, components=stiff)
     k = hinge_stiffnesses(base)
@@ -206,7 +208,9 @@ def test_hinge_mode_of_rigid_outboard_has_the_ratio_frequency(baseline):
         ks[h] = k[h]
         st = build_structure(base.with_hinge_stiffness(ks))
         f = linearize(st).frequencies_hz[0]
-        assert f == pytest.approx(ratio * 4.5, rel=5e-3)
+        J_card = hinge_inertia(base, h)
+        J_discrete = J_card + (2 - h) * 0.35 * (0.75 / 8) ** 2 * 0.75 / 6
+        assert f == pytest.approx(ratio * 4.5 * math.sqrt(J_card / J_discrete), rel=3e-3)
 
 
 def test_cubic_hinge_torque_sign_and_beta(baseline):
