@@ -1,0 +1,24 @@
+"""`zfold check CARD`: validate a model card (exit 0 and a one-line summary, or exit 2)."""
+from __future__ import annotations
+
+import argparse
+
+from zfold_mbs.card import load_card
+
+NAME = "check"
+HELP = "validate a model card"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("card", help="model card (TOML)")
+
+
+def run(args: argparse.Namespace) -> int:
+    card = load_card(args.card)
+    conf = card.configuration
+    print(
+        f"{args.card}: ok ({card.model.name}: {card.n_components} component(s), {len(card.hinges)} hinge(s), "
+        f"offset {conf.offset:g}, fold {conf.fold_deg:g} deg, {card.structural_order} elastic vectors "
+        f"+ {len(card.hinges)} hinge coordinates)"
+    )
+    return 0
