@@ -343,10 +343,9 @@ def test_invariance_residual_is_quartic():
     assert abs(slope - 4.0) < 0.2
 
 
-def test_reconstruction_error_rate():
-    """x_NF(t) = K(zeta(t)) against the full 10-D descriptor system from the same mapped
-    initial state (Eq. 47-48). K is invariant to O(eps^4) and N exact to O(eps^4) on it,
-    so over a fixed horizon the state error is O(eps^4): predicted slope 4 (relative 3)."""
+def reconstruction_errors(eps):
+    """max_t |K(zeta(t)) - x(t)| over t in [0, 4 pi] for zeta(0) = eps zeta0, the full
+    10-D descriptor system started from the same mapped state x(0) = K(zeta(0)) (Eq. 47-48)."""
     lam_L, lam_H = 0.02 + 1j, -0.01 + 2.03j
     system = models.one_two_system(COEFFS, lam_L, lam_H, seed=7)
     nf = double_hopf_normal_form(system.E, system.L, system.F2, system.F3, lam_L, lam_H)
@@ -363,20 +362,26 @@ def test_reconstruction_error_rate():
         return [f[0].real, f[0].imag, f[2].real, f[2].imag]
 
     zeta0 = np.array([0.6 + 0.2j, 0.6 - 0.2j, 0.3 - 0.4j, 0.3 + 0.4j])
-    eps = np.array([0.01, 0.02, 0.04])
     errors = []
     for e in eps:
         z = e * zeta0
-        x0 = nf.K(z).real
-        # tolerances far below the smallest truncation error (~1e-9 at eps = 0.01)
-        sol_x = solve_ivp(full, (0, T), x0, method="DOP853", t_eval=t_eval, rtol=1e-12, atol=1e-17)
+        # tolerances far below the smallest truncation error (~1e-7 at eps = 0.01)
+        sol_x = solve_ivp(full, (0, T), nf.K(z).real, method="DOP853", t_eval=t_eval,
+                          rtol=1e-12, atol=1e-17)
         sol_z = solve_ivp(reduced, (0, T), [z[0].real, z[0].imag, z[2].real, z[2].imag],
                           method="DOP853", t_eval=t_eval, rtol=1e-12, atol=1e-17)
         zL = sol_z.y[0] + 1j * sol_z.y[1]
         zH = sol_z.y[2] + 1j * sol_z.y[3]
         x_nf = nf.K(np.stack([zL, zL.conj(), zH, zH.conj()], axis=-1)).real
         errors.append(np.max(np.abs(x_nf - sol_x.y.T)))
-    slope = np.polyfit(np.log(eps), np.log(errors), 1)[0]
+    return np.array(errors)
+
+
+def test_reconstruction_error_rate():
+    """K is invariant to O(eps^4) and N exact to O(eps^4) on it, so over a fixed horizon
+    the state error is O(eps^4): predicted log-log slope 4 (relative error 3)."""
+    eps = np.array([0.01, 0.02, 0.04])
+    slope = np.polyfit(np.log(eps), np.log(reconstruction_errors(eps)), 1)[0]
     assert abs(slope - 4.0) < 0.3
 
 
