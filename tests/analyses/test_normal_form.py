@@ -455,3 +455,22 @@ def test_bad_input_raises():
         double_hopf_normal_form(*args, 1j, 1.01j)
     with pytest.raises(AnalysisInputError, match="rho"):
         double_hopf_normal_form(*args, 1j, 2j, rho=-1.0)
+
+
+def test_jacobians_match_finite_differences():
+    """DK and DN_hat (used by Floquet, Eq. 52) against central differences; K and N are
+    polynomials in the four independent complex coordinates, so the O(h^2) truncation
+    at h = 1e-5 is ~1e-10 relative; 1e-7 leaves room for rounding (1e-16 / h)."""
+    system = models.one_two_system(COEFFS, 1j, 2j, seed=7)
+    nf = double_hopf_normal_form(system.E, system.L, system.F2, system.F3, 1j, 2j,
+                                 rho=0.3, omega0=1.7)
+    z = np.array([0.4 + 0.1j, 0.4 - 0.1j, -0.2 + 0.3j, -0.2 - 0.3j])
+    h = 1e-5
+    fd_K = np.column_stack([(nf.K(z + h * e) - nf.K(z - h * e)) / (2 * h) for e in np.eye(4)])
+    fd_N = np.column_stack([(nf.N_hat(z + h * e) - nf.N_hat(z - h * e)) / (2 * h)
+                            for e in np.eye(4)])
+    assert np.max(np.abs(nf.manifold.DK(z) - fd_K)) < 1e-7 * np.max(np.abs(fd_K))
+    assert np.max(np.abs(nf.DN_hat(z) - fd_N)) < 1e-7 * np.max(np.abs(fd_N))
+    # K is real on conjugate-symmetric coordinates (conjugate monomials are conjugated)
+    x = nf.reconstruct(z)
+    assert np.max(np.abs(x.imag)) < 1e-14 * np.max(np.abs(x))
