@@ -80,10 +80,11 @@ def _node_coordinates(structure: Structure, x: np.ndarray) -> np.ndarray:
         coords[j : j + 3] = x[j : j + 3]
         ref = Rotation.from_matrix(R).as_rotvec()
         new = Rotation.from_matrix(R @ Rotation.from_rotvec(x[j + 3 : j + 6]).as_matrix()).as_rotvec()
-        # keep the rotation vector on the branch of the reference (no 2 pi jumps)
+        # the same rotation on the branch nearest the reference vector (no 2 pi jumps)
         norm = np.linalg.norm(new)
-        if norm > 0 and np.dot(new, ref) < 0 and np.linalg.norm(ref) > np.pi / 2:
-            new = new - 2 * np.pi * new / norm
+        if norm > 0.0:
+            axis = new / norm
+            new = min((new + 2.0 * np.pi * n * axis for n in (-1, 0, 1)), key=lambda v: np.linalg.norm(v - ref))
         coords[j + 3 : j + 6] = new - ref
     return coords
 
@@ -104,6 +105,9 @@ def set_tangent_state(
     Returns
     -------
     positions : (n, 3) [m]; frames : (n, 3, 3) section frames
+
+    Exudyn's ``configuration`` (default Current) is left at this state; the
+    linearization always uses the Initial (reference) configuration.
     """
     if structure.flavour != "lie":
         raise InputError(f"flavour: set_tangent_state needs the 'lie' node flavour, got {structure.flavour!r}")
