@@ -93,32 +93,40 @@ class CubicParameterization:
         object.__setattr__(self, "_Kmat", np.array([self.K_coeffs.get(m, zero_n) for m in exps]))
         object.__setattr__(self, "_Nmat", np.array([self.N_coeffs.get(m, zero_k) for m in exps]))
 
+    def _zeta(self, zeta, single: bool = False) -> np.ndarray:
+        zeta = np.asarray(zeta, dtype=complex)
+        k = len(self.lam)
+        if zeta.ndim == 0 or zeta.shape[-1] != k or (single and zeta.ndim != 1):
+            shape = f"({k},)" if single else f"(..., {k})"
+            raise AnalysisInputError(f"zeta must have shape {shape}, got {zeta.shape}")
+        return zeta
+
     def coefficient(self, j: int, m: Monomial) -> complex:
         """N_{m,j}: coefficient of zeta^m in the equation of zeta_j (0 if absent)."""
         return complex(self.N_coeffs.get(tuple(m), np.zeros(len(self.lam)))[j])
 
     def K(self, zeta) -> np.ndarray:
         """x = K(zeta): zeta (..., k) complex -> x (..., n) (Eq. 41a)."""
-        return monomial_values(self._exps, np.asarray(zeta, dtype=complex)) @ self._Kmat
+        return monomial_values(self._exps, self._zeta(zeta)) @ self._Kmat
 
     def N(self, zeta) -> np.ndarray:
         """zeta' = N(zeta) [1/s units of zeta]: (..., k) -> (..., k) (Eq. 41a)."""
-        return monomial_values(self._exps, np.asarray(zeta, dtype=complex)) @ self._Nmat
+        return monomial_values(self._exps, self._zeta(zeta)) @ self._Nmat
 
     def DK(self, zeta) -> np.ndarray:
         """Jacobian dK/dzeta (n, k) at zeta (k,)."""
-        return self._Kmat.T @ monomial_gradients(self._exps, np.asarray(zeta, dtype=complex))
+        return self._Kmat.T @ monomial_gradients(self._exps, self._zeta(zeta, single=True))
 
     def DN(self, zeta) -> np.ndarray:
         """Jacobian dN/dzeta (k, k) at zeta (k,) (the variational field of Eq. 52)."""
-        return self._Nmat.T @ monomial_gradients(self._exps, np.asarray(zeta, dtype=complex))
+        return self._Nmat.T @ monomial_gradients(self._exps, self._zeta(zeta, single=True))
 
     def invariance_residual(self, zeta) -> np.ndarray:
         """E DK(zeta) N(zeta) - L K - F2(K, K) - F3(K, K, K) (Eq. 41b), (n,) for zeta (k,).
 
         O(|zeta|^4) by construction.
         """
-        zeta = np.asarray(zeta, dtype=complex)
+        zeta = self._zeta(zeta, single=True)
         x = self.K(zeta)
         return (self.E @ (self.DK(zeta) @ self.N(zeta)) - self.L @ x
                 - self.F2(x, x) - self.F3(x, x, x))
