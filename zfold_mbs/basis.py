@@ -55,7 +55,19 @@ moves as r0 + xi R0[:, 0] + (du_dq + hat(xi R0[:, 0])^T dtheta_dq) q.
 ``poses(q)`` sets Exudyn's coordinates to Phi q through the exact Lie-group
 map and returns the exact station positions and section frames, so any
 linearization built on du_dq, dtheta_dq can be checked by finite differences
-of the nonlinear map.
+of the nonlinear map. ``zfold_mbs.linearize.tangent_residual`` gives the exact
+nonlinear restoring force at such a state (for polynomial stiffness tensors).
+
+Usage::
+
+    model = structural_model(load_card("models/zfold_baseline.toml").with_configuration(fold_deg=30))
+    model.M_s, model.K_s, model.C_s, model.labels, model.du_dq, model.poses(q)
+
+Accuracy (baseline card, measured in tests/zfold_mbs/test_basis.py): the
+11-coordinate basis reproduces the first mode of each family within 0.5 %,
+but not the 2nd and 3rd chain bending modes (+15 %, +47..71 %): one
+out-of-plane vector per component cannot carry them. ``vectors_per_family = 2``
+brings the lowest five within 0.9 %.
 """
 from __future__ import annotations
 
