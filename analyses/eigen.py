@@ -206,6 +206,16 @@ class TargetedSolver:
     speed), so every evaluation of T(lam) costs one triangular solve with n_q
     right-hand sides instead of a factorization of the full pencil.
 
+    Newton's method on the bordered system [T(lam) x = 0, c^H x = 1] gives
+    (lam, x); the left null vector y of T(lam) follows from an SVD. The
+    descriptor vectors are rebuilt from the block rows of Eq. (21):
+
+        v = [x, lam x, U (lam I - U A1)^-1 B1 (U Nq1 + lam Nv) x]
+        w = [conj(lam) M_e^H y + C_e^H y - U (B1 Nv)^H w_z, y, w_z],
+        w_z = U (lam I - U A1)^-H C1^H y
+
+    and normalized by Eq. (22) (w^H E v equals y^H T'(lam) x before scaling).
+
     Parameters
     ----------
     prims : primitive set (full-order or reduced wake).
@@ -239,28 +249,37 @@ class TargetedSolver:
         self._work[idx] = self._diag + lam
         return sla.solve_triangular(self._work, X, trans=trans, check_finite=False)
 
+    def _T(self, lam, U, eff):
+        Me, Ce, Ke = eff
+        Y1 = self._res(lam, U, U * self._Bq + lam * self._Bv)   # (lam I - U S)^-1 F(lam)
+        return lam**2 * Me + lam * Ce + Ke - U**2 * (self._Ct @ Y1), Y1
+
+    def _dT_times(self, lam, U, eff, Y1, x):
+        # T'(lam) x with single-vector solves: d/dlam[R F] = R (F' - R F) = R (Bv - Y1)
+        Me, Ce, _ = eff
+        return 2 * lam * (Me @ x) + Ce @ x - U**2 * (self._Ct @ self._res(lam, U, self._Bv @ x - Y1 @ x))
+
     def matrices(self, lam: complex, U: float, eff=None) -> tuple[np.ndarray, np.ndarray]:
         """T(lam) and dT/dlam at speed U, each (n_q, n_q)."""
-        Me, Ce, Ke = eff if eff is not None else effective_structure(self.prims, U)
-        F = U * self._Bq + lam * self._Bv
-        Y1 = self._res(lam, U, F)
+        eff = eff if eff is not None else effective_structure(self.prims, U)
+        Me, Ce, _ = eff
+        T, Y1 = self._T(lam, U, eff)
         Y2 = self._res(lam, U, self._Bv - Y1)
-        T = lam**2 * Me + lam * Ce + Ke - U**2 * (self._Ct @ Y1)
-        dT = 2 * lam * Me + Ce - U**2 * (self._Ct @ Y2)
-        return T, dT
+        return T, 2 * lam * Me + Ce - U**2 * (self._Ct @ Y2)
 
     def _newton(self, sigma, U, eff, tol, maxiter):
-        T, _ = self.matrices(sigma, U, eff)
+        lam = complex(sigma)
+        T, Y1 = self._T(lam, U, eff)
         _, _, Vh = np.linalg.svd(T)
         x = Vh[-1].conj()
         c = x.copy()
-        lam = complex(sigma)
         n = x.size
         step_prev = np.inf
-        for _ in range(maxiter):
-            T, dT = self.matrices(lam, U, eff)
+        for it in range(maxiter):
+            if it:
+                T, Y1 = self._T(lam, U, eff)
             J = np.zeros((n + 1, n + 1), complex)
-            J[:n, :n], J[:n, n], J[n, :n] = T, dT @ x, c.conj()
+            J[:n, :n], J[:n, n], J[n, :n] = T, self._dT_times(lam, U, eff, Y1, x), c.conj()
             rhs = -np.concatenate([T @ x, [c.conj() @ x - 1.0]])
             d = np.linalg.solve(J, rhs)
             x, lam = x + d[:n], lam + d[n]
@@ -302,7 +321,7 @@ class TargetedSolver:
         # null vectors of T(lam) from its SVD, then rebuilt descriptor vectors (module docstring)
         p = self.prims
         Me, Ce, Ke = eff
-        T, _ = self.matrices(lam, U, eff)
+        T, _ = self._T(lam, U, eff)
         Uu, _, Vh = np.linalg.svd(T)
         x, y = Vh[-1].conj(), Uu[:, -1]
         z = U * (self._Q @ self._res(lam, U, (U * self._Bq + lam * self._Bv) @ x))

@@ -133,8 +133,10 @@ def _seed(stepper: _Stepper, U0, n_branches, freq_min, structural) -> EigenResul
         om = om[om > freq_min]
         if n_branches is not None:
             om = om[:n_branches]
-        res = stepper.targeted.solve(U0, 1j * om)
-        return res
+        try:
+            return stepper.targeted.solve(U0, 1j * om)
+        except AnalysisInputError:
+            pass  # two seeds fell into one Newton basin: seed once from the dense spectrum
     pen = assemble(p, U0)
     res = eig_dense(pen.E, pen.L, select=lambda lam: lam.imag > freq_min)
     idx = np.arange(len(res))

@@ -107,3 +107,21 @@ def test_singular_E_uses_qz_and_drops_infinite_eigenvalues():
     ref = np.linalg.eigvals(S)
     assert np.max(np.min(np.abs(r.eigenvalues[:, None] - ref[None, :]), axis=1)) <= 1e-12
     assert r.residuals.right < 1e-13 and r.residuals.biorth < 1e-12
+
+
+def test_schur_complement_derivative_matches_central_difference():
+    # T(lam) is analytic in lam: a complex central difference is O(h^2) accurate
+    p = random_primitives(1)
+    ts = TargetedSolver(p)
+    lam, U, h = 0.3 + 2.1j, 1.7, 1e-5
+    T, dT = ts.matrices(lam, U)
+    fd = (ts.matrices(lam + h, U)[0] - ts.matrices(lam - h, U)[0]) / (2 * h)
+    assert np.max(np.abs(dT - fd)) <= 1e-7 * np.abs(dT).max()
+    pen = assemble(p, U)
+    d = eig_dense(pen.E, pen.L, select=lambda l: (l.imag > 0.5) & (l.real > -0.6))
+    assert len(d) >= 4
+    for j in range(len(d)):
+        Tn, _ = ts.matrices(d.eigenvalues[j], U)
+        x = d.right[pen.blocks.slice("q"), j]
+        # the q-part of every descriptor eigenvector is a null vector of T(lam)
+        assert np.linalg.norm(Tn @ x) <= 1e-12 * np.linalg.norm(Tn) * np.linalg.norm(x)
