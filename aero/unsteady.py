@@ -1,0 +1,458 @@
+"""Time-marching UVLM for prescribed surface motion (paper Eq. 13-15, 71; App. C).
+
+The solver holds the bound circulation and the shed wake and advances them
+one step ``dt`` at a time. At step ``n`` (time ``t_n = n dt``; step 0 is an
+impulsive start from rest) the caller places the lattice on the current
+surface (:func:`aero.lattice.lattice_from_stations`) and gives the surface
+velocity ``V`` at the control points and force points; then
+
+1. **Wake transport** (prescribed wake): every wake vertex moves by
+   ``U_inf dt`` and the current trailing-edge ring row becomes vertex row 0
+   (:mod:`aero.wake`). The row spacing is therefore ``dx_w = |U_inf| dt``;
+   the linear model's row spacing ``dx_w`` corresponds to ``dt = dx_w / U``.
+   A free wake (``free_wake=True``) adds ``u_ind dt`` at every vertex
+   (explicit Euler, singular filaments with the kernel cut-off only): a hook,
+   not a validated model.
+2. **No penetration** (Eq. 71, 14a) at the control points,
+   ``K1 Gamma_b = b_n - K_w Gamma_w``, ``b_n = -n . (U_inf - V)``, with bound
+   and wake influence from :mod:`aero.influence` (mirror images included).
+   **Kutta condition**, two schemes:
+
+   * ``"lagged"`` (Katz & Plotkin, Sec. 13.12): the newest wake ring row
+     carries the trailing-edge circulation of the *previous* step; every
+     wake circulation is known before the solve and enters only the
+     right-hand side.
+   * ``"implicit"``: the newest row carries the *current* trailing-edge
+     circulation, ``Gamma_w0 = Gamma_TE(t_n)`` (Eq. 14b with
+     ``K4 Gamma_b + K5 Gamma_w0 = 0``), so its influence joins the matrix.
+     This is the discrete-time counterpart of :mod:`aero.linear`: older rows
+     shift by one ring per step, exactly, where Eq. (73) transports them to
+     first order; the two differ by ``O((omega dt)^2)`` per row.
+
+   Both are first-order accurate in ``dt`` (the shed vorticity sits half a
+   row up- or downstream of its exact position).
+3. **Pressure** (Eq. 15) from the unsteady Bernoulli equation with the
+   circulation-rate and tangential-transport terms (Katz & Plotkin
+   Eq. 13.168 in this lattice's orientation, where
+   ``phi_upper - phi_lower = -Gamma``, :mod:`aero.lattice`)::
+
+       Delta p = p_lower - p_upper = -rho (dGamma/dt + U_m . grad_s Gamma)
+       U_m . grad_s Gamma ~ -(Gamma_p - Gamma_up) U_m . (l_b x n) / A_p   (chordwise)
+                            + (U_m . t_v) / |t_v|^2  dGamma/dj          (spanwise)
+       F_p = A_p Delta p n_p
+
+   ``l_b`` is the bound segment (ring traversal order), so the chordwise
+   term is the Kutta-Joukowski force of the bound vortex of panel ``p``
+   (its net circulation ``Gamma_p - Gamma_up``, zero ahead of the leading
+   edge), valid for swept and folded panels. The spanwise term uses central
+   differences along each surface's strips (one-sided at its edges);
+   ``t_v`` is the force-point spacing vector. The rate term integrates the
+   lattice's own potential jump over the panel: it is step-wise, ``Gamma_up``
+   ahead of the bound segment (the panel's first quarter in ``u``) and
+   ``Gamma_p`` behind it, so the panel sees ``(dGamma_up + 3 dGamma_p) / 4``
+   (``rate_weighting="lumped"``). Katz & Plotkin's ``dGamma_p``
+   (``"ring"``) counts the trailing-edge ring's quarter panel beyond the
+   trailing edge and overstates the apparent mass by ``O(dc / c)`` (about
+   9 % of the heave lift at k = 1 with 8 chordwise panels; 0.5 % with the
+   lumped form). ``dGamma/dt`` is the
+   second-order backward difference (BDF2; first order on the first two
+   steps): a first-order difference would lag the apparent-mass pressure by
+   ``omega dt / 2``. ``U_m = U_inf - V`` at the force points; the
+   wake-induced velocity is added when ``pressure_wake_velocity=True``
+   (zero for a planar wing and wake, second order about the unloaded state
+   in general, costs three extra wake evaluations per step). The
+   bound-induced tangential velocity is not added: on the lattice it is the
+   circulation jump already counted by the transport terms.
+
+Cost control. ``rigid=True`` (the caller promises a fixed geometry; the
+velocities may change) factors the bound matrix once and computes the wake
+influence of all ``wake_rows`` ring slots once (a rigid wing's prescribed
+wake is the same flat sheet every step), leaving a matrix-vector product and
+an LU solve per step. With a deforming surface, ``wake_influence="exact"``
+re-evaluates the whole present wake at every step, and ``"frozen"``
+re-evaluates the newest ``exact_wake_rows`` rows and takes the older rows'
+normal wash from the reference geometry (the lattice given at construction,
+flat wake behind its trailing edge), shifting circulation through those
+slots: the error is of the order of the surface displacement over the
+distance to those rows, small for vibration about the reference.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from scipy import linalg
+
+from aero.errors import AeroInputError
+from aero.influence import bound_influence, grid_influence, wake_grids, wake_influence
+from aero.lattice import Lattice
+from aero.wake import WakeSheet, WakeSnapshot
+
+__all__ = ["UnsteadySettings", "StepResult", "UnsteadyUVLM", "strip_loads"]
+
+_UNIT = np.eye(3)
+
+
+@dataclass(frozen=True)
+class UnsteadySettings:
+    """Inputs of the time-marching solver.
+
+    Parameters
+    ----------
+    freestream : (3,) tuple [m/s]
+        ``U_inf`` in the body frame (``(U, 0, 0)`` per docs/conventions.md).
+    dt : float [s]
+        Time step; wake rows are ``|U_inf| dt`` long.
+    rho : float [kg/m^3]
+        Air density.
+    wake_rows : int
+        Wake ring rows kept per strip (truncation length ``wake_rows |U| dt``).
+    kutta : {"lagged", "implicit"}
+        Kutta scheme (module docstring).
+    rigid : bool
+        Geometry fixed for all steps: influences and LU computed once.
+    wake_influence : {"exact", "frozen"}
+        Wake influence on a deforming surface (module docstring).
+    exact_wake_rows : int
+        Newest rows re-evaluated every step with ``"frozen"``, >= 1.
+    rate : {"bdf2", "bdf1"}
+        Backward difference for ``dGamma/dt``.
+    rate_weighting : {"lumped", "ring"}
+        Potential-jump rate on a panel (module docstring): ``"lumped"``
+        integrates the lattice's own step-wise potential jump over the panel,
+        ``(dGamma_up + 3 dGamma_p) / 4``; ``"ring"`` takes ``dGamma_p``
+        (Katz & Plotkin), whose apparent mass is ``O(dc)`` too large.
+    pressure_wake_velocity : bool
+        Add the wake-induced velocity to ``U_m`` in the pressure.
+    free_wake : bool
+        Convect wake vertices with ``U_inf + u_ind`` (needs ``rigid=False``
+        and ``wake_influence="exact"``).
+    """
+
+    freestream: tuple
+    dt: float
+    rho: float
+    wake_rows: int
+    kutta: Literal["lagged", "implicit"] = "lagged"
+    rigid: bool = False
+    wake_influence: Literal["exact", "frozen"] = "exact"
+    exact_wake_rows: int = 2
+    rate: Literal["bdf2", "bdf1"] = "bdf2"
+    rate_weighting: Literal["lumped", "ring"] = "lumped"
+    pressure_wake_velocity: bool = False
+    free_wake: bool = False
+
+    def __post_init__(self):
+        u = np.asarray(self.freestream, dtype=float)
+        if u.shape != (3,) or not np.all(np.isfinite(u)) or np.linalg.norm(u) <= 0.0:
+            raise AeroInputError(f"freestream must be a finite non-zero 3-vector, got {self.freestream!r}")
+        object.__setattr__(self, "freestream", tuple(float(x) for x in u))
+        if not (np.isfinite(self.dt) and self.dt > 0.0):
+            raise AeroInputError(f"dt must be > 0 (wake spacing |U| dt), got {self.dt!r}")
+        if not (np.isfinite(self.rho) and self.rho > 0.0):
+            raise AeroInputError(f"rho must be > 0, got {self.rho!r}")
+        for key in ("wake_rows", "exact_wake_rows"):
+            val = getattr(self, key)
+            if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 1:
+                raise AeroInputError(f"{key} must be an integer >= 1, got {val!r}")
+        for key, allowed in (("kutta", ("lagged", "implicit")), ("wake_influence", ("exact", "frozen")),
+                             ("rate", ("bdf2", "bdf1")), ("rate_weighting", ("lumped", "ring"))):
+            if getattr(self, key) not in allowed:
+                raise AeroInputError(f"{key} must be one of {allowed}, got {getattr(self, key)!r}")
+        if self.free_wake and (self.rigid or self.wake_influence != "exact"):
+            raise AeroInputError("free_wake needs rigid=False and wake_influence='exact'")
+
+    @property
+    def row_length(self) -> float:
+        """Wake row spacing ``|U_inf| dt`` [m]."""
+        return float(np.linalg.norm(self.freestream) * self.dt)
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """Solution at one time step (real panels only; images mirror them).
+
+    Attributes
+    ----------
+    time : float [s]
+    gamma : (P,) array [m^2/s]
+        Bound ring circulation (negative on a lifting surface, aero.lattice).
+    gamma_rate : (P,) array [m^2/s^2]
+    delta_p : (P,) array [Pa]
+        ``p_lower - p_upper`` (Eq. 15).
+    panel_forces : (P, 3) array [N]
+        ``A_p Delta p n_p``, acting at the force points.
+    total_force : (3,) array [N]
+        Sum over the real panels (with a mirror, the image adds the
+        reflected force: full-span total ``(2 Fx, 0, 2 Fz)``).
+    """
+
+    time: float
+    gamma: np.ndarray
+    gamma_rate: np.ndarray
+    delta_p: np.ndarray
+    panel_forces: np.ndarray
+    total_force: np.ndarray
+
+
+def strip_loads(lattice: Lattice, panel_forces: np.ndarray) -> np.ndarray:
+    """Force per unit span of every spanwise strip [N/m], shape (S, 3).
+
+    The strip width is the length of its leading edge (panel-corner row 0).
+    """
+    forces = np.asarray(panel_forces, dtype=float)
+    if forces.shape != (lattice.n_panels, 3):
+        raise AeroInputError(f"panel_forces must have shape {(lattice.n_panels, 3)}, got {forces.shape}")
+    total = np.zeros((lattice.n_strips, 3))
+    np.add.at(total, lattice.strip_of_panel, forces)
+    width = np.concatenate([np.linalg.norm(np.diff(c[0], axis=0), axis=-1) for c in lattice.corners])
+    return total / width[:, None]
+
+
+def _velocity_influence(points: np.ndarray, grid: np.ndarray, mirror: bool) -> np.ndarray:
+    """(N, nr, nc, 3) velocity of unit rings of a grid (and its image) at points."""
+    n = len(points)
+    return np.stack([grid_influence(points, np.tile(_UNIT[k], (n, 1)), grid, mirror) for k in range(3)],
+                    axis=-1)
+
+
+class UnsteadyUVLM:
+    """Time-marching UVLM (module docstring): call :meth:`step` once per ``dt``.
+
+    Parameters
+    ----------
+    settings : UnsteadySettings
+    lattice : Lattice
+        Geometry at step 0; also the reference for ``rigid`` and ``"frozen"``.
+    """
+
+    def __init__(self, settings: UnsteadySettings, lattice: Lattice):
+        if not isinstance(settings, UnsteadySettings):
+            raise AeroInputError(f"settings must be UnsteadySettings, got {type(settings).__name__}")
+        if not isinstance(lattice, Lattice):
+            raise AeroInputError(f"lattice must be an aero.lattice.Lattice, got {type(lattice).__name__}")
+        self.settings = settings
+        self.reference = lattice
+        self._lattice = lattice
+        self._u = np.asarray(settings.freestream)
+        self._te = lattice.trailing_edge_panels
+        self._up = lattice.upstream_panel
+        self.wake = WakeSheet([nv for _, nv in lattice.shapes], settings.wake_rows)
+        p = lattice.n_panels
+        self.gamma = np.zeros(p)
+        self._gamma_prev = [np.zeros(p), np.zeros(p)]
+        self._wake_gamma = np.zeros((0, lattice.n_strips))
+        self.n_steps = 0
+        self._slots = self._slots2d = None
+        self._lu = {}
+        if settings.rigid or settings.wake_influence == "frozen":
+            d = self._u / np.linalg.norm(self._u)
+            grids = wake_grids(lattice, settings.wake_rows, settings.row_length, direction=d)
+            self._slots = wake_influence(lattice, grids)  # (P, wake_rows, S)
+            self._slots2d = self._slots.reshape(lattice.n_panels, -1)
+
+    @property
+    def time(self) -> float:
+        """Time of the last completed step [s] (step 0 is at t = 0)."""
+        return (self.n_steps - 1) * self.settings.dt
+
+    @property
+    def lattice(self) -> Lattice:
+        """Lattice of the last step."""
+        return self._lattice
+
+    def wake_snapshot(self) -> WakeSnapshot:
+        """Copy of the present wake (real side), for animation."""
+        return self.wake.snapshot(self._wake_gamma)
+
+    def induced_velocity(self, points: np.ndarray) -> np.ndarray:
+        """Velocity [m/s] induced by the bound rings and the wake at ``points`` (N, 3).
+
+        Uses the state of the last step (images included).
+        """
+        points = np.asarray(points, dtype=float)
+        if points.ndim != 2 or points.shape[1] != 3:
+            raise AeroInputError(f"points must have shape (N, 3), got {points.shape}")
+        lat = self._lattice
+        vel = np.zeros((len(points), 3))
+        off = lat.panel_offsets
+        for s, v in enumerate(lat.vertices):
+            g = self.gamma[off[s]:off[s + 1]].reshape(lat.shapes[s])
+            vel += np.einsum("nijk,ij->nk", _velocity_influence(points, v, lat.mirror), g)
+        vel += self._wake_velocity(points)
+        return vel
+
+    def _wake_velocity(self, points: np.ndarray) -> np.ndarray:
+        vel = np.zeros((len(points), 3))
+        if self.wake.n_rows == 0:
+            return vel
+        so = self._lattice.strip_offsets
+        for s, g in enumerate(self.wake.grids()):
+            vel += np.einsum("nijk,ij->nk", _velocity_influence(points, g, self._lattice.mirror),
+                             self._wake_gamma[:, so[s]:so[s + 1]])
+        return vel
+
+    def _check_lattice(self, lat: Lattice) -> None:
+        ref = self.reference
+        if not isinstance(lat, Lattice) or lat.shapes != ref.shapes or lat.mirror != ref.mirror:
+            raise AeroInputError("lattice must have the panel counts and mirror flag of the reference lattice")
+        if self.settings.rigid and lat is not ref:
+            same = np.array_equal(lat.collocation, ref.collocation) and all(
+                np.array_equal(a, b) for a, b in zip(lat.vertices, ref.vertices))
+            if not same:
+                raise AeroInputError("rigid=True but the lattice geometry changed; use rigid=False")
+
+    def _velocities(self, v, name):
+        p = self.reference.n_panels
+        if v is None:
+            return np.zeros((p, 3))
+        v = np.asarray(v, dtype=float)
+        if v.shape != (p, 3) or not np.all(np.isfinite(v)):
+            raise AeroInputError(f"{name} must be a finite ({p}, 3) array, got shape {v.shape}")
+        return v
+
+    def _wake_wash(self, lat: Lattice, n_rows: int, ring_gamma: np.ndarray, implicit_row: bool):
+        """Normal wash of the wake at the control points.
+
+        Returns the (P, S) influence of the newest row (for the implicit
+        Kutta matrix, else None) and the (P,) wash of the rows whose
+        circulation ``ring_gamma`` (n_rows, S) is known (row 0 excluded when
+        ``implicit_row``).
+        """
+        st = self.settings
+        p, n_s = lat.n_panels, lat.n_strips
+        wash = np.zeros(p)
+        if n_rows == 0:
+            return None, wash
+        first = 1 if implicit_row else 0
+        if st.rigid:
+            near, w_near = 0, None
+        elif st.wake_influence == "exact":
+            near = n_rows
+            w_near = wake_influence(lat, self.wake.grids())
+        else:
+            near = min(st.exact_wake_rows, n_rows)
+            w_near = wake_influence(lat, self.wake.grids(near))
+        if near > first:
+            wash += w_near[:, first:near].reshape(p, -1) @ ring_gamma[first:near].ravel()
+        lo = max(near, first)
+        if n_rows > lo:  # cached slots as a strided (P, rows*S) view: no copy per step
+            wash += self._slots2d[:, lo * n_s: n_rows * n_s] @ ring_gamma[lo:n_rows].ravel()
+        w0 = None
+        if implicit_row:
+            w0 = w_near[:, 0] if near > 0 else self._slots[:, 0]
+        return w0, wash
+
+    def _factor(self, lat: Lattice, w0: np.ndarray | None):
+        key = w0 is not None
+        if self.settings.rigid and key in self._lu:
+            return self._lu[key]
+        k = bound_influence(lat)
+        if w0 is not None:
+            k[:, self._te] += w0
+        lu = linalg.lu_factor(k, overwrite_a=True, check_finite=False)
+        if self.settings.rigid:
+            self._lu[key] = lu
+        return lu
+
+    def step(self, lattice: Lattice | None = None, velocities: np.ndarray | None = None,
+             force_point_velocities: np.ndarray | None = None,
+             inflow_normal: np.ndarray | None = None) -> StepResult:
+        """Advance one time step.
+
+        Parameters
+        ----------
+        lattice : Lattice, optional
+            Current geometry (default: that of the previous step).
+        velocities : (P, 3) array [m/s], optional
+            Surface velocity ``V`` at the control points (default zero).
+        force_point_velocities : (P, 3) array [m/s], optional
+            ``V`` at the force points (default: ``velocities``; pass it for
+            rotating or deforming surfaces).
+        inflow_normal : (P,) array [m/s], optional
+            Replaces the boundary condition by a given normal inflow
+            ``u_n = n . (U_inf - V)`` (Eq. 13), ``b_n = -u_n``, e.g. the
+            small-disturbance input of the linear model.
+
+        Returns
+        -------
+        StepResult
+        """
+        st = self.settings
+        lat = self._lattice if lattice is None else lattice
+        self._check_lattice(lat)
+        v_cp = self._velocities(velocities, "velocities")
+        v_fp = v_cp if force_point_velocities is None else self._velocities(
+            force_point_velocities, "force_point_velocities")
+        p = lat.n_panels
+
+        # 1. wake transport: convect with the state of the previous step, then attach the TE
+        if self.n_steps == 0:
+            disp = np.zeros(3)
+        elif st.free_wake:
+            verts = self.wake.vertices()
+            disp = st.dt * (self._u + self.induced_velocity(verts))
+        else:
+            disp = st.dt * self._u
+        self.wake.advance([lat.trailing_edge_vertices(s) for s in range(lat.n_surfaces)], disp)
+        self._lattice = lat
+        n_rows = self.wake.n_rows
+        implicit_row = st.kutta == "implicit" and n_rows >= 1
+        hist = self.wake.history
+        known = hist[: n_rows - 1] if implicit_row else hist[:n_rows]
+
+        # 2. no penetration (Eq. 14a) with the Kutta scheme
+        ring_gamma = np.zeros((n_rows, lat.n_strips))
+        ring_gamma[1 if implicit_row else 0:] = known
+        w0, wash = self._wake_wash(lat, n_rows, ring_gamma, implicit_row)
+        if inflow_normal is None:
+            b = -np.einsum("pk,pk->p", lat.normals, self._u - v_cp)
+        else:
+            un = np.asarray(inflow_normal, dtype=float)
+            if un.shape != (p,) or not np.all(np.isfinite(un)):
+                raise AeroInputError(f"inflow_normal must be a finite ({p},) array, got shape {un.shape}")
+            b = -un
+        gamma = linalg.lu_solve(self._factor(lat, w0), b - wash, check_finite=False)
+        gamma_te = gamma[self._te]
+        if implicit_row:
+            ring_gamma[0] = gamma_te
+        self._wake_gamma = ring_gamma
+        self.wake.push_history(gamma_te)
+
+        # 3. circulation rate (backward differences; step 0 starts from rest)
+        g1, g2 = self._gamma_prev
+        if st.rate == "bdf2" and self.n_steps >= 2:
+            rate = (3.0 * gamma - 4.0 * g1 + g2) / (2.0 * st.dt)
+        else:
+            rate = (gamma - g1) / st.dt
+        self._gamma_prev = [gamma, g1]
+        self.gamma = gamma
+
+        # 4. pressure (Eq. 15) and panel forces
+        u_m = self._u - v_fp
+        if st.pressure_wake_velocity:
+            u_m = u_m + self._wake_velocity(lat.force_points)
+        if st.rate_weighting == "lumped":
+            rate_p = 0.75 * rate + 0.25 * np.where(self._up >= 0, rate[np.maximum(self._up, 0)], 0.0)
+        else:
+            rate_p = rate
+        dp = -st.rho * (rate_p + self._transport(lat, gamma, u_m))
+        forces = (lat.areas * dp)[:, None] * lat.normals
+        self.n_steps += 1
+        return StepResult(time=self.time, gamma=gamma, gamma_rate=rate, delta_p=dp,
+                          panel_forces=forces, total_force=forces.sum(axis=0))
+
+    def _transport(self, lat: Lattice, gamma: np.ndarray, u_m: np.ndarray) -> np.ndarray:
+        """``U_m . grad_s Gamma`` per panel (P,), chordwise and spanwise parts."""
+        up = np.where(self._up >= 0, gamma[np.maximum(self._up, 0)], 0.0)
+        lxn = np.cross(lat.bound_vectors, lat.normals)
+        out = -(gamma - up) * np.einsum("pk,pk->p", u_m, lxn) / lat.areas
+        for s, (nu, nv) in enumerate(lat.shapes):
+            if nv < 2:
+                continue
+            idx = lat.panel_index(s)
+            dg = np.gradient(gamma[idx], axis=1)
+            t = np.gradient(lat.force_points[idx], axis=1)
+            out[idx] += dg * np.einsum("ijk,ijk->ij", u_m[idx], t) / np.einsum("ijk,ijk->ij", t, t)
+        return out

@@ -1,0 +1,401 @@
+"""Time-marching UVLM: Wagner and Theodorsen limits, linear model, consistency.
+
+References: aero.theory (REFERENCE-VALUES.md Sec. 3), the steady lattice
+solve (aero.steady) and the continuous-time linear model (aero.linear).
+
+Test wing: flat rectangle, chord c = 0.3 m, full-span aspect ratio 40 from a
+mirrored half wing (semi-span 20 c). The spanwise stations are stretched
+geometrically (8 strips, 0.66 c wide at the root, 5.9 c at the tip; 16
+strips at 0.53 c give the same section lift to 1e-4); the mid-span section
+of the full wing is the root strip of the half wing. U =
+20 m/s, rho = 1.225 kg/m^3 (dimensional on purpose: a missing speed or
+density factor shows). Wake rows are U dt long and, for the lagged Kutta
+scheme, dt is chosen so that U dt equals the chordwise panel length (the
+last ring's trailing segment then sits a quarter row behind the trailing
+edge, Katz & Plotkin's recommended 0.2-0.3 U dt; shorter rows with the same
+panels are *less* accurate for the same reason).
+"""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from aero.errors import AeroInputError
+from aero.lattice import Surface, build_lattice, lattice_from_stations, place_stations
+from aero.linear import WakeSettings, build_linear
+from aero.steady import solve_steady
+from aero.theory import theodorsen_section_loads, wagner_exact, wagner_jones
+from aero.unsteady import UnsteadySettings, UnsteadyUVLM, strip_loads
+
+CHORD, SPEED, RHO = 0.3, 20.0, 1.225
+B = CHORD / 2.0  # semichord
+
+
+def stretched_chart(semi_span, chord=CHORD, growth=2.5):
+    """Flat chart, u along +x, v along +y with y = L (e^{g v} - 1) / (e^g - 1)."""
+
+    def chart(u, v):
+        u = np.asarray(u, dtype=float)
+        v = np.asarray(v, dtype=float)
+        y = semi_span * np.expm1(growth * v) / np.expm1(growth) if growth > 0 else semi_span * v
+        return np.stack([u * chord, y, np.zeros_like(u)], axis=-1)
+
+    return chart
+
+
+def wing(nc, ns=8, aspect_ratio=40.0, growth=2.5):
+    chart = stretched_chart(aspect_ratio * CHORD / 2.0, growth=growth)
+    return build_lattice([Surface(chart, nc, ns)], mirror=True), chart
+
+
+def harmonic_fit(t, y, omega, period_count, period):
+    """Complex amplitude of exp(i omega t) fitted over the last whole periods (least squares)."""
+    m = t >= t[-1] - period_count * period + 1e-12
+    a = np.column_stack([np.ones(m.sum()), np.cos(omega * t[m]), np.sin(omega * t[m])])
+    coef = np.linalg.lstsq(a, y[m], rcond=None)[0]
+    return coef[1] - 1j * coef[2]
+
+
+# --------------------------------------------------------------------------- Wagner
+
+def wagner_run(nc, s_max=20.0, alpha=0.01):
+    lat, _ = wing(nc)
+    dt = CHORD / nc / SPEED
+    n = int(round(s_max * B / (SPEED * dt))) + 1
+    st = UnsteadySettings(freestream=(SPEED * np.cos(alpha), 0.0, SPEED * np.sin(alpha)), dt=dt, rho=RHO,
+                          wake_rows=n, rigid=True)
+    sol = UnsteadyUVLM(st, lat)
+    e_lift = np.array([-np.sin(alpha), 0.0, np.cos(alpha)])
+    lift = np.array([strip_loads(lat, sol.step().panel_forces)[0] @ e_lift for _ in range(n)])
+    s = np.arange(n) * SPEED * dt / B
+    return s, lift / (2.0 * np.pi * RHO * SPEED**2 * B * alpha)
+
+
+def test_sudden_start_follows_wagner():
+    # Sudden start at alpha = 0.01 rad, 8 chordwise panels, rows of c/8, wake never
+    # truncated (160 rows at s = 20). Tolerance 5 % for s >= 2 (brief; REFERENCE-VALUES
+    # Sec. 3): Jones's fit is itself within 1.1 % of the exact function, AR 40 relieves
+    # the mid-span lift by < 0.5 % at s <= 20, and the lagged shedding puts the newest
+    # vortex c/32 behind the trailing edge (an O(dt) error largest just after the start:
+    # measured 2.4 % at s = 2, 1.2 % at s = 3, < 0.6 % for s >= 5; 3.9 % at s = 2 with
+    # 4 panels, 1.5 % with 16).
+    s, phi = wagner_run(nc=8)
+    late = s >= 2.0 - 1e-9
+    err = phi[late] / wagner_jones(s[late]) - 1.0
+    assert np.max(np.abs(err)) < 0.05
+    # against the exact Wagner function the same bound holds (measured 1.8 % at s = 2)
+    assert np.max(np.abs(phi[late] / wagner_exact(s[late]) - 1.0)) < 0.05
+    # the final approach: at s = 20 within 1 % of Jones (0.933)
+    assert abs(phi[-1] / wagner_jones(20.0) - 1.0) < 0.01
+
+
+def test_wagner_error_shrinks_with_time_step():
+    # Refining panels and rows together (dt = dc / U) shrinks the O(dt) error near the
+    # start: max over 2 <= s <= 6 is 3.9 % (4 panels), 2.4 % (8), 1.5 % (16).
+    errs = []
+    for nc in (4, 8):
+        s, phi = wagner_run(nc=nc, s_max=6.0)
+        late = s >= 2.0 - 1e-9
+        errs.append(np.max(np.abs(phi[late] / wagner_jones(s[late]) - 1.0)))
+    assert errs[1] < 0.75 * errs[0]
+
+
+# --------------------------------------------------------------------------- Theodorsen
+
+def harmonic_run(k, motion, nc, wake_chords=20.0, amp=0.01, kutta="lagged", moving=True,
+                 rate_weighting="lumped", ns=8, growth=2.5):
+    """Section lift amplitude of harmonic heave (z = amp b sin wt) or pitch about c/4.
+
+    ``moving=True`` moves the lattice (deforming path, frozen far wake, 2 exact rows);
+    ``False`` keeps it fixed and passes the surface velocity (small disturbance, rigid).
+    Runs until the wake is full plus two periods, fits the last period.
+    """
+    lat0, chart = wing(nc, ns=ns, growth=growth)
+    dt = CHORD / nc / SPEED
+    omega = k * SPEED / B
+    period = 2.0 * np.pi / omega
+    rows = int(round(wake_chords * nc))
+    n = int(np.ceil((rows * dt + 2.0 * period) / dt))
+    st = UnsteadySettings(freestream=(SPEED, 0.0, 0.0), dt=dt, rho=RHO, wake_rows=rows, rigid=not moving,
+                          wake_influence="frozen", exact_wake_rows=2, kutta=kutta,
+                          rate_weighting=rate_weighting)
+    sol = UnsteadyUVLM(st, lat0)
+    stations = lat0.stations()
+    pivot = np.array([CHORD / 4.0, 0.0, 0.0])
+    t = np.arange(n) * dt
+    lift = np.empty(n)
+    for i, ti in enumerate(t):
+        if motion == "heave":
+            z, zd = amp * B * np.sin(omega * ti), amp * B * omega * np.cos(omega * ti)
+            vel = np.tile([0.0, 0.0, zd], (lat0.n_panels, 1))
+            if moving:
+                placed = [place_stations(s, lambda u, v, z=z: chart(u, v) + [0.0, 0.0, z]) for s in stations]
+                lat = lattice_from_stations(placed, mirror=True)
+                res = sol.step(lat, vel, vel)
+            else:
+                res = sol.step(velocities=vel)
+        else:
+            a, ad = amp * np.sin(omega * ti), amp * omega * np.cos(omega * ti)
+            rot = np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
+            placed = [place_stations(s, lambda u, v, r=rot: (chart(u, v) - pivot) @ r.T + pivot)
+                      for s in stations]
+            lat = lattice_from_stations(placed, mirror=True)
+            spin = np.array([0.0, ad, 0.0])  # nose-up rate about +y
+            res = sol.step(lat, np.cross(spin, lat.collocation - pivot), np.cross(spin, lat.force_points - pivot))
+        lift[i] = strip_loads(sol.lattice, res.panel_forces)[0, 2]
+    got = harmonic_fit(t, lift, omega, 1, period)
+    motion_amp = {"heave": {"heave": -1j * amp * B}, "pitch": {"pitch": -1j * amp}}[motion]
+    ref, _ = theodorsen_section_loads(k, speed=SPEED, semichord=B, rho=RHO, pitch_axis=-0.5, **motion_amp)
+    return got, complex(ref)
+
+
+# Chordwise panels per k: the errors are first order in k dc / b (time step and
+# panel length together), so dc is chosen with k dc / b <= 1/8 (k <= 0.2: 4 panels).
+RESOLUTION = {0.05: 4, 0.1: 4, 0.2: 4, 0.5: 8, 1.0: 16}
+
+
+@pytest.mark.parametrize("motion", ["heave", "pitch"])
+@pytest.mark.parametrize("k", sorted(RESOLUTION))
+def test_harmonic_lift_matches_theodorsen(k, motion):
+    # Moving lattice, wake 20 c long at rows of dc (80 to 320 rows). Tolerance (brief):
+    # 5 % in magnitude, 5 deg in phase. Measured: magnitude +0.02 % to +2.1 %, phase
+    # +0.4 to +1.4 deg (first order in k dc / b; at k = 0.05 the 20 c wake adds ~0.4 %).
+    got, ref = harmonic_run(k, motion, RESOLUTION[k])
+    assert abs(abs(got) / abs(ref) - 1.0) < 0.05
+    assert abs(np.degrees(np.angle(got / ref))) < 5.0
+
+
+def _theodorsen_error(got, ref):
+    return abs(got / ref - 1.0)
+
+
+def test_theodorsen_error_shrinks_with_wake_spacing():
+    # k = 0.5 heave: panels and rows refined together, 4 -> 8 -> 16 per chord, wake 20 c;
+    # complex relative error |L/L_T - 1| = 0.065 -> 0.030 -> 0.015 (first order).
+    errs = [_theodorsen_error(*harmonic_run(0.5, "heave", nc, moving=False)) for nc in (4, 8)]
+    assert errs[1] < 0.7 * errs[0]
+
+
+@pytest.mark.slow
+def test_theodorsen_error_shrinks_with_wake_spacing_refined():
+    errs = [_theodorsen_error(*harmonic_run(0.5, "heave", nc, moving=False)) for nc in (4, 8, 16)]
+    assert errs[2] < 0.7 * errs[1] < 0.7 * 0.7 * errs[0]
+
+
+def test_theodorsen_error_shrinks_with_wake_length():
+    # k = 0.05 heave, 4 panels, rows c/4: a 5 c wake (a twelfth of the 63 c wavelength)
+    # ends in a lumped vortex 5 c behind the wing. Complex error 0.063 (5 c), 0.031
+    # (10 c), 0.014 (20 c), 0.012 (40 c, about the AR 40 span, beyond which the 3-D
+    # wake's far field decays and the remaining error is the rows' dc).
+    errs = [_theodorsen_error(*harmonic_run(0.05, "heave", 4, wake_chords=w, moving=False)) for w in (5, 40)]
+    assert errs[1] < 0.5 * errs[0]
+
+
+# --------------------------------------------------------------------------- linear model
+
+def _linear_case(dx, wake_chords=15.0):
+    chart = stretched_chart(10.0 * CHORD, growth=0.0)  # AR 20, 8 uniform strips
+    lat = build_lattice([Surface(chart, 4, 8)], mirror=True)
+    rows = int(round(wake_chords * CHORD / dx))
+    # the linear model's shed row plus N_w transported rows == the time-marching rows
+    lin = build_linear(lat, WakeSettings(rows - 1, dx), density=RHO)
+    st = UnsteadySettings(freestream=(SPEED, 0.0, 0.0), dt=dx / SPEED, rho=RHO, wake_rows=rows, rigid=True,
+                          kutta="implicit", rate_weighting="ring")
+    return lat, lin, st
+
+
+def _marched_response(lat, st, u_hat, omega):
+    sol = UnsteadyUVLM(st, lat)
+    period = 2.0 * np.pi / omega
+    n = int(np.ceil((st.wake_rows * st.dt + 3.0 * period) / st.dt))
+    t = np.arange(n) * st.dt
+    f = np.array([sol.step(inflow_normal=(u_hat * np.exp(1j * omega * ti)).real).delta_p * lat.areas
+                  for ti in t])
+    return harmonic_fit(t, f, omega, 2, period)
+
+
+@pytest.mark.parametrize("k", [0.05, 0.1, 0.2])
+def test_linear_model_equals_small_amplitude_time_marching(k):
+    # Same lattice (4 x 8, mirrored, AR 20), implicit Kutta and ring-rate pressure as in
+    # aero.linear, rows dx = c/4 = U dt, wake 15 c. The marching is exactly linear in the
+    # inflow (fixed geometry), so the only differences are the row transport (exact shift
+    # vs Eq. 73's first-order upwind: per row O((omega dx/U)^2), accumulated over the
+    # ~1/k semichords of wake that carry the lift deficit) and BDF2 vs s Gamma
+    # (O((omega dt)^2)/3). omega dt = k dx / b <= 0.1 here; measured 0.11 %, 0.34 %,
+    # 0.74 % (total force), below the 1 % asked for.
+    dx = CHORD / 4.0
+    lat, lin, st = _linear_case(dx)
+    omega = k * SPEED / B
+    u_hat = np.full(lat.n_panels, 0.05 + 0.0j)
+    f_lin = lin.frequency_response([omega], SPEED)[0] @ u_hat
+    f_tm = _marched_response(lat, st, u_hat, omega)
+    assert abs(f_tm.sum() / f_lin.sum() - 1.0) < 0.01
+    assert np.max(np.abs(f_tm - f_lin)) < 0.01 * np.max(np.abs(f_lin))
+
+
+def test_linear_model_difference_is_transport_discretization():
+    # Halving dx at k = 0.2 shrinks the discrepancy (7.4e-3 -> 4.4e-3): it is the
+    # discretization of Eq. (73), not a modelling difference.
+    k = 0.2
+    omega = k * SPEED / B
+    diffs = []
+    for dx in (CHORD / 4.0, CHORD / 8.0):
+        lat, lin, st = _linear_case(dx)
+        u_hat = np.full(lat.n_panels, 0.05 + 0.0j)
+        f_lin = lin.frequency_response([omega], SPEED)[0] @ u_hat
+        diffs.append(abs(_marched_response(lat, st, u_hat, omega).sum() / f_lin.sum() - 1.0))
+    assert diffs[1] < 0.75 * diffs[0]
+
+
+@pytest.mark.parametrize("kutta", ["implicit", "lagged"])
+def test_constant_inflow_converges_to_linear_static_gain(kutta):
+    # Both Kutta schemes have the linear model's steady state (every wake row carries
+    # the trailing-edge circulation), so G_a(0) u_n is reached to round-off.
+    lat, lin, st = _linear_case(CHORD / 4.0, wake_chords=3.0)
+    st = replace(st, kutta=kutta)
+    rng = np.random.default_rng(3)
+    u_n = rng.normal(size=lat.n_panels)
+    sol = UnsteadyUVLM(st, lat)
+    for _ in range(400):
+        res = sol.step(inflow_normal=u_n)
+    f_static = lin.static_gain(SPEED) @ u_n
+    assert np.max(np.abs(res.delta_p * lat.areas - f_static)) < 1e-8 * np.max(np.abs(f_static))
+
+
+# --------------------------------------------------------------------------- consistency
+
+def test_steady_state_equals_steady_solve_with_same_wake():
+    # A rigid wing started at alpha relaxes to the steady lattice solution with the same
+    # closed wake (rows along the freestream): circulation and normal force to 1e-9.
+    alpha = np.deg2rad(3.0)
+    lat, _ = wing(4, ns=8, aspect_ratio=8.0, growth=0.0)
+    dt = CHORD / 4 / SPEED
+    u_inf = SPEED * np.array([np.cos(alpha), 0.0, np.sin(alpha)])
+    st = UnsteadySettings(freestream=tuple(u_inf), dt=dt, rho=RHO, wake_rows=12, rigid=True)
+    sol = UnsteadyUVLM(st, lat)
+    for _ in range(600):
+        res = sol.step()
+    ref = solve_steady(lat, alpha, SPEED, RHO, wake_length=12 * SPEED * dt, wake_direction=u_inf)
+    np.testing.assert_allclose(res.gamma, ref.circulation, rtol=1e-9, atol=1e-12 * SPEED * CHORD)
+    np.testing.assert_allclose(res.delta_p * lat.areas, ref.panel_normal_force, rtol=1e-9,
+                               atol=1e-12 * RHO * SPEED**2 * CHORD**2)
+
+
+def _pitching_lattices(lat0, chart, n, amp=0.02, omega=60.0, dt=0.001):
+    pivot = np.array([CHORD / 4.0, 0.0, 0.0])
+    out = []
+    for i in range(n):
+        a, ad = amp * np.sin(omega * i * dt), amp * omega * np.cos(omega * i * dt)
+        rot = np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
+        placed = [place_stations(s, lambda u, v, r=rot: (chart(u, v) - pivot) @ r.T + pivot)
+                  for s in lat0.stations()]
+        lat = lattice_from_stations(placed, mirror=lat0.mirror)
+        spin = np.array([0.0, ad, 0.0])
+        out.append((lat, np.cross(spin, lat.collocation - pivot), np.cross(spin, lat.force_points - pivot)))
+    return out
+
+
+def test_no_penetration_holds_with_moving_geometry_and_free_wake():
+    # After each step the total normal velocity at the control points vanishes:
+    # n . (U - V + u_ind(bound + wake)) = 0, with u_ind from the public induced_velocity
+    # (velocity kernels, not the solve's normal-wash matrices). Round-off level.
+    lat0, chart = wing(3, ns=4, aspect_ratio=6.0, growth=0.0)
+    st = UnsteadySettings(freestream=(SPEED, 0.0, 1.0), dt=0.001, rho=RHO, wake_rows=6, free_wake=True)
+    sol = UnsteadyUVLM(st, lat0)
+    for lat, vc, vf in _pitching_lattices(lat0, chart, 10):
+        sol.step(lat, vc, vf)
+        un = np.einsum("pk,pk->p", lat.normals, np.asarray(st.freestream) - vc + sol.induced_velocity(lat.collocation))
+        assert np.max(np.abs(un)) < 1e-10 * SPEED
+    assert sol.wake.n_rows == 6  # truncated at wake_rows
+
+
+def test_rigid_cache_and_frozen_wake_match_exact_evaluation():
+    # Fixed geometry: the cached (rigid) path equals full re-evaluation to round-off.
+    lat, _ = wing(3, ns=4, aspect_ratio=6.0, growth=0.0)
+    base = dict(freestream=(SPEED, 0.0, 0.5), dt=0.002, rho=RHO, wake_rows=8)
+    rigid = UnsteadyUVLM(UnsteadySettings(rigid=True, **base), lat)
+    exact = UnsteadyUVLM(UnsteadySettings(**base), lat)
+    for i in range(15):
+        vel = np.tile([0.0, 0.0, 0.3 * np.sin(0.4 * i)], (lat.n_panels, 1))
+        a, b = rigid.step(velocities=vel), exact.step(lat, vel)
+        np.testing.assert_allclose(a.panel_forces, b.panel_forces, rtol=1e-11, atol=1e-13)
+
+
+def test_frozen_far_wake_error_is_first_order_in_motion():
+    # Pitching 0.02 rad: rows beyond the 2 newest take their influence from the
+    # reference flat wake. The normal wash of a planar sheet is even in the normal
+    # offset of the field point, so the force error relative to the force is second
+    # order in the motion: halving the amplitude quarters it (measured 0.250).
+    lat0, chart = wing(3, ns=4, aspect_ratio=6.0, growth=0.0)
+    base = dict(freestream=(SPEED, 0.0, 0.0), dt=0.001, rho=RHO, wake_rows=10)
+    rel = []
+    for amp in (0.02, 0.01):
+        frozen = UnsteadyUVLM(UnsteadySettings(wake_influence="frozen", exact_wake_rows=2, **base), lat0)
+        exact = UnsteadyUVLM(UnsteadySettings(**base), lat0)
+        diff = scale = 0.0
+        for lat, vc, vf in _pitching_lattices(lat0, chart, 30, amp=amp):
+            a, b = frozen.step(lat, vc, vf), exact.step(lat, vc, vf)
+            diff = max(diff, np.max(np.abs(a.total_force - b.total_force)))
+            scale = max(scale, np.max(np.abs(b.total_force)))
+        rel.append(diff / scale)
+    assert rel[0] < 1e-3
+    assert abs(rel[1] / rel[0] - 0.25) < 0.03
+
+
+def test_mirror_equals_full_span_lattice():
+    # Moving (pitching) mirrored half wing vs the explicit full-span wing, exact wake:
+    # strip forces of the real half and total force (image: (2 Fx, 0, 2 Fz)) to 1e-10.
+    half_span, nc, ns = 0.6, 3, 4
+    half, chart = wing(nc, ns=ns, aspect_ratio=2 * half_span / CHORD, growth=0.0)
+
+    def full_chart(u, v):
+        x = chart(u, v)
+        return x * [1.0, 2.0, 1.0] - [0.0, half_span, 0.0]
+
+    full = build_lattice([Surface(full_chart, nc, 2 * ns)], mirror=False)
+    base = dict(freestream=(SPEED, 0.0, 0.8), dt=0.001, rho=RHO, wake_rows=7)
+    s_half = UnsteadyUVLM(UnsteadySettings(**base), half)
+    s_full = UnsteadyUVLM(UnsteadySettings(**base), full)
+    for (lh, vch, vfh), (lf, vcf, vff) in zip(_pitching_lattices(half, chart, 12),
+                                              _pitching_lattices(full, full_chart, 12)):
+        rh, rf = s_half.step(lh, vch, vfh), s_full.step(lf, vcf, vff)
+        sh = strip_loads(lh, rh.panel_forces)
+        sf = strip_loads(lf, rf.panel_forces)[ns:]
+        np.testing.assert_allclose(sh, sf, rtol=1e-10, atol=1e-10 * np.max(np.abs(sf)))
+        tot = rf.total_force
+        np.testing.assert_allclose(2 * rh.total_force * [1, 0, 1], tot, rtol=1e-10, atol=1e-10 * np.max(np.abs(tot)))
+
+
+# --------------------------------------------------------------------------- bad input
+
+@pytest.mark.parametrize("kw, match", [
+    ({"dt": 0.0}, "dt"),
+    ({"dt": -1e-3}, "dt"),
+    ({"freestream": (np.nan, 0.0, 0.0)}, "freestream"),
+    ({"freestream": (0.0, 0.0, 0.0)}, "freestream"),
+    ({"wake_rows": 0}, "wake_rows"),
+    ({"rho": 0.0}, "rho"),
+    ({"kutta": "both"}, "kutta"),
+    ({"free_wake": True, "rigid": True}, "free_wake"),
+])
+def test_bad_settings_raise(kw, match):
+    base = dict(freestream=(SPEED, 0.0, 0.0), dt=1e-3, rho=RHO, wake_rows=4)
+    with pytest.raises(AeroInputError, match=match):
+        UnsteadySettings(**{**base, **kw})
+
+
+def test_bad_step_input_raises():
+    lat, chart = wing(2, ns=2, aspect_ratio=4.0, growth=0.0)
+    sol = UnsteadyUVLM(UnsteadySettings(freestream=(SPEED, 0.0, 0.0), dt=1e-3, rho=RHO, wake_rows=3,
+                                        rigid=True), lat)
+    with pytest.raises(AeroInputError, match="velocities"):
+        sol.step(velocities=np.zeros((3, 3)))
+    with pytest.raises(AeroInputError, match="velocities"):
+        sol.step(velocities=np.full((lat.n_panels, 3), np.nan))
+    moved = lattice_from_stations([place_stations(s, lambda u, v: chart(u, v) + [0, 0, 0.01])
+                                   for s in lat.stations()], mirror=True)
+    with pytest.raises(AeroInputError, match="rigid"):
+        sol.step(moved)
+    other, _ = wing(3, ns=2, aspect_ratio=4.0, growth=0.0)
+    with pytest.raises(AeroInputError, match="panel counts"):
+        sol.step(other)
