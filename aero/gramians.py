@@ -59,6 +59,9 @@ from aero.errors import AeroInputError
 DENSE_MAX_STATES = 300
 """Largest state dimension solved densely by ``method="auto"``."""
 
+RITZ_COLUMNS = 200
+"""Columns of recent ADI blocks on which projection shifts are computed."""
+
 Method = Literal["auto", "dense", "adi"]
 
 
@@ -184,11 +187,11 @@ def shifted_solver(a: np.ndarray | SparsePlusLowRank, p: complex) -> Callable[[n
 def compress_columns(z: np.ndarray, rank_tol: float) -> np.ndarray:
     """Column compression ``Z -> Z'`` with ``Z' Z'^T ~ Z Z^T``.
 
-    Narrow factors (``c <= n/2`` columns): thin SVD, keeping the left singular
+    Narrow factors (``c <= n/4`` columns): thin SVD, keeping the left singular
     vectors with singular value above ``rank_tol * s_max`` (scaled by the
     singular values); the neglected part of ``Z Z^T`` is below
     ``rank_tol**2 * ||Z Z^T||_2``. Wide factors (ADI with a many-column
-    right-hand side, ``c > n/2``): Gram matrix ``X = Z Z^T`` (one GEMM) and a
+    right-hand side, ``c > n/4``): Gram matrix ``X = Z Z^T`` (one GEMM) and a
     pivoted Cholesky factorization (LAPACK ``pstrf``) stopped when the
     largest remaining pivot falls below ``rank_tol**2 * max(diag X)``; the
     neglected part is then below ``n * rank_tol**2 * ||X||_2`` (trace of the
@@ -209,7 +212,7 @@ def compress_columns(z: np.ndarray, rank_tol: float) -> np.ndarray:
     n, c = z.shape
     if c == 0:
         return z
-    if 2 * c > n:
+    if 4 * c > n:
         x = z @ z.T
         scale = float(np.max(np.diag(x)))
         if scale <= 0.0:
@@ -218,7 +221,7 @@ def compress_columns(z: np.ndarray, rank_tol: float) -> np.ndarray:
         if info < 0:
             raise AeroInputError(f"pivoted Cholesky failed (LAPACK info {info})")
         out = np.zeros((n, rank))
-        out[piv - 1] = np.tril(fac)[:, :rank]
+        out[piv - 1] = np.tril(fac[:, :rank])
         return out
     u, s, _ = sla.svd(z, full_matrices=False, lapack_driver="gesdd")
     if s[0] == 0.0:
@@ -322,11 +325,20 @@ def _adi_factor(a, b: np.ndarray, tol: float, rank_tol: float, max_iter: int,
     used: list[complex] = []
     queue: list[complex] = []
     resid = np.linalg.norm(w.T @ w, 2) / b_norm
-    basis = b
     it = 0
     while resid > tol and it < max_iter:
         if not queue:
-            queue = _penzl_select(_ritz_shifts(a, basis), np.array(used), shifts_per_cycle)
+            # Ritz values on the latest blocks (as many as fit in RITZ_COLUMNS,
+            # at least one): one block alone under-samples the transport
+            # spectrum and repeats near-identical low-frequency shifts
+            # (106 vs 53 steps for the 3072-state reference wake)
+            recent, cols = [], 0
+            for blk in reversed(blocks or [b]):
+                if recent and cols + blk.shape[1] > RITZ_COLUMNS:
+                    break
+                recent.append(blk)
+                cols += blk.shape[1]
+            queue = _penzl_select(_ritz_shifts(a, np.hstack(recent)), np.array(used), shifts_per_cycle)
             if not queue:
                 raise AeroInputError("ADI found no stable shifts: is A1 stable?")
         p = queue.pop(0)
@@ -346,7 +358,6 @@ def _adi_factor(a, b: np.ndarray, tol: float, rank_tol: float, max_iter: int,
             used += [p, np.conj(p)]
             it += 2
         blocks.append(new)
-        basis = new
         resid = np.linalg.norm(w.T @ w, 2) / b_norm
     if resid > tol:
         raise AeroInputError(f"low-rank ADI did not reach tol={tol:g} in {max_iter} steps (residual {resid:.2e})")
@@ -362,7 +373,7 @@ def gramian_factor(
     tol: float = 1e-10,
     rank_tol: float = 1e-8,
     max_iter: int = 400,
-    shifts_per_cycle: int = 6,
+    shifts_per_cycle: int = 10,
 ) -> GramianFactor:
     """Low-rank factor ``Z`` of the solution of ``A X + X A^T + B B^T = 0``.
 

@@ -165,6 +165,29 @@ def balanced_truncation(
         raise AeroInputError(f"order must be a positive integer, got {order!r}")
     zc = gramian_factor(a1, b1, method=method, tol=tol, rank_tol=rank_tol)
     zo = gramian_factor(transpose_of(a1), c1.T, method=method, tol=tol, rank_tol=rank_tol)
+    return balance_factors(a1, b1, c1, zc, zo, order)
+
+
+def balance_factors(a1, b1: np.ndarray, c1: np.ndarray, zc: GramianFactor, zo: GramianFactor,
+                    order: int) -> BalancedWake:
+    """Square-root balancing step of :func:`balanced_truncation` on given factors.
+
+    Parameters
+    ----------
+    a1, b1, c1
+        As in :func:`balanced_truncation`.
+    zc, zo : GramianFactor
+        Controllability factor of ``(A1, B1)`` and observability factor of
+        ``(A1^T, C1^T)``, e.g. from :func:`aero.gramians.gramian_factor`.
+    order : int
+        Retained order.
+    """
+    a1 = as_operator(a1)
+    n = a1.shape[0]
+    if zc.factor.shape[0] != n or zo.factor.shape[0] != n:
+        raise AeroInputError(f"gramian factors must have {n} rows, got {zc.factor.shape[0]} and {zo.factor.shape[0]}")
+    if not isinstance(order, (int, np.integer)) or order < 1:
+        raise AeroInputError(f"order must be a positive integer, got {order!r}")
     u, s, yt = sla.svd(zo.factor.T @ zc.factor, full_matrices=False)
     if order > np.count_nonzero(s > 0):
         raise AeroInputError(f"order={order} exceeds the {np.count_nonzero(s > 0)} resolved Hankel singular values")
