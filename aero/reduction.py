@@ -8,7 +8,8 @@ of Eq. (19) and (75),
 input = control-point normal velocities [m/s] (m ports), output = panel
 normal forces [N] (p ports; a caller may fold in air density and areas).
 
-* :func:`balanced_truncation` -- square-root balanced truncation of the
+* :func:`balanced_truncation` (:func:`reduce_wake` for an
+  ``aero.linear.LinearUVLM``) -- square-root balanced truncation of the
   strictly proper part only (Eq. 26): Petrov-Galerkin bases ``V, W``
   (n x r) with ``W^T V = I_r`` and ``A1r = W^T A1 V, B1r = W^T B1,
   C1r = C1 V`` (Eq. 35). ``D1`` and ``Ddot1`` are never projected.
@@ -199,6 +200,20 @@ def balance_factors(a1, b1: np.ndarray, c1: np.ndarray, zc: GramianFactor, zo: G
     return BalancedWake(V, W, s, a1r, b1r, c1r, zc, zo)
 
 
+def reduce_wake(model, order: int, **options) -> BalancedWake:
+    """Balanced truncation of a linear UVLM (``aero.linear.LinearUVLM``) in structured form.
+
+    Uses ``model.wake_generator_factors()`` (``A1 = S1 + L R``), ``model.B1`` and
+    ``model.C1``; ``options`` go to :func:`balanced_truncation`. ``D1`` and
+    ``Ddot1`` stay with the model in natural coordinates.
+    """
+    for attr in ("wake_generator_factors", "B1", "C1"):
+        if not hasattr(model, attr):
+            raise AeroInputError(f"model has no {attr!r}: expected an aero.linear.LinearUVLM")
+    a1 = SparsePlusLowRank(*model.wake_generator_factors())
+    return balanced_truncation(a1, model.B1, model.C1, order, **options)
+
+
 @dataclass(frozen=True)
 class FrequencyGrid:
     """Frequency grid and weights for Eq. (29).
@@ -384,6 +399,18 @@ def common_basis(
     then ``V_w = V_coll Y_r S_r^-1/2``, ``W_w = W_coll U_r S_r^-1/2``, so
     ``W_w^T V_w = I_r``. For identical samples this returns the single-sample
     balanced basis (up to the sign gauge): the collection is a repeated copy.
+    Samples of one geometry at different speeds give the same basis (their
+    ``V, W`` coincide and the weights differ by a common factor ``U``).
+
+    Choose ``order`` no larger than the per-sample orders ``r_a``: beyond
+    them the pooled collection holds only the small differences between
+    samples, the retained singular values drop sharply and the oblique
+    projection degrades (measured on the test systems: the Eq. 29 error at
+    ``r = 12`` from ``r_a = 8`` samples was 5x that of ``r = 8``). Larger
+    ``r_a`` than ``order`` change little, because of the ``S_a^1/2`` weights.
+    On the Z-fold baseline (fold 27.5 / 30 / 32.5 deg, ``r_a = 8``) the common
+    basis gives Eq. (29) errors within 0.3 % (relative) of each sample's own
+    balanced truncation for ``r = 4 .. 8``.
 
     Parameters
     ----------

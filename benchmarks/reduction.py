@@ -9,8 +9,8 @@ Wakes (issue 3, same grids as benchmarks/aero.py):
               -> 3072 states, 288 panels;
 * goland    - 16 x 16 panels per side, mirrored, 160 rows at c/16 -> 2560 states, 256 panels.
 Gramians by the structured low-rank ADI (aero.gramians, tol 1e-10, rank_tol 1e-8);
-``--dense`` also times the dense Bartels-Stewart path (slow above ~1000 states:
-about 7 s per gramian at n = 1200, growing faster than n^3).
+``--dense`` also times the dense Bartels-Stewart path on wakes up to 1200 states
+(about 7 s per gramian at n = 1200 on one core, growing faster than n^3).
 """
 from __future__ import annotations
 
@@ -50,6 +50,9 @@ GRIDS = {
 }
 
 
+DENSE_LIMIT = 1200  # states; the dense path costs minutes on the 2560/3072-state wakes
+
+
 def timed(fn):
     t0 = time.perf_counter()
     out = fn()
@@ -76,7 +79,9 @@ def main() -> None:
             errs.append(frf_error(g, transfer(ar, br, cr, lin.D1, lin.Ddot1, 10.0, grid.omega), grid.weights))
         print(f"{name:10s} {lin.n_states:6d} {lin.n_panels:6d} {t_p:7.2f} {zc.rank:5d}/{zc.iterations:<3d} {t_q:7.2f}"
               f" {zo.rank:5d}/{zo.iterations:<3d} {t_b:11.2f} {t_p + t_q + t_b:9.2f} {errs[0]:6.3f},{errs[1]:6.3f}")
-        if args.dense:
+        if args.dense and lin.n_states > DENSE_LIMIT:
+            print(f"{'':10s} dense gramians: skipped above {DENSE_LIMIT} states")
+        elif args.dense:
             _, t_d = timed(lambda: (gramian_factor(a1, lin.B1, method="dense"),
                                     gramian_factor(a1.transpose(), lin.C1.T, method="dense")))
             print(f"{'':10s} dense gramians: {t_d:.2f} s")

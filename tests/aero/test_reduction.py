@@ -21,6 +21,7 @@ from aero.reduction import (
     frequency_grid,
     frf_error,
     project_wake,
+    reduce_wake,
     transfer,
 )
 
@@ -325,3 +326,29 @@ def test_zfold_dc_gain_and_low_rank_gramians(zfold30):
     # HSVs from gramians with relative residual 1e-10: agree to ~1e-9
     assert np.allclose(bt.hsv[:20], dense.hsv[:20], rtol=1e-7, atol=0)
     assert np.abs(bt.W.T @ bt.V - np.eye(10)).max() < 1e-10
+
+
+def test_zfold_common_basis_over_a_fold_band(zfold30):
+    from aero.linear import WakeSettings, build_linear
+    from zfold_mbs.card import load_card
+    from zfold_mbs.geometry import undeformed_lattice
+    from pathlib import Path
+
+    card = load_card(Path(__file__).resolve().parents[2] / "models" / "zfold_baseline.toml")
+    models = [zfold30[0]] + [build_linear(undeformed_lattice(card, np.deg2rad(f)), WakeSettings.from_chords(24, 0.30, 0.18),
+                                          keep_operators=False) for f in (27.5, 32.5)]
+    samples = [zfold30[2]] + [reduce_wake(m, 8) for m in models[1:]]
+    grid = frequency_grid(SEMICHORD, 5.0, count=30)
+    for r in (4, 8):
+        cb = common_basis(samples, r)
+        assert np.abs(cb.W.T @ cb.V - np.eye(r)).max() < 1e-10
+        for lin, own in zip(models, samples):
+            a1 = SparsePlusLowRank(*lin.wake_generator_factors())
+            g = transfer(a1, lin.B1, lin.C1, lin.D1, lin.Ddot1, 5.0, grid.omega)
+            ar, br, cr = project_wake(a1, lin.B1, lin.C1, cb.V, cb.W)
+            ao, bo, co = project_wake(a1, lin.B1, lin.C1, own.V[:, :r], own.W[:, :r])
+            e_common = frf_error(g, transfer(ar, br, cr, lin.D1, lin.Ddot1, 5.0, grid.omega), grid.weights)
+            e_own = frf_error(g, transfer(ao, bo, co, lin.D1, lin.Ddot1, 5.0, grid.omega), grid.weights)
+            # +-2.5 deg of fold (the paper's local chart width) barely rotates the
+            # dominant wake directions: measured within 0.3 % of the own basis; 2 %
+            assert e_common < 1.02 * e_own
