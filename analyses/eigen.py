@@ -224,8 +224,11 @@ class TargetedSolver:
     def __init__(self, prims: Primitives):
         self.prims = prims
         p = prims
-        if p.n_w:
-            S, Q = sla.schur(p.A1.astype(complex), output="complex")
+        if p.n_w and np.isrealobj(p.A1):
+            # real Schur form then rotation to complex triangular: ~3x cheaper than zgees
+            S, Q = sla.rsf2csf(*sla.schur(p.A1, output="real"))
+        elif p.n_w:
+            S, Q = sla.schur(p.A1, output="complex")
         else:
             S, Q = np.zeros((0, 0), complex), np.zeros((0, 0), complex)
         self._S, self._Q = S, Q

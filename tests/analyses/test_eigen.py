@@ -125,3 +125,19 @@ def test_schur_complement_derivative_matches_central_difference():
         x = d.right[pen.blocks.slice("q"), j]
         # the q-part of every descriptor eigenvector is a null vector of T(lam)
         assert np.linalg.norm(Tn @ x) <= 1e-12 * np.linalg.norm(Tn) * np.linalg.norm(x)
+
+
+def test_targeted_with_complex_projected_wake():
+    # a complex Petrov-Galerkin wake basis (Eq. 35) makes A1r complex: the complex Schur branch
+    from analyses.descriptor import project_wake
+    p = random_primitives(1)
+    rng = np.random.default_rng(8)
+    V = np.eye(p.n_w) + 0.1 * (rng.standard_normal((p.n_w, p.n_w)) + 1j * rng.standard_normal((p.n_w, p.n_w)))
+    pr = project_wake(p, V, np.linalg.inv(V).conj().T)
+    assert np.iscomplexobj(pr.A1)
+    U = 1.9
+    pen = assemble(pr, U)
+    d = eig_dense(pen.E, pen.L, select=lambda lam: (lam.imag > 0.5) & (lam.real > -0.6))
+    t = TargetedSolver(pr).solve(U, d.eigenvalues * (1 + 1e-3j))
+    assert np.max(np.abs(t.eigenvalues - d.eigenvalues) / np.abs(d.eigenvalues)) <= 1e-9
+    assert t.residuals.max() < 1e-12
