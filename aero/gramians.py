@@ -6,9 +6,8 @@ The strictly proper wake subsystem of Eq. (19) and (75) is
 
     A1 P + P A1^T + B1 B1^T = 0,        A1^T Q + Q A1 + C1^T C1 = 0.
 
-Both are returned as low-rank Cholesky-type factors ``P ~ Z Z^T`` so that
-square-root balancing (:mod:`aero.reduction`) never forms an ``n x n``
-product it does not need.
+Both are returned as low-rank Cholesky-type factors ``P ~ Z Z^T`` for
+square-root balancing (:mod:`aero.reduction`).
 
 Structure exploited (Appendix C, Eq. 72b-73): the wake generator is
 
@@ -43,6 +42,13 @@ eigenvalues), so the discarded part of the gramian is below
 path used for wide factors). Defaults: ``tol = 1e-10`` (ADI residual),
 ``rank_tol = 1e-8`` (gramian eigenvalues below 1e-16 relative dropped), so
 the gramian error is set by the ADI residual, not by the compression.
+
+Measured (``benchmarks/reduction.py``, one core, shared machine): baseline
+Z-fold wake (576 states, 144 panels) 0.2 s for both factors and the
+balancing against 1.8 s for the dense path; reference wake (3072 states,
+ranks 1562 / 327) about 4-6 s; Goland (2560 states) about 1.1-1.7 s. The
+controllability factor is not very low rank: each strip is a delay line
+whose gramian has ~26 eigenvalues above 1e-10 of 64 rows, times the strips.
 """
 from __future__ import annotations
 
@@ -135,21 +141,22 @@ class SparsePlusLowRank:
         dtype = complex if np.iscomplexobj(p) and np.imag(p) != 0 else float
         p = p if dtype is complex else float(np.real(p))
         m_lu = spla.splu((self.sparse + p * sp.identity(n, format="csc")).astype(dtype).tocsc())
-        m_inv_l = m_lu.solve(self.left.astype(dtype))
-        capacitance = np.eye(self.rank) + self.right @ m_inv_l
-        cap_lu = sla.lu_factor(capacitance)
+        if self.rank == 0:
+            m_inv_l = cap_lu = None
+        else:
+            m_inv_l = m_lu.solve(self.left.astype(dtype))
+            cap_lu = sla.lu_factor(np.eye(self.rank) + self.right @ m_inv_l)
 
         def solve(b: np.ndarray) -> np.ndarray:
             b = np.asarray(b)
             if dtype is float and np.iscomplexobj(b):
                 return solve(b.real) + 1j * solve(b.imag)
             y = m_lu.solve(b.astype(dtype))
+            if cap_lu is None:
+                return y
             return y - m_inv_l @ sla.lu_solve(cap_lu, self.right @ y)
 
         return solve
-
-
-Operator = "np.ndarray | SparsePlusLowRank"
 
 
 def as_operator(a) -> np.ndarray | SparsePlusLowRank:

@@ -91,6 +91,18 @@ def test_low_rank_gramians_match_dense_lyapunov():
     assert zp.rank < 0.8 * dense.shape[0]
 
 
+def test_pure_transport_chain_without_low_rank_term():
+    # one strip of Eq. (73) alone (a plain scipy.sparse generator): a delay line
+    rows = 50
+    s1 = sp.diags([-np.ones(rows), np.ones(rows - 1)], [0, -1]).tocsc() / 0.054
+    b1 = np.zeros((rows, 1))
+    b1[0] = 1.0 / 0.054
+    z = gramian_factor(s1, b1, method="adi")
+    ref = sla.solve_continuous_lyapunov(s1.toarray(), -b1 @ b1.T)
+    # same tolerance argument as above (residual 1e-10)
+    assert np.linalg.norm(z.toarray() - ref, 2) < 1e-8 * np.linalg.norm(ref, 2)
+
+
 def test_dense_path_factor_reproduces_gramian(small):
     a1, b1, *_ = small
     z = gramian_factor(a1, b1, method="dense", rank_tol=1e-12)
