@@ -73,8 +73,13 @@ re-evaluates the whole present wake at every step, and ``"frozen"``
 re-evaluates the newest ``exact_wake_rows`` rows and takes the older rows'
 normal wash from the reference geometry (the lattice given at construction,
 flat wake behind its trailing edge), shifting circulation through those
-slots: the error is of the order of the surface displacement over the
-distance to those rows, small for vibration about the reference.
+slots. For a flat reference the error is second order in the motion: the
+normal wash of a planar sheet is even in the field point's normal offset
+(tested). ``refactor_tolerance > 0`` likewise reuses the bound
+factorization while the surface stays within that fraction of a panel edge
+of the geometry it was assembled on (the error is second order in the
+out-of-plane offset for the same reason); on the baseline grid this takes
+a deforming step from about 8 ms to 2 ms (``benchmarks/unsteady_step.py``).
 """
 from __future__ import annotations
 
@@ -116,6 +121,12 @@ class UnsteadySettings:
         Wake influence on a deforming surface (module docstring).
     exact_wake_rows : int
         Newest rows re-evaluated every step with ``"frozen"``, >= 1.
+    refactor_tolerance : float
+        Deforming surface: reuse the last bound-influence factorization
+        until a control point or ring vertex has moved by more than this
+        fraction of the smallest panel edge since it was assembled (0:
+        re-assemble every step). The normals of the boundary condition are
+        always current.
     rate : {"bdf2", "bdf1"}
         Backward difference for ``dGamma/dt``.
     rate_weighting : {"lumped", "ring"}
@@ -138,6 +149,7 @@ class UnsteadySettings:
     rigid: bool = False
     wake_influence: Literal["exact", "frozen"] = "exact"
     exact_wake_rows: int = 2
+    refactor_tolerance: float = 0.0
     rate: Literal["bdf2", "bdf1"] = "bdf2"
     rate_weighting: Literal["lumped", "ring"] = "lumped"
     pressure_wake_velocity: bool = False
@@ -160,6 +172,8 @@ class UnsteadySettings:
                              ("rate", ("bdf2", "bdf1")), ("rate_weighting", ("lumped", "ring"))):
             if getattr(self, key) not in allowed:
                 raise AeroInputError(f"{key} must be one of {allowed}, got {getattr(self, key)!r}")
+        if not (np.isfinite(self.refactor_tolerance) and self.refactor_tolerance >= 0.0):
+            raise AeroInputError(f"refactor_tolerance must be >= 0, got {self.refactor_tolerance!r}")
         if self.free_wake and (self.rigid or self.wake_influence != "exact"):
             raise AeroInputError("free_wake needs rigid=False and wake_influence='exact'")
 
@@ -246,6 +260,9 @@ class UnsteadyUVLM:
         self.n_steps = 0
         self._slots = self._slots2d = None
         self._lu = {}
+        self.n_factorizations = 0
+        self._h_min = min(min(np.min(np.linalg.norm(np.diff(c, axis=a), axis=-1)) for a in (0, 1))
+                          for c in lattice.corners)
         if settings.rigid or settings.wake_influence == "frozen":
             d = self._u / np.linalg.norm(self._u)
             grids = wake_grids(lattice, settings.wake_rows, settings.row_length, direction=d)
@@ -345,15 +362,24 @@ class UnsteadyUVLM:
         return w0, wash
 
     def _factor(self, lat: Lattice, w0: np.ndarray | None):
+        st = self.settings
         key = w0 is not None
-        if self.settings.rigid and key in self._lu:
-            return self._lu[key]
+        cached = self._lu.get(key)
+        if cached is not None:
+            if st.rigid:
+                return cached[0]
+            if st.refactor_tolerance > 0.0:
+                moved = max(np.max(np.abs(lat.collocation - cached[1][0])),
+                            max(np.max(np.abs(v - c)) for v, c in zip(lat.vertices, cached[1][1])))
+                if moved <= st.refactor_tolerance * self._h_min:
+                    return cached[0]
         k = bound_influence(lat)
         if w0 is not None:
             k[:, self._te] += w0
         lu = linalg.lu_factor(k, overwrite_a=True, check_finite=False)
-        if self.settings.rigid:
-            self._lu[key] = lu
+        if st.rigid or st.refactor_tolerance > 0.0:
+            self._lu[key] = (lu, (lat.collocation, lat.vertices))
+        self.n_factorizations += 1
         return lu
 
     def step(self, lattice: Lattice | None = None, velocities: np.ndarray | None = None,
