@@ -364,3 +364,47 @@ def test_zfold_common_basis_over_a_fold_band(zfold30):
             # +-2.5 deg of fold (the paper's local chart width) barely rotates the
             # dominant wake directions: measured within 0.3 % of the own basis; 2 %
             assert e_common < 1.02 * e_own
+
+
+def heave_pitch_ports(lattice, axis_x):
+    """Per-component generalized ports: inputs heave rate and pitch rate about the
+    spanwise axis at ``x = axis_x`` (normal velocity ``-1`` and ``-(x_cp - axis_x)``),
+    outputs normal force and nose-up moment about the same axis. (m, 6), (6, p)."""
+    n = lattice.n_panels
+    p_in, p_out = np.zeros((n, 6)), np.zeros((6, n))
+    xc, xf = lattice.collocation[:, 0], lattice.force_points[:, 0]
+    for s in range(lattice.n_surfaces):
+        idx = lattice.panel_index(s).ravel()
+        p_in[idx, 2 * s], p_in[idx, 2 * s + 1] = -1.0, -(xc[idx] - axis_x)
+        p_out[2 * s, idx], p_out[2 * s + 1, idx] = 1.0, -(xf[idx] - axis_x)
+    return p_in, p_out
+
+
+def test_zfold_port_balancing_on_the_generalized_transfer(zfold30):
+    from zfold_mbs.card import load_card
+    from zfold_mbs.geometry import undeformed_lattice
+    from pathlib import Path
+
+    lin, a1, bt_panel = zfold30
+    card = load_card(Path(__file__).resolve().parents[2] / "models" / "zfold_baseline.toml")
+    # structural axis at x_S/c = 0.25 - eps_A = 0.45 (eps_A = -0.20, P1 of Eq. 28)
+    p_in, p_out = heave_pitch_ports(undeformed_lattice(card, np.deg2rad(30.0)), 0.45 * 0.18)
+    bt_port = reduce_wake(lin, 8, p_in=p_in, p_out=p_out)
+    grid = frequency_grid(SEMICHORD, 5.0)
+    blocks = (lin.B1, lin.C1)
+    g = transfer(a1, *blocks, lin.D1, lin.Ddot1, 5.0, grid.omega, p_in=p_in, p_out=p_out)
+
+    def error(bt, r):
+        ar, br, cr = project_wake(a1, *blocks, bt.V[:, :r], bt.W[:, :r])
+        return frf_error(g, transfer(ar, br, cr, lin.D1, lin.Ddot1, 5.0, grid.omega, p_in=p_in, p_out=p_out),
+                         grid.weights)
+
+    e_port = np.array([error(bt_port, r) for r in range(1, 9)])
+    e_panel = np.array([error(bt_panel, r) for r in range(1, 9)])
+    # measured port-balanced: 5.54 2.14 0.20 0.21 0.12 0.10 0.07 0.06 %; panel-balanced
+    # on the same ported transfer: 5.70 2.66 1.66 1.61 1.58 1.38 0.87 0.86 %
+    assert np.all(e_port[2:] < e_panel[2:])
+    # the paper's baseline wake ROM (r_w = 4) has 0.24-0.39 % total FRF error on its
+    # generalized transfer (Table 3); this 6-port proxy must be in that range or below
+    assert e_port[3] < 0.4
+    assert e_port[7] < 0.1
