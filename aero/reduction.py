@@ -108,7 +108,9 @@ class BalancedWake:
 
     def error_bound(self) -> float:
         """Glover's H-infinity bound ``2 * sum(hsv[r:])`` for the strictly proper
-        part of the speed-free system (multiply by ``U`` for the physical one)."""
+        part of the speed-free system that was balanced (with its ports, if any;
+        multiply by ``U`` for the physical system). Hankel singular values below
+        the gramian resolution (``rank_tol``) are not included."""
         return float(2.0 * self.hsv[self.order:].sum())
 
 
@@ -123,6 +125,11 @@ def project_wake(a1, b1: np.ndarray, c1: np.ndarray, V: np.ndarray, W: np.ndarra
     V, W : ndarray (n, r)
     """
     a1 = as_operator(a1)
+    n = a1.shape[0]
+    V = _matrix(V, "V", rows=n)
+    W = _matrix(W, "W", rows=n, cols=V.shape[1])
+    b1 = _matrix(b1, "B1", rows=n)
+    c1 = _matrix(c1, "C1", cols=n)
     return W.T @ (a1 @ V), W.T @ b1, c1 @ V
 
 
@@ -204,13 +211,17 @@ def balance_factors(a1, b1: np.ndarray, c1: np.ndarray, zc: GramianFactor, zo: G
     """
     a1 = as_operator(a1)
     n = a1.shape[0]
+    b1 = _matrix(b1, "B1", rows=n)
+    c1 = _matrix(c1, "C1", cols=n)
     if zc.factor.shape[0] != n or zo.factor.shape[0] != n:
         raise AeroInputError(f"gramian factors must have {n} rows, got {zc.factor.shape[0]} and {zo.factor.shape[0]}")
     if not isinstance(order, (int, np.integer)) or order < 1:
         raise AeroInputError(f"order must be a positive integer, got {order!r}")
     u, s, yt = sla.svd(zo.factor.T @ zc.factor, full_matrices=False)
-    if order > np.count_nonzero(s > 0):
-        raise AeroInputError(f"order={order} exceeds the {np.count_nonzero(s > 0)} resolved Hankel singular values")
+    resolved = int(np.count_nonzero(s > np.finfo(float).eps * s[0])) if s.size and s[0] > 0 else 0
+    if order > resolved:
+        raise AeroInputError(f"order={order} exceeds the {resolved} resolved Hankel singular values")
+    s = s[:resolved]
     scale = 1.0 / np.sqrt(s[:order])
     V = zc.factor @ (yt[:order].T * scale)
     W = zo.factor @ (u[:, :order] * scale)
