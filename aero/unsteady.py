@@ -29,8 +29,16 @@ velocity ``V`` at the control points and force points; then
      shift by one ring per step, exactly, where Eq. (73) transports them to
      first order; the two differ by ``O((omega dt)^2)`` per row.
 
-   Both are first-order accurate in ``dt`` (the shed vorticity sits half a
-   row up- or downstream of its exact position).
+   Both are first-order accurate in ``dt``, but not equally: the newest
+   shed vortex sits on the last ring segment, a quarter panel behind the
+   trailing edge, i.e. ``dc/4`` (lagged) or ``dc/4 + dx`` (implicit) behind
+   the trailing edge for vorticity shed over the last row's time. With rows
+   of one panel length the lagged scheme is Katz & Plotkin's recommended
+   0.25 ``U dt``; the implicit one puts it 1.25 rows back. Measured at the
+   mid-span of an AR 40 wing, 8 chordwise panels, ``dx = dc``: heave lift at
+   k = 0.5 is within 2.0 % / 1.3 deg of Theodorsen with ``"lagged"`` and
+   +27 % / +12 deg with ``"implicit"`` (k = 0.1: 0.1 % / 0.6 deg against
+   3 % / 5 deg). Use ``"lagged"`` unless the linear model is to be matched.
 3. **Pressure** (Eq. 15) from the unsteady Bernoulli equation with the
    circulation-rate and tangential-transport terms (Katz & Plotkin
    Eq. 13.168 in this lattice's orientation, where

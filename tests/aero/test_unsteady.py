@@ -22,7 +22,8 @@ import pytest
 
 from aero.errors import AeroInputError
 from aero.lattice import Surface, build_lattice, lattice_from_stations, place_stations
-from aero.linear import WakeSettings, build_linear
+from aero.influence import bound_influence, wake_grids, wake_influence
+from aero.linear import WakeSettings, build_linear, kutta_joukowski_transport
 from aero.steady import solve_steady
 from aero.theory import theodorsen_section_loads, wagner_exact, wagner_jones
 from aero.unsteady import UnsteadySettings, UnsteadyUVLM, strip_loads
@@ -245,6 +246,45 @@ def test_linear_model_difference_is_transport_discretization():
         f_lin = lin.frequency_response([omega], SPEED)[0] @ u_hat
         diffs.append(abs(_marched_response(lat, st, u_hat, omega).sum() / f_lin.sum() - 1.0))
     assert diffs[1] < 0.75 * diffs[0]
+
+
+@pytest.mark.parametrize("kutta, weighting", [("lagged", "lumped"), ("implicit", "ring")])
+@pytest.mark.parametrize("k", [0.1, 1.0])
+def test_marching_equals_its_exact_discrete_frequency_response(k, kutta, weighting):
+    # Independent frequency-domain evaluation of the discrete scheme: with z = e^{s dt},
+    # wake row m (m = 0 from the last ring row) carries Gamma_TE z^-(m+1) (lagged) or
+    # z^-m (implicit), the rate is the BDF2 symbol (3 - 4/z + 1/z^2) / (2 dt), the
+    # pressure is KJ transport (aero.linear's C_Gamma) plus the weighted rate. The fitted
+    # periodic response of the marching must equal it up to the transient left after
+    # six periods (measured <= 3e-7).
+    lat = build_lattice([Surface(stretched_chart(10.0 * CHORD, growth=0.0), 4, 8)], mirror=True)
+    dx, rows = CHORD / 4.0, 30
+    dt = dx / SPEED
+    p, te, up = lat.n_panels, lat.trailing_edge_panels, lat.upstream_panel
+    k1 = bound_influence(lat)
+    kw = wake_influence(lat, wake_grids(lat, rows, dx))
+    area = np.diag(lat.areas)
+    rate_map = -RHO * area
+    if weighting == "lumped":
+        rate_map = 0.75 * rate_map
+        has = up >= 0
+        rate_map[np.arange(p)[has], up[has]] = -0.25 * RHO * lat.areas[has]
+    omega = k * SPEED / B
+    s, z = 1j * omega, np.exp(1j * omega * dt)
+    delay = z ** -(np.arange(rows) + (1 if kutta == "lagged" else 0))
+    kz = k1.astype(complex)
+    kz[:, te] += np.einsum("pms,m->ps", kw, delay)
+    u_hat = np.array([1.0, 1j]) @ np.random.default_rng(1).normal(size=(2, p))
+    g_hat = np.linalg.solve(kz, -u_hat)
+    f_ref = SPEED * (kutta_joukowski_transport(lat, RHO) @ g_hat) + (3 - 4 / z + z**-2) / (2 * dt) * (rate_map @ g_hat)
+    st = UnsteadySettings(freestream=(SPEED, 0.0, 0.0), dt=dt, rho=RHO, wake_rows=rows, rigid=True, kutta=kutta,
+                          rate_weighting=weighting)
+    sol = UnsteadyUVLM(st, lat)
+    period = 2.0 * np.pi / omega
+    t = np.arange(int(np.ceil((rows * dt + 6.0 * period) / dt))) * dt
+    f = np.array([sol.step(inflow_normal=(u_hat * np.exp(s * ti)).real).delta_p * lat.areas for ti in t])
+    f_tm = harmonic_fit(t, f, omega, 2, period)
+    assert np.max(np.abs(f_tm - f_ref)) < 1e-5 * np.max(np.abs(f_ref))
 
 
 @pytest.mark.parametrize("kutta", ["implicit", "lagged"])
