@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
+import scipy.linalg as sla
 
 from analyses.descriptor import Primitives
 from analyses.eigen import TargetedSolver
@@ -28,7 +29,9 @@ class NeutralPoint:
     """A neutral crossing Re lam_j = 0 of branch j.
 
     speed [m/s], frequency = Im lam [rad/s], eigenvalue, right/left pair (Eq. 22),
-    dlam_dU [1/s per m/s], direction +1 (stable -> unstable) or -1 (restabilizing).
+    dlam_dU [1/s per m/s], direction +1 (stable -> unstable) or -1 (restabilizing),
+    kind 'flutter' (oscillatory root, |Im lam| > freq_tol) or 'divergence' (a
+    real root through lam = 0, after the pair coalesced on the real axis).
     """
 
     branch: int
@@ -39,15 +42,18 @@ class NeutralPoint:
     left: np.ndarray
     dlam_dU: complex
     direction: int
+    kind: str = "flutter"
 
 
 @dataclass(frozen=True, eq=False)
 class FlutterResult:
     """Tracked branches with their neutral crossings and the flutter envelope (Eq. 31).
 
-    neutral maps branch -> first destabilizing crossing; flutter_speed [m/s] and
-    flutter_frequency [rad/s] are None when no branch crosses in the sweep.
-    labels maps 'L'/'H' -> branch index (see :func:`label_low_high`).
+    neutral maps branch -> first destabilizing flutter crossing; flutter_speed [m/s]
+    and flutter_frequency [rad/s] are None when no branch crosses in the sweep.
+    divergence_speed [m/s] is the lowest static divergence speed in the sweep range
+    (:func:`divergence_speeds`), None if there is none; it never sets the flutter
+    envelope. labels maps 'L'/'H' -> branch index (see :func:`label_low_high`).
     """
 
     tracked: TrackedBranches
@@ -57,6 +63,7 @@ class FlutterResult:
     flutter_frequency: float | None
     controlling_branch: int | None
     labels: Mapping[str, int] = field(default_factory=dict)
+    divergence_speed: float | None = None
 
 
 def _bracket_indices(tracked: TrackedBranches, j: int) -> list[tuple[int, int]]:
@@ -72,12 +79,14 @@ def _bracket_indices(tracked: TrackedBranches, j: int) -> list[tuple[int, int]]:
 
 def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, *,
                    stepper: _Stepper | None = None, xtol: float = 1e-13, maxiter: int = 60,
-                   overlap_min: float = 0.8, max_halvings: int = 8) -> NeutralPoint:
+                   overlap_min: float = 0.8, max_halvings: int = 8,
+                   freq_tol: float = 1e-8) -> NeutralPoint:
     """Neutral point of branch j between tracked speeds k and k+1 (Re lam changes sign).
 
     Safeguarded Newton on g(U) = Re lam_j(U) with g' = Re(d lam/dU) (Eq. 37);
     a step leaving the current bracket is replaced by bisection. Converged
-    when the Newton correction is below xtol * U.
+    when the Newton correction is below xtol * U. A root with |Im lam| <= freq_tol
+    [rad/s] at neutrality is classified as divergence.
     """
     stepper = stepper or _Stepper(prims, tracked.method)
     ends = {}
@@ -95,7 +104,9 @@ def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, 
         U0, l0, V0, W0 = (Ua, la, Va, Wa) if near_a else (Ub, lb, Vb, Wb)
         if U == U0:
             return l0, V0, W0, dlambda_dspeed(prims, U, l0, V0, W0)
-        steps = march(stepper, U0, l0, V0, W0, U, overlap_min=overlap_min, max_halvings=max_halvings)
+        steps, _ = march(stepper, U0, l0, V0, W0, U, overlap_min=overlap_min, max_halvings=max_halvings)
+        if steps[-1][0] != U:
+            raise AnalysisInputError(f"branch {j} stopped oscillating before U={U} during neutral refinement")
         _, l, V, W, *_ = steps[-1]
         return l, V, W, dlambda_dspeed(prims, U, l, V, W)
 
@@ -120,7 +131,8 @@ def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, 
     else:
         raise AnalysisInputError(f"neutral-speed iteration for branch {j} did not converge near U={U}")
     return NeutralPoint(branch=j, speed=float(U), frequency=float(l[0].imag), eigenvalue=complex(l[0]),
-                        right=V[:, 0], left=W[:, 0], dlam_dU=complex(dl[0]), direction=direction)
+                        right=V[:, 0], left=W[:, 0], dlam_dU=complex(dl[0]), direction=direction,
+                        kind="flutter" if abs(l[0].imag) > freq_tol else "divergence")
 
 
 def neutral_points(prims: Primitives, tracked: TrackedBranches, *,
@@ -157,9 +169,10 @@ def label_low_high(neutral: Mapping[int, NeutralPoint], tracked: TrackedBranches
         others = [j for j in range(tracked.n_branches) if j != a]
         if not others:
             return {"L": a}
-        b = max(others, key=lambda j: tracked.eigenvalues[j].real.max())
+        b = max(others, key=lambda j: np.nanmax(tracked.eigenvalues[j].real))
         fa = neutral[a].frequency
-        fb = float(np.interp(neutral[a].speed, tracked.speeds, tracked.eigenvalues[b].imag))
+        ok = tracked.active(b)
+        fb = float(np.interp(neutral[a].speed, tracked.speeds[ok], tracked.eigenvalues[b, ok].imag))
     return {"L": a, "H": b} if fa <= fb else {"L": b, "H": a}
 
 
@@ -175,8 +188,10 @@ def flutter_analysis(prims: Primitives, speeds, **track_kw) -> FlutterResult:
     crossings = neutral_points(prims, tracked, **ref_kw)
     neutral = {}
     for p in crossings:
-        if p.direction > 0 and p.branch not in neutral:
+        if p.direction > 0 and p.kind == "flutter" and p.branch not in neutral:
             neutral[p.branch] = p
+    div = divergence_speeds(prims)
+    div = div[(div >= tracked.speeds[0]) & (div <= tracked.speeds[-1])]
     if neutral:
         j = min(neutral, key=lambda b: neutral[b].speed)
         Vf, wf = neutral[j].speed, abs(neutral[j].frequency)
@@ -184,7 +199,29 @@ def flutter_analysis(prims: Primitives, speeds, **track_kw) -> FlutterResult:
         j, Vf, wf = None, None, None
     return FlutterResult(tracked=tracked, crossings=crossings, neutral=neutral, flutter_speed=Vf,
                          flutter_frequency=wf, controlling_branch=j,
-                         labels=label_low_high(neutral, tracked))
+                         labels=label_low_high(neutral, tracked),
+                         divergence_speed=float(div[0]) if div.size else None)
+
+
+def divergence_speeds(prims: Primitives) -> np.ndarray:
+    """Static divergence speeds [m/s], ascending: the pencil has lam = 0 (Eq. 21 with x' = 0).
+
+    With v = 0 and the wake at rest, z = -U A1^-1 B1 Nq1 q, so
+    K_s q = U^2 G q with G = (D1 - C1 A1^-1 B1) Nq1; U^2 = 1/mu for the real
+    positive eigenvalues mu of G q = mu K_s q. Needs an invertible A1 (a stable wake).
+    """
+    p = prims
+    G = p.D1 @ p.Nq1
+    if p.n_w:
+        try:
+            G = G - p.C1 @ np.linalg.solve(p.A1, p.B1 @ p.Nq1)
+        except np.linalg.LinAlgError:
+            raise AnalysisInputError("A1 is singular: static divergence needs a stable wake") from None
+    mu = sla.eigvals(G, p.Ks)
+    mu = mu[np.isfinite(mu)]
+    real = np.abs(mu.imag) <= 1e-10 * np.maximum(1.0, np.abs(mu))
+    mu = mu[real & (mu.real > 0)].real
+    return np.sort(1.0 / np.sqrt(mu))
 
 
 @dataclass(frozen=True, eq=False)

@@ -44,6 +44,11 @@ class TrackedBranches:
     low_overlap : (k,) True where the step was accepted below the overlap threshold
         after the maximum number of halvings.
     method : 'dense' or 'targeted'.
+    ended : (nb,) speed [m/s] at which a branch stopped oscillating (its pair
+        coalesced on the real axis), NaN if it oscillates throughout. Entries of
+        an ended branch are NaN from that speed on: the real roots are not
+        continued (their continuation is not unique); static divergence is
+        found directly by :func:`analyses.flutter.divergence_speeds`.
     """
 
     speeds: np.ndarray
@@ -54,6 +59,7 @@ class TrackedBranches:
     residuals: tuple
     low_overlap: np.ndarray
     method: str
+    ended: np.ndarray = None
 
     @property
     def n_branches(self) -> int:
@@ -67,6 +73,10 @@ class TrackedBranches:
     def max_residual(self) -> float:
         """Largest relative Eq. (22) residual over the sweep."""
         return max(r.max() for r in self.residuals)
+
+    def active(self, j: int) -> np.ndarray:
+        """Boolean mask (k,) of the speeds at which branch j is tracked (oscillatory)."""
+        return np.isfinite(self.eigenvalues[j])
 
 
 def overlap_matrix(E: np.ndarray, V_prev, W_prev, V_new, W_new) -> np.ndarray:
@@ -88,6 +98,9 @@ def assign(E, V_prev, W_prev, V_new, W_new) -> tuple[np.ndarray, np.ndarray]:
     out = np.empty(O.shape[0], dtype=int)
     out[rows] = cols
     return out, O[np.arange(O.shape[0]), out]
+
+
+_REAL_TOL = 1e-9  # |Im lam| <= this * max(1, |lam|): the root is real, the branch has stopped oscillating
 
 
 class _Stepper:
@@ -112,7 +125,11 @@ class _Stepper:
 
     def candidates(self, U, lam_pred) -> EigenResult:
         if self.method == "targeted":
-            return self.targeted.solve(U, lam_pred)
+            try:
+                return self.targeted.solve(U, lam_pred)
+            except AnalysisInputError:
+                pass  # Newton failed (e.g. near a coalescence): correctness first, solve densely
+
         def near(lam):
             keep = np.zeros(lam.size, bool)
             upper = lam.imag >= -1e-10 * np.maximum(1.0, np.abs(lam))
@@ -160,11 +177,15 @@ def march(stepper: _Stepper, U0: float, lam, V, W, U1: float, *, overlap_min: fl
           max_halvings: int):
     """Follow pairs (lam (nb,), V, W (n, nb)) from U0 to U1, halving steps on low overlap.
 
-    Returns a list of accepted (U, lam, V, W, overlaps, residuals, low) tuples, the last at U1.
+    Returns (steps, real): steps is a list of accepted (U, lam, V, W, overlaps,
+    residuals, low) tuples; real (nb,) marks branches whose root became real
+    (coalescence on the real axis) at the last step, in which case the march
+    stops there, before U1.
     """
     out = []
     U_cur = U0
-    while U_cur != U1:
+    real = np.zeros(np.size(lam), bool)
+    while U_cur != U1 and not real.any():
         h = U1 - U_cur
         for halving in range(max_halvings + 1):
             U_try = U1 if halving == 0 else U_cur + h
@@ -183,7 +204,8 @@ def march(stepper: _Stepper, U0: float, lam, V, W, U1: float, *, overlap_min: fl
         lam, V, W = cand.eigenvalues[cols], Vn, Wn
         out.append((U_try, lam, V, W, ovl, cand.residuals, not ok))
         U_cur = U_try
-    return out
+        real = np.abs(lam.imag) <= _REAL_TOL * np.maximum(1.0, np.abs(lam))
+    return out, real
 
 
 def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
@@ -217,11 +239,34 @@ def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
     stepper = _Stepper(prims, method, solver)
     seed = _seed(stepper, speeds[0], n_branches, freq_min, structural)
     lam, V, W = seed.eigenvalues, seed.right, seed.left
-    rec = [(speeds[0], lam, V, W, np.ones(lam.size), seed.residuals, False)]
-    for U0, U1 in zip(speeds[:-1], speeds[1:]):
-        steps = march(stepper, U0, lam, V, W, U1, overlap_min=overlap_min, max_halvings=max_halvings)
-        rec.extend(steps)
-        _, lam, V, W, *_ = steps[-1]
+    nb, n = lam.size, V.shape[0]
+    rec = [(speeds[0], lam, V, W, np.ones(nb), seed.residuals, False)]
+    active = np.arange(nb)
+    ended = np.full(nb, np.nan)
+    U_cur = speeds[0]
+
+    def full(vals, fill, shape):
+        out = np.full(shape, fill, dtype=complex if np.iscomplexobj(vals) else float)
+        out[..., active] = vals
+        return out
+
+    for U1 in speeds[1:]:
+        while U_cur != U1 and active.size:
+            steps, real = march(stepper, U_cur, lam, V, W, U1, overlap_min=overlap_min,
+                                max_halvings=max_halvings)
+            for i, (U, l, Vs, Ws, ovl, res, low) in enumerate(steps):
+                last = i == len(steps) - 1
+                # a branch is recorded up to its last oscillatory point; its real root is not
+                l = np.where(real, np.nan, l) if last else l
+                rec.append((U, full(l, np.nan, nb), full(Vs, np.nan, (n, nb)),
+                            full(Ws, np.nan, (n, nb)), full(ovl, np.nan, nb), res, low))
+            U_cur, lam, V, W = steps[-1][:4]
+            ended[active[real]] = U_cur
+            active, lam, V, W = active[~real], lam[~real], V[:, ~real], W[:, ~real]
+        if U_cur != U1:   # every branch has ended: keep the grid, no more solves
+            rec.append((U1, np.full(nb, np.nan + 0j), np.full((n, nb), np.nan + 0j),
+                        np.full((n, nb), np.nan + 0j), np.full(nb, np.nan), rec[-1][5], False))
+            U_cur = U1
     return TrackedBranches(
         speeds=np.array([r[0] for r in rec]),
         eigenvalues=np.array([r[1] for r in rec]).T,
@@ -230,4 +275,5 @@ def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
         overlaps=np.array([r[4] for r in rec]).T,
         residuals=tuple(r[5] for r in rec),
         low_overlap=np.array([r[6] for r in rec]),
-        method=method)
+        method=method,
+        ended=ended)

@@ -90,3 +90,37 @@ def test_vg_vf_and_root_locus_data():
     assert np.array_equal(s, r.tracked.speeds) and np.array_equal(l, lam)
     with pytest.raises(AnalysisInputError, match="omega0"):
         vg_vf(r.tracked, omega0=-1.0)
+
+
+def _torsion_divergence():
+    # one torsion coordinate: lam^2 + 0.2 lam + (2 - 0.5 U^2) = 0; the pair coalesces on the
+    # real axis at 2 - 0.5 U^2 = 0.01 (U = 1.99499) and diverges at U = 2 (analytic)
+    from analyses.descriptor import Primitives
+    return Primitives(A1=np.zeros((0, 0)), B1=np.zeros((0, 1)), C1=np.zeros((1, 0)),
+                      D1=np.array([[0.5]]), Ddot1=np.zeros((1, 1)), Nq1=np.array([[1.0]]),
+                      Nv=np.zeros((1, 1)), Ms=np.array([[1.0]]), Cs=np.array([[0.2]]),
+                      Ks=np.array([[2.0]]))
+
+
+@pytest.mark.parametrize("method", ["dense", "targeted"])
+def test_divergence_is_not_flutter_and_branch_ends_at_coalescence(method):
+    grid = np.linspace(0.1, 3.0, 15)
+    r = flutter_analysis(_torsion_divergence(), grid, method=method)
+    assert r.flutter_speed is None and r.crossings == ()
+    assert r.divergence_speed == pytest.approx(2.0, rel=1e-14)
+    # the branch ends at the first grid speed past the coalescence speed
+    U_c = np.sqrt((2.0 - 0.01) / 0.5)
+    assert r.tracked.ended[0] == grid[np.searchsorted(grid, U_c)]
+    assert np.all(np.isnan(r.tracked.eigenvalues[0, r.tracked.speeds >= r.tracked.ended[0]]))
+
+
+def test_divergence_speeds_are_zero_eigenvalues_of_the_pencil():
+    from analyses.flutter import divergence_speeds
+    p = random_primitives(1, n_q=11, m=64, n_w=8)
+    ud = divergence_speeds(p)
+    assert ud.size >= 1
+    for U in ud[:3]:
+        pen = assemble(p, U)
+        lam = eig_dense(pen.E, pen.L).eigenvalues
+        # independent: a dense solve at U_D has a root at the origin (to eigenvalue accuracy)
+        assert np.min(np.abs(lam)) <= 1e-9
