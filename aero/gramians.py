@@ -332,6 +332,9 @@ def _adi_factor(a, b: np.ndarray, tol: float, rank_tol: float, max_iter: int,
     used: list[complex] = []
     queue: list[complex] = []
     resid = np.linalg.norm(w.T @ w, 2) / b_norm
+    n = b.shape[0]
+    latest: list[np.ndarray] = []   # raw recent blocks, for the projection shifts
+    stored = 0
     it = 0
     while resid > tol and it < max_iter:
         if not queue:
@@ -340,7 +343,7 @@ def _adi_factor(a, b: np.ndarray, tol: float, rank_tol: float, max_iter: int,
             # spectrum and repeats near-identical low-frequency shifts
             # (106 vs 53 steps for the 3072-state reference wake)
             recent, cols = [], 0
-            for blk in reversed(blocks or [b]):
+            for blk in reversed(latest or [b]):
                 if recent and cols + blk.shape[1] > RITZ_COLUMNS:
                     break
                 recent.append(blk)
@@ -365,6 +368,12 @@ def _adi_factor(a, b: np.ndarray, tol: float, rank_tol: float, max_iter: int,
             used += [p, np.conj(p)]
             it += 2
         blocks.append(new)
+        latest = (latest + [new])[-8:]
+        stored += new.shape[1]
+        if stored > 2 * n:
+            # bound the memory: compress what has been accumulated (<= n columns)
+            blocks = [compress_columns(np.hstack(blocks), rank_tol)]
+            stored = blocks[0].shape[1]
         resid = np.linalg.norm(w.T @ w, 2) / b_norm
     if resid > tol:
         raise AeroInputError(f"low-rank ADI did not reach tol={tol:g} in {max_iter} steps (residual {resid:.2e})")
