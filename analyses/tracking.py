@@ -15,6 +15,12 @@ overlap drops below a threshold, the step is halved.
 
 E does not depend on speed (M_e of Eq. 20 has no U factor), so the E of
 either speed gives the same overlap.
+
+A branch whose pair coalesces on the real axis stops oscillating; its
+continuation as a real root is not unique (either real root continues it
+with equal right), so the branch ends there (NaN afterwards, speed in
+`TrackedBranches.ended`). Static divergence is computed directly
+(:func:`analyses.flutter.divergence_speeds`).
 """
 from __future__ import annotations
 
