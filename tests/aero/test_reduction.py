@@ -189,12 +189,14 @@ def test_frf_error_falls_with_order_and_vanishes_at_full_order():
     assert e_full < 1e-6
 
 
-def test_speed_independence_of_the_balanced_basis(small):
+@pytest.mark.parametrize("method", ["dense", "adi"])
+def test_speed_independence_of_the_balanced_basis(small, method):
     a1, b1, c1, *_ = small
     speed = 7.3
     scaled = SparsePlusLowRank(speed * a1.sparse, speed * a1.left, a1.right)
-    b1_bt = balanced_truncation(a1, b1, c1, 8, method="dense")
-    bu = balanced_truncation(scaled, speed * b1, speed * c1, 8, method="dense")
+    b1_bt = balanced_truncation(a1, b1, c1, 8, method=method)
+    # ADI: Ritz values and hence shifts scale by U, the iterates by sqrt(U)
+    bu = balanced_truncation(scaled, speed * b1, speed * c1, 8, method=method)
     # gramians scale by U, hence the HSVs; the balancing transformation does not
     assert np.allclose(bu.hsv[:20], speed * b1_bt.hsv[:20], rtol=1e-9, atol=0)
     assert np.abs(bu.V - b1_bt.V).max() < 1e-8 * np.abs(b1_bt.V).max()
