@@ -21,7 +21,7 @@ from analyses.descriptor import Primitives
 from analyses.eigen import TargetedSolver
 from analyses.errors import AnalysisInputError
 from analyses.sensitivity import dlambda_dspeed
-from analyses.tracking import TrackedBranches, _Stepper, march, track_branches
+from analyses.tracking import TrackedBranches, Stepper, march, track_branches
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,7 +78,7 @@ def _bracket_indices(tracked: TrackedBranches, j: int) -> list[tuple[int, int]]:
 
 
 def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, *,
-                   stepper: _Stepper | None = None, xtol: float = 1e-13, maxiter: int = 60,
+                   stepper: Stepper | None = None, xtol: float = 1e-13, maxiter: int = 60,
                    overlap_min: float = 0.8, max_halvings: int = 8,
                    freq_tol: float = 1e-8) -> NeutralPoint:
     """Neutral point of branch j between tracked speeds k and k+1 (Re lam changes sign).
@@ -88,7 +88,7 @@ def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, 
     when the Newton correction is below xtol * U. A root with |Im lam| <= freq_tol
     [rad/s] at neutrality is classified as divergence.
     """
-    stepper = stepper or _Stepper(prims, tracked.method)
+    stepper = stepper or Stepper(prims, tracked.method)
     ends = {}
     for kk in (k, k + 1):
         lam, v, w = tracked.pair(j, kk)
@@ -142,7 +142,7 @@ def neutral_points(prims: Primitives, tracked: TrackedBranches, *,
     `solver` (method 'targeted') reuses a TargetedSolver; other keywords go to
     :func:`refine_neutral`.
     """
-    stepper = _Stepper(prims, tracked.method, solver)
+    stepper = Stepper(prims, tracked.method, solver)
     pts = [refine_neutral(prims, tracked, j, k, stepper=stepper, **kw)
            for j in range(tracked.n_branches) for k, _ in _bracket_indices(tracked, j)]
     return tuple(sorted(pts, key=lambda p: p.speed))

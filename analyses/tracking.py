@@ -109,8 +109,13 @@ def assign(E, V_prev, W_prev, V_new, W_new) -> tuple[np.ndarray, np.ndarray]:
 _REAL_TOL = 1e-9  # |Im lam| <= this * max(1, |lam|): the root is real, the branch has stopped oscillating
 
 
-class _Stepper:
-    """Solves for candidate pairs at a speed, dense or targeted, predicted from the previous pairs."""
+class Stepper:
+    """Candidate pairs at a speed, dense or targeted, predicted from the previous pairs.
+
+    Holds what is reused across solves (the speed-independent E and, for
+    method 'targeted', the TargetedSolver with its Schur form of A1); pass one
+    to :func:`march` and :func:`analyses.flutter.refine_neutral`.
+    """
 
     def __init__(self, prims: Primitives, method: str, solver: TargetedSolver | None = None,
                  n_near: int = 4):
@@ -148,7 +153,10 @@ class _Stepper:
         return eig_dense(pen.E, pen.L, select=near)
 
 
-def _seed(stepper: _Stepper, U0, n_branches, freq_min, structural) -> EigenResult:
+_Stepper = Stepper  # former private name, kept for callers that already use it
+
+
+def _seed(stepper: Stepper, U0, n_branches, freq_min, structural) -> EigenResult:
     p = stepper.prims
     if stepper.method == "targeted":
         w2 = eigh(p.Ks, p.Ms, eigvals_only=True)
@@ -179,7 +187,7 @@ def _seed(stepper: _Stepper, U0, n_branches, freq_min, structural) -> EigenResul
     return res.take(idx)
 
 
-def march(stepper: _Stepper, U0: float, lam, V, W, U1: float, *, overlap_min: float,
+def march(stepper: Stepper, U0: float, lam, V, W, U1: float, *, overlap_min: float,
           max_halvings: int):
     """Follow pairs (lam (nb,), V, W (n, nb)) from U0 to U1, halving steps on low overlap.
 
@@ -242,7 +250,7 @@ def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
         raise AnalysisInputError("speeds must be a finite, strictly increasing grid of at least 2 values")
     if not 0.0 < overlap_min < 1.0:
         raise AnalysisInputError(f"overlap_min must lie in (0, 1), got {overlap_min}")
-    stepper = _Stepper(prims, method, solver)
+    stepper = Stepper(prims, method, solver)
     seed = _seed(stepper, speeds[0], n_branches, freq_min, structural)
     lam, V, W = seed.eigenvalues, seed.right, seed.left
     nb, n = lam.size, V.shape[0]
