@@ -121,10 +121,11 @@ def test_biorthogonality_and_projection(small, method):
     p_r = sla.solve_continuous_lyapunov(bt.a1r, -bt.b1r @ bt.b1r.T)
     q_r = sla.solve_continuous_lyapunov(bt.a1r.T, -bt.c1r.T @ bt.c1r)
     sig = np.diag(bt.retained_hsv)
-    # truncation perturbs the reduced gramians by the coupling to the discarded
-    # states, O(hsv[r]/hsv[0]) ~ 1e-2 here; 3 % of hsv[0] is a loose bound of that
-    assert np.abs(p_r - sig).max() < 0.03 * bt.hsv[0]
-    assert np.abs(q_r - sig).max() < 0.03 * bt.hsv[0]
+    # the (1,1) block of the balanced Lyapunov equations is exactly the reduced
+    # one, so the reduced gramians equal diag(hsv[:r]) up to the gramian accuracy
+    # (ADI residual 1e-10; measured 3e-15 dense, 3e-11 ADI, relative to hsv[0])
+    assert np.abs(p_r - sig).max() < 1e-9 * bt.hsv[0]
+    assert np.abs(q_r - sig).max() < 1e-9 * bt.hsv[0]
 
 
 def test_adi_and_dense_balancing_agree(small):
