@@ -36,6 +36,8 @@ def test_sweep_residuals_and_eigenvalues(method):
     t = track_branches(p, np.linspace(0.05, 4.0, 25), method=method)
     # Eq. (22) along the whole sweep (acceptance: 1e-10 relative)
     assert t.max_residual() < 1e-10
+    # and the unscaled ||W^H E V - I||_max of the pairs (dense: candidates near the branches)
+    assert max(r.biorth_abs for r in t.residuals) < 1e-10
     assert t.n_branches == p.n_q  # one branch per structural mode, wake modes not seeded
     # every tracked eigenvalue is an eigenvalue of the pencil (independent dense solve)
     for k in (0, 12, t.speeds.size - 1):
