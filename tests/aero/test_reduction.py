@@ -8,6 +8,8 @@ whose wake influence decays with the distance of the row from the trailing
 edge. References are the dense Lyapunov solutions and direct evaluations of
 the transfer function.
 """
+from pathlib import Path
+
 import numpy as np
 import pytest
 import scipy.linalg as sla
@@ -15,6 +17,7 @@ import scipy.sparse as sp
 
 from aero.errors import AeroInputError
 from aero.gramians import SparsePlusLowRank, gramian_factor, transpose_of
+from aero.linear import WakeSettings, build_linear
 from aero.reduction import (
     balanced_truncation,
     common_basis,
@@ -26,6 +29,7 @@ from aero.reduction import (
 )
 
 SEMICHORD = 0.09  # Z-fold card, Table 2
+BASELINE_CARD = Path(__file__).resolve().parents[2] / "models" / "zfold_baseline.toml"
 
 
 def structured_wake(strips=6, rows=20, dx=0.054, cp_per_strip=4, coupling=0.4, seed=0):
@@ -279,19 +283,27 @@ def test_bad_input_raises(small):
 
 # --- the baseline Z-fold surface (Table 2) with the real linear UVLM (aero.linear) ---
 
-@pytest.fixture(scope="module")
-def zfold30():
-    from aero.linear import WakeSettings, build_linear
+def baseline_lattice(fold_deg):
+    """Z-fold baseline surface of the card (zfold_mbs.geometry charts): 3 components
+    0.75 m x 0.18 m, 8 span x 6 chord panels each, component k+1 turned about x at
+    the joint by +phi then -phi relative (Z shape), mirrored about y = 0."""
     from zfold_mbs.card import load_card
     from zfold_mbs.geometry import undeformed_lattice
-    from pathlib import Path
 
-    card = load_card(Path(__file__).resolve().parents[2] / "models" / "zfold_baseline.toml")
-    # 3 components 0.75 m x 0.18 m, 8 span x 6 chord panels each, Z fold (+30, -30 deg
-    # relative), mirrored about y = 0; 24 wake rows at 0.30 chord (Table 2)
+    card = load_card(BASELINE_CARD)
     assert (card.grid.span_panels_per_component, card.grid.chord_panels, card.grid.wake_rows) == (8, 6, 24)
-    lattice = undeformed_lattice(card, np.deg2rad(30.0))
-    lin = build_linear(lattice, WakeSettings.from_chords(24, 0.30, 0.18), density=1.225, keep_operators=False)
+    return undeformed_lattice(card, np.deg2rad(fold_deg))
+
+
+def baseline_linear(fold_deg):
+    # 24 wake rows at 0.30 chord (Table 2)
+    return build_linear(baseline_lattice(fold_deg), WakeSettings.from_chords(24, 0.30, 0.18), density=1.225,
+                        keep_operators=False)
+
+
+@pytest.fixture(scope="module")
+def zfold30():
+    lin = baseline_linear(30.0)
     a1 = SparsePlusLowRank(*lin.wake_generator_factors())
     return lin, a1, balanced_truncation(a1, lin.B1, lin.C1, 10)
 
@@ -344,14 +356,7 @@ def test_zfold_dc_gain_and_low_rank_gramians(zfold30):
 
 
 def test_zfold_common_basis_over_a_fold_band(zfold30):
-    from aero.linear import WakeSettings, build_linear
-    from zfold_mbs.card import load_card
-    from zfold_mbs.geometry import undeformed_lattice
-    from pathlib import Path
-
-    card = load_card(Path(__file__).resolve().parents[2] / "models" / "zfold_baseline.toml")
-    models = [zfold30[0]] + [build_linear(undeformed_lattice(card, np.deg2rad(f)), WakeSettings.from_chords(24, 0.30, 0.18),
-                                          keep_operators=False) for f in (27.5, 32.5)]
+    models = [zfold30[0], baseline_linear(27.5), baseline_linear(32.5)]
     samples = [zfold30[2]] + [reduce_wake(m, 8) for m in models[1:]]
     grid = frequency_grid(SEMICHORD, 5.0, count=30)
     for r in (4, 8):
@@ -384,14 +389,9 @@ def heave_pitch_ports(lattice, axis_x):
 
 
 def test_zfold_port_balancing_on_the_generalized_transfer(zfold30):
-    from zfold_mbs.card import load_card
-    from zfold_mbs.geometry import undeformed_lattice
-    from pathlib import Path
-
     lin, a1, bt_panel = zfold30
-    card = load_card(Path(__file__).resolve().parents[2] / "models" / "zfold_baseline.toml")
     # structural axis at x_S/c = 0.25 - eps_A = 0.45 (eps_A = -0.20, P1 of Eq. 28)
-    p_in, p_out = heave_pitch_ports(undeformed_lattice(card, np.deg2rad(30.0)), 0.45 * 0.18)
+    p_in, p_out = heave_pitch_ports(baseline_lattice(30.0), 0.45 * 0.18)
     bt_port = reduce_wake(lin, 8, p_in=p_in, p_out=p_out)
     grid = frequency_grid(SEMICHORD, 5.0)
     blocks = (lin.B1, lin.C1)
