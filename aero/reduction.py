@@ -27,6 +27,15 @@ normal forces [N] (p ports; a caller may fold in air density and areas).
   (square-root style) so that ``W_w^T V_w = I``.
 
 All matrices are real; ``W^H = W^T``.
+
+Measured on the baseline Z-fold surface at fold 30 deg (Table 2 grid, 576
+wake states, 144 panels; k = 0.01..2, 60 points, trapezoidal in ln k),
+Eq. (29) total error with panel ports for r_w = 1..10:
+3.56 2.25 1.49 1.03 0.78 0.64 0.50 0.40 0.32 0.25 %. Balanced on, and
+measured with, per-component heave/pitch ports: 5.54 2.14 0.20 0.21 0.12
+0.10 0.07 0.06 % for r_w = 1..8 (paper, r_w = 4: 0.24-0.39 %). On a
+reduced-frequency grid Eq. (29) does not depend on U (``G/U`` is a function
+of k only, Eq. 19).
 """
 from __future__ import annotations
 
