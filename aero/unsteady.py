@@ -45,24 +45,26 @@ velocity ``V`` at the control points and force points; then
    ``phi_upper - phi_lower = -Gamma``, :mod:`aero.lattice`)::
 
        Delta p = p_lower - p_upper = -rho (dGamma/dt + U_m . grad_s Gamma)
-       U_m . grad_s Gamma ~ -(Gamma_p - Gamma_up) U_m . (l_b x n) / A_p   (chordwise)
-                            + (U_m . t_v) / |t_v|^2  dGamma/dj          (spanwise)
-       F_p = A_p Delta p n_p
+       U_m . grad_s Gamma = -(1/A_p) sum_segments net_Gamma n_p . (U_m x l)
 
-   ``l_b`` is the bound segment (ring traversal order), so the chordwise
-   term is the Kutta-Joukowski force of the bound vortex of panel ``p``
-   (its net circulation ``Gamma_p - Gamma_up``, zero ahead of the leading
-   edge), valid for swept and folded panels. The spanwise term uses central
-   differences along each surface's strips (one-sided at its edges);
-   ``t_v`` is the force-point spacing vector. The rate term integrates the
-   lattice's own potential jump over the panel: it is step-wise, ``Gamma_up``
-   ahead of the bound segment (the panel's first quarter in ``u``) and
-   ``Gamma_p`` behind it, so the panel sees ``(dGamma_up + 3 dGamma_p) / 4``
-   (``rate_weighting="lumped"``). Katz & Plotkin's ``dGamma_p``
-   (``"ring"``) counts the trailing-edge ring's quarter panel beyond the
-   trailing edge and overstates the apparent mass by ``O(dc / c)`` (about
-   9 % of the heave lift at k = 1 with 8 chordwise panels; 0.5 % with the
-   lumped form). ``dGamma/dt`` is the
+   i.e. the Kutta-Joukowski forces of the panel's lattice vortices: its
+   bound segment ``l_b`` with net circulation ``Gamma_p - Gamma_up`` (zero
+   ahead of the leading edge), valid for swept and folded panels, plus half
+   of each chordwise side segment (spanwise transport, nonzero only with a
+   spanwise relative velocity) with the jump to the neighbouring strip: to
+   zero across a free tip (the tip vortex), none across the mirror plane,
+   the next surface's strip across a seam (surfaces whose edge corners
+   coincide).
+
+   The rate term integrates the lattice's own potential jump over the panel:
+   it is step-wise, ``Gamma_up`` ahead of the bound segment (the panel's
+   first quarter in ``u``) and ``Gamma_p`` behind it, so the panel sees
+   ``(dGamma_up + 3 dGamma_p) / 4`` (``rate_weighting="lumped"``). Katz &
+   Plotkin's ``dGamma_p`` (``"ring"``, also :mod:`aero.linear`) counts the
+   trailing-edge ring's quarter panel beyond the trailing edge and
+   overstates the apparent mass by ``O(dc / c)``: heave lift at k = 1, 8
+   chordwise panels, is +8.7 % off Theodorsen with ``"ring"`` and +5.1 %
+   with ``"lumped"`` (the rest is the O(dt) shedding error). ``dGamma/dt`` is the
    second-order backward difference (BDF2; first order on the first two
    steps): a first-order difference would lag the apparent-mass pressure by
    ``omega dt / 2``. ``U_m = U_inf - V`` at the force points; the
@@ -239,6 +241,32 @@ def _velocity_influence(points: np.ndarray, grid: np.ndarray, mirror: bool) -> n
                     axis=-1)
 
 
+def _edge_neighbours(lattice: Lattice) -> list:
+    """Per surface, what lies beyond its root (v = 0) and tip (v = 1) strips.
+
+    ``"mirror"`` (root corners on y = 0 with a mirror), the index of a
+    surface whose edge corners coincide (a seam, equal chordwise counts), or
+    ``None`` (a free edge).
+    """
+    corners = lattice.corners
+    scale = max(float(np.max(np.abs(c))) for c in corners) or 1.0
+    tol = 1e-9 * scale
+    out = []
+    for s, c in enumerate(corners):
+        left = right = None
+        for t, d in enumerate(corners):
+            if t == s or d.shape[0] != c.shape[0]:
+                continue
+            if np.max(np.abs(d[:, -1] - c[:, 0])) <= tol:
+                left = t
+            if np.max(np.abs(d[:, 0] - c[:, -1])) <= tol:
+                right = t
+        if lattice.mirror and np.max(np.abs(c[:, 0, 1])) <= tol:
+            left = "mirror"
+        out.append((left, right))
+    return out
+
+
 class UnsteadyUVLM:
     """Time-marching UVLM (module docstring): call :meth:`step` once per ``dt``.
 
@@ -254,12 +282,16 @@ class UnsteadyUVLM:
             raise AeroInputError(f"settings must be UnsteadySettings, got {type(settings).__name__}")
         if not isinstance(lattice, Lattice):
             raise AeroInputError(f"lattice must be an aero.lattice.Lattice, got {type(lattice).__name__}")
+        if lattice.mirror and abs(settings.freestream[1]) > 1e-12 * np.linalg.norm(settings.freestream):
+            raise AeroInputError(f"a mirrored lattice needs a freestream in the plane y = 0, got "
+                                 f"freestream {settings.freestream!r} (sideslip breaks the symmetry)")
         self.settings = settings
         self.reference = lattice
         self._lattice = lattice
         self._u = np.asarray(settings.freestream)
         self._te = lattice.trailing_edge_panels
         self._up = lattice.upstream_panel
+        self._neighbours = _edge_neighbours(lattice)
         self.wake = WakeSheet([nv for _, nv in lattice.shapes], settings.wake_rows)
         p = lattice.n_panels
         self.gamma = np.zeros(p)
@@ -478,15 +510,33 @@ class UnsteadyUVLM:
                           panel_forces=forces, total_force=forces.sum(axis=0))
 
     def _transport(self, lat: Lattice, gamma: np.ndarray, u_m: np.ndarray) -> np.ndarray:
-        """``U_m . grad_s Gamma`` per panel (P,), chordwise and spanwise parts."""
+        """``U_m . grad_s Gamma`` per panel (P,) from Kutta-Joukowski forces on ring segments.
+
+        Chordwise: the bound segment of the panel, net circulation
+        ``Gamma_p - Gamma_up``. Spanwise: the two chordwise side segments,
+        net circulation ``Gamma_(i,j) - Gamma_(i,j-1)`` along
+        ``V[i,j] -> V[i+1,j]``, half of each to the panels on either side;
+        across a free edge the neighbour is 0 (the tip vortex), across the
+        mirror plane the image (no jump), across a seam with the next surface
+        its edge strip. Returns ``-n . (U_m x l) net / A`` summed, so that
+        ``Delta p = -rho (dGamma/dt + returned)``.
+        """
         up = np.where(self._up >= 0, gamma[np.maximum(self._up, 0)], 0.0)
-        lxn = np.cross(lat.bound_vectors, lat.normals)
-        out = -(gamma - up) * np.einsum("pk,pk->p", u_m, lxn) / lat.areas
+        kj = (gamma - up) * np.einsum("pk,pk->p", lat.normals, np.cross(u_m, lat.bound_vectors))
+        off = lat.panel_offsets
+        grids = [gamma[off[s]:off[s + 1]].reshape(nu, nv) for s, (nu, nv) in enumerate(lat.shapes)]
         for s, (nu, nv) in enumerate(lat.shapes):
-            if nv < 2:
-                continue
+            g = grids[s]
+            left, right = self._neighbours[s]
+            pad_l = g[:, :1] if left == "mirror" else grids[left][:, -1:] if isinstance(left, int) \
+                else np.zeros((nu, 1))
+            pad_r = grids[right][:, :1] if isinstance(right, int) else np.zeros((nu, 1))
+            jump = np.diff(np.hstack([pad_l, g, pad_r]), axis=1)                  # (nu, nv+1)
+            v = lat.vertices[s]
+            side = v[1:] - v[:-1]                                                  # (nu, nv+1, 3)
             idx = lat.panel_index(s)
-            dg = np.gradient(gamma[idx], axis=1)
-            t = np.gradient(lat.force_points[idx], axis=1)
-            out[idx] += dg * np.einsum("ijk,ijk->ij", u_m[idx], t) / np.einsum("ijk,ijk->ij", t, t)
-        return out
+            um, nrm = u_m[idx], lat.normals[idx]
+            f_l = np.einsum("ijk,ijk->ij", nrm, np.cross(um, side[:, :-1])) * jump[:, :-1]
+            f_r = np.einsum("ijk,ijk->ij", nrm, np.cross(um, side[:, 1:])) * jump[:, 1:]
+            kj[idx] += 0.5 * (f_l + f_r)
+        return -kj / lat.areas

@@ -480,3 +480,75 @@ def test_reused_factorization_error_is_second_order_in_deformation(kutta):
         assert reuse.n_factorizations == (1 if kutta == "lagged" else 2)  # step 0 has no shed row
     assert rel[0] < 1e-4  # measured 1.7e-5 (lagged), 1.4e-5 (implicit)
     assert abs(rel[1] / rel[0] - 0.25) < 0.03
+
+
+def _kinked_wing(nc=3, ns=3, fold=np.deg2rad(25.0)):
+    from aero.lattice import flat_chart
+    inner = flat_chart([0.0, -0.5, 0.0], [0.0, 0.5, 0.0], CHORD)
+    outer = flat_chart([0.0, 0.0, 0.0], [0.0, 0.5 * np.cos(fold), 0.5 * np.sin(fold)], CHORD)
+    return build_lattice([Surface(inner, nc, ns), Surface(outer, nc, ns)], mirror=False)
+
+
+def test_transport_pressure_equals_segment_kutta_joukowski_forces():
+    # Independent brute-force evaluation of the transport term: every bound ring segment
+    # gets its net circulation by summing the rings that traverse it (segments found by
+    # their end points, so the seam between the two surfaces and the free tips need no
+    # special cases), and panel p receives the Kutta-Joukowski normal force
+    # rho net n_p . (U_m x l) of its bound segment and half of each side segment.
+    # Sideslip and a surface velocity give nonzero spanwise transport. Round-off level.
+    lat = _kinked_wing()
+    u_inf = np.array([SPEED, 3.0, 1.5])
+    vel = np.random.default_rng(5).normal(scale=0.5, size=(lat.n_panels, 3))
+    sol = UnsteadyUVLM(UnsteadySettings(freestream=tuple(u_inf), dt=1e-3, rho=RHO, wake_rows=5), lat)
+    for _ in range(4):
+        res = sol.step(lat, vel, vel)
+    rings = lat.rings  # (P, 4, 3): edges 0 side, 1 trailing, 2 side, 3 bound
+    key = lambda a, b: (tuple(np.round(a, 9)), tuple(np.round(b, 9)))  # noqa: E731
+    net = {}
+    for p in range(lat.n_panels):
+        for e in range(4):
+            a, b = rings[p, e], rings[p, (e + 1) % 4]
+            if key(b, a) in net:
+                net[key(b, a)] -= res.gamma[p]
+            else:
+                net[key(a, b)] = net.get(key(a, b), 0.0) + res.gamma[p]
+
+    def seg_force(p, e):
+        a, b = rings[p, e], rings[p, (e + 1) % 4]
+        g = net[key(a, b)] if key(a, b) in net else -net[key(b, a)]
+        return RHO * g * lat.normals[p] @ np.cross(u_inf - vel[p], b - a)
+
+    kj = np.array([seg_force(p, 3) + 0.5 * (seg_force(p, 0) + seg_force(p, 2)) for p in range(lat.n_panels)])
+    rate_p = 0.75 * res.gamma_rate + 0.25 * np.where(lat.upstream_panel >= 0,
+                                                     res.gamma_rate[np.maximum(lat.upstream_panel, 0)], 0.0)
+    expected = kj - RHO * rate_p * lat.areas
+    np.testing.assert_allclose(res.delta_p * lat.areas, expected, rtol=1e-10, atol=1e-10 * np.max(np.abs(expected)))
+    spanwise = kj - np.array([seg_force(p, 3) for p in range(lat.n_panels)])
+    assert np.max(np.abs(spanwise)) > 1e-3 * np.max(np.abs(kj))  # the spanwise part is exercised
+
+
+def test_wake_velocity_in_pressure_vanishes_for_planar_wing_and_wake():
+    # The wake-induced velocity at points of a planar wing is normal to its plane, so
+    # adding it to U_m leaves n . (U_m x l) unchanged: identical forces (round-off).
+    # On the kinked wing it has tangential parts and changes the forces a little
+    # (its size is the induced/free-stream velocity ratio, a few per cent at most).
+    for lat, same in ((wing(3, ns=4, aspect_ratio=6.0, growth=0.0)[0], True), (_kinked_wing(), False)):
+        out = []
+        for flag in (False, True):
+            st = UnsteadySettings(freestream=(SPEED, 0.0, 0.0), dt=1e-3, rho=RHO, wake_rows=6, rigid=True,
+                                  pressure_wake_velocity=flag)
+            sol = UnsteadyUVLM(st, lat)
+            for i in range(8):
+                res = sol.step(velocities=np.tile([0.0, 0.0, 2.0 * np.sin(0.7 * i)], (lat.n_panels, 1)))
+            out.append(res.panel_forces)
+        rel = np.max(np.abs(out[1] - out[0])) / np.max(np.abs(out[0]))
+        if same:
+            assert rel < 1e-12
+        else:
+            assert 1e-6 < rel < 0.05
+
+
+def test_mirror_with_sideslip_raises():
+    lat, _ = wing(2, ns=2, aspect_ratio=4.0, growth=0.0)
+    with pytest.raises(AeroInputError, match="sideslip"):
+        UnsteadyUVLM(UnsteadySettings(freestream=(SPEED, 1.0, 0.0), dt=1e-3, rho=RHO, wake_rows=3), lat)
