@@ -88,8 +88,8 @@ normal wash of a planar sheet is even in the field point's normal offset
 (tested). ``refactor_tolerance > 0`` likewise reuses the bound
 factorization while the surface stays within that fraction of a panel edge
 of the geometry it was assembled on (the error is second order in the
-out-of-plane offset for the same reason); on the baseline grid this takes
-a deforming step from about 8 ms to 2 ms (``benchmarks/unsteady_step.py``).
+out-of-plane offset for the same reason). Per-step timings of every mode on
+the baseline grid: ``benchmarks/unsteady_step.py``.
 """
 from __future__ import annotations
 
@@ -311,7 +311,7 @@ class UnsteadyUVLM:
 
     @property
     def time(self) -> float:
-        """Time of the last completed step [s] (step 0 is at t = 0)."""
+        """Time of the last completed step [s] (step 0 is at t = 0; -dt before it)."""
         return (self.n_steps - 1) * self.settings.dt
 
     @property
@@ -452,6 +452,10 @@ class UnsteadyUVLM:
         v_fp = v_cp if force_point_velocities is None else self._velocities(
             force_point_velocities, "force_point_velocities")
         p = lat.n_panels
+        if inflow_normal is not None:
+            un = np.asarray(inflow_normal, dtype=float)
+            if un.shape != (p,) or not np.all(np.isfinite(un)):
+                raise AeroInputError(f"inflow_normal must be a finite ({p},) array, got shape {un.shape}")
 
         # 1. wake transport: convect with the state of the previous step, then attach the TE
         if self.n_steps == 0:
@@ -475,11 +479,9 @@ class UnsteadyUVLM:
         if inflow_normal is None:
             b = -np.einsum("pk,pk->p", lat.normals, self._u - v_cp)
         else:
-            un = np.asarray(inflow_normal, dtype=float)
-            if un.shape != (p,) or not np.all(np.isfinite(un)):
-                raise AeroInputError(f"inflow_normal must be a finite ({p},) array, got shape {un.shape}")
             b = -un
         gamma = linalg.lu_solve(self._factor(lat, w0), b - wash, check_finite=False)
+        gamma.flags.writeable = False  # shared by the result and the rate history
         gamma_te = gamma[self._te]
         if implicit_row:
             ring_gamma[0] = gamma_te

@@ -552,3 +552,15 @@ def test_mirror_with_sideslip_raises():
     lat, _ = wing(2, ns=2, aspect_ratio=4.0, growth=0.0)
     with pytest.raises(AeroInputError, match="sideslip"):
         UnsteadyUVLM(UnsteadySettings(freestream=(SPEED, 1.0, 0.0), dt=1e-3, rho=RHO, wake_rows=3), lat)
+
+
+def test_rejected_step_leaves_state_unchanged():
+    # A bad inflow is refused before the wake is advanced: the next good step equals
+    # the same step of an untouched solver.
+    lat, _ = wing(2, ns=2, aspect_ratio=4.0, growth=0.0)
+    st = UnsteadySettings(freestream=(SPEED, 0.0, 1.0), dt=1e-3, rho=RHO, wake_rows=3, rigid=True)
+    a, b = UnsteadyUVLM(st, lat), UnsteadyUVLM(st, lat)
+    a.step(), b.step()
+    with pytest.raises(AeroInputError, match="inflow_normal"):
+        a.step(inflow_normal=np.zeros(lat.n_panels + 1))
+    np.testing.assert_array_equal(a.step().panel_forces, b.step().panel_forces)
