@@ -134,12 +134,19 @@ class Stepper:
         dl = dlambda_dspeed(self.prims, U0, lam, V, W)
         return lam + dl * (U1 - U0)
 
-    def candidates(self, U, lam_pred) -> EigenResult:
+    def candidates(self, U, lam_pred, fallback: bool = True) -> EigenResult:
+        """Candidate pairs at U [m/s] near the predicted eigenvalues lam_pred.
+
+        Targeted: one pair per prediction; if Newton fails and `fallback`, one dense
+        solve instead (correctness first). Dense: the n_near nearest upper-half-plane
+        pairs of each prediction.
+        """
         if self.method == "targeted":
             try:
                 return self.targeted.solve(U, lam_pred)
             except AnalysisInputError:
-                pass  # Newton failed (e.g. near a coalescence): correctness first, solve densely
+                if not fallback:
+                    raise
 
         def near(lam):
             keep = np.zeros(lam.size, bool)
@@ -204,7 +211,10 @@ def march(stepper: Stepper, U0: float, lam, V, W, U1: float, *, overlap_min: flo
         for halving in range(max_halvings + 1):
             U_try = U1 if halving == 0 else U_cur + h
             try:
-                cand = stepper.candidates(U_try, stepper.predict(U_cur, lam, V, W, U_try))
+                # a failed targeted solve first shortens the step (better prediction);
+                # only at the finest step does it fall back to a dense solve
+                cand = stepper.candidates(U_try, stepper.predict(U_cur, lam, V, W, U_try),
+                                          fallback=halving == max_halvings)
                 cols, ovl = assign(stepper.E, V, W, cand.right, cand.left)
                 ok = ovl.min() >= overlap_min
             except AnalysisInputError:

@@ -45,9 +45,12 @@ def main(n_w: int = 1500) -> None:
     print(f"targeted solve (one speed)     {t_target:8.3f} s   max|dlam| = {diff:.2e}")
     grid = np.linspace(0.05, 4.0, 12)
     t0 = time.perf_counter()
-    tr = track_branches(p, grid, method="targeted")
-    print(f"targeted sweep, {tr.speeds.size} speeds     {time.perf_counter() - t0:8.3f} s   "
-          f"max Eq.22 residual {tr.max_residual():.1e}")
+    tr = track_branches(p, grid, method="targeted", solver=ts)
+    t_sweep = time.perf_counter() - t0
+    print(f"targeted sweep, {tr.speeds.size} speeds     {t_sweep:8.3f} s   "
+          f"max Eq.22 residual {tr.max_residual():.1e}  (Schur form reused)")
+    print(f"dense sweep estimate           {t_dense * tr.speeds.size:8.3f} s   "
+          f"({tr.speeds.size} x one dense solve)")
 
 
 if __name__ == "__main__":

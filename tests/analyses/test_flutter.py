@@ -108,9 +108,10 @@ def test_divergence_is_not_flutter_and_branch_ends_at_coalescence(method):
     r = flutter_analysis(_torsion_divergence(), grid, method=method)
     assert r.flutter_speed is None and r.crossings == ()
     assert r.divergence_speed == pytest.approx(2.0, rel=1e-14)
-    # the branch ends at the first grid speed past the coalescence speed
+    # the branch ends past the coalescence speed, at the latest at the next grid speed
+    # (the targeted path may end it earlier, at a halved step where Newton first failed)
     U_c = np.sqrt((2.0 - 0.01) / 0.5)
-    assert r.tracked.ended[0] == grid[np.searchsorted(grid, U_c)]
+    assert U_c < r.tracked.ended[0] <= grid[np.searchsorted(grid, U_c)]
     assert np.all(np.isnan(r.tracked.eigenvalues[0, r.tracked.speeds >= r.tracked.ended[0]]))
 
 
