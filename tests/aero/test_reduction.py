@@ -218,7 +218,8 @@ def test_common_basis_of_copies_reproduces_single_sample(small):
     grid = frequency_grid(SEMICHORD, 4.0, count=25)
     g_single = transfer(bt.a1r, bt.b1r, bt.c1r, d1, ddot1, 4.0, grid.omega)
     # exact copies, and the same geometry sampled at two speeds (weights differ by U)
-    for samples in ([bt, bt, bt], [bt, scaled]):
+    as_tuple = (bt.V, bt.W, bt.retained_hsv)   # the (V_a, W_a, Sigma_a) form of Eq. (78)
+    for samples in ([bt, bt, bt], [bt, scaled], [as_tuple, as_tuple]):
         cb = common_basis(samples, 6)
         assert np.abs(cb.W.T @ cb.V - np.eye(6)).max() < 1e-10
         a1r, b1r, c1r = project_wake(a1, b1, c1, cb.V, cb.W)
@@ -277,6 +278,11 @@ def test_bad_input_raises(small):
         gramian_factor(np.eye(4), np.ones((4, 1)), method="dense")
     with pytest.raises(AeroInputError, match="speed"):
         frequency_grid(SEMICHORD, -1.0)
+    bt = balanced_truncation(a1, b1, c1, 4, method="dense")
+    with pytest.raises(AeroInputError, match="order"):
+        common_basis([bt, bt], 9)
+    with pytest.raises(AeroInputError, match="V\\[1\\]"):
+        common_basis([bt, (bt.V[:-1], bt.W[:-1], bt.retained_hsv)], 2)
     with pytest.raises(AeroInputError, match="right factor"):
         SparsePlusLowRank(sp.identity(4), np.ones((4, 2)), np.ones((1, 4)))
 
