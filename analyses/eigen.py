@@ -270,11 +270,14 @@ class TargetedSolver:
         Y2 = self._res(lam, U, self._Bv - Y1)
         return T, 2 * lam * Me + Ce - U**2 * (self._Ct @ Y2)
 
-    def _newton(self, sigma, U, eff, tol, maxiter):
+    def _newton(self, sigma, U, eff, tol, maxiter, x0=None):
         lam = complex(sigma)
         T, Y1 = self._T(lam, U, eff)
-        _, _, Vh = np.linalg.svd(T)
-        x = Vh[-1].conj()
+        if x0 is None:
+            _, _, Vh = np.linalg.svd(T)
+            x = Vh[-1].conj()
+        else:
+            x = np.asarray(x0, dtype=complex) / np.linalg.norm(x0)
         c = x.copy()
         n = x.size
         step_prev = np.inf
@@ -294,19 +297,28 @@ class TargetedSolver:
             step_prev = step
         return lam, False
 
-    def solve(self, U: float, targets: Sequence[complex], *, tol: float = 1e-14,
-              maxiter: int = 50) -> EigenResult:
+    def solve(self, U: float, targets: Sequence[complex], *, guesses: np.ndarray | None = None,
+              tol: float = 1e-14, maxiter: int = 50) -> EigenResult:
         """Eigenpairs at speed U [m/s] nearest (by Newton basin) to each target [1/s].
 
+        guesses : optional (n_q, k) initial displacement vectors, one per target
+            (e.g. the q-part of the pair at the previous speed); default: the
+            smallest singular vector of T(target).
+
         Returns one normalized pair per target, in target order. Raises
-        AnalysisInputError if Newton does not converge from a target.
+        AnalysisInputError if Newton does not converge from a target or two
+        targets converge to the same eigenvalue.
         """
         p = self.prims
         eff = effective_structure(p, U)
         targets = np.atleast_1d(np.asarray(targets, dtype=complex))
+        if guesses is not None:
+            guesses = np.asarray(guesses)
+            if guesses.shape != (p.n_q, targets.size):
+                raise AnalysisInputError(f"guesses have shape {guesses.shape}, expected {(p.n_q, targets.size)}")
         lams, Vs, Ws = [], [], []
-        for sigma in targets:
-            lam, ok = self._newton(sigma, U, eff, tol, maxiter)
+        for k, sigma in enumerate(targets):
+            lam, ok = self._newton(sigma, U, eff, tol, maxiter, None if guesses is None else guesses[:, k])
             if not ok:
                 raise AnalysisInputError(f"targeted eigen-solve did not converge from target {sigma} at U={U}")
             v, w = self._vectors(lam, U, eff)

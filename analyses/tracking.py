@@ -134,7 +134,7 @@ class Stepper:
         dl = dlambda_dspeed(self.prims, U0, lam, V, W)
         return lam + dl * (U1 - U0)
 
-    def candidates(self, U, lam_pred, fallback: bool = True) -> EigenResult:
+    def candidates(self, U, lam_pred, fallback: bool = True, V_prev=None) -> EigenResult:
         """Candidate pairs at U [m/s] near the predicted eigenvalues lam_pred.
 
         Targeted: one pair per prediction; if Newton fails and `fallback`, one dense
@@ -142,8 +142,9 @@ class Stepper:
         pairs of each prediction.
         """
         if self.method == "targeted":
+            guesses = None if V_prev is None else V_prev[self.prims.blocks.slice("q")]
             try:
-                return self.targeted.solve(U, lam_pred)
+                return self.targeted.solve(U, lam_pred, guesses=guesses)
             except AnalysisInputError:
                 if not fallback:
                     raise
@@ -214,7 +215,7 @@ def march(stepper: Stepper, U0: float, lam, V, W, U1: float, *, overlap_min: flo
                 # a failed targeted solve first shortens the step (better prediction);
                 # only at the finest step does it fall back to a dense solve
                 cand = stepper.candidates(U_try, stepper.predict(U_cur, lam, V, W, U_try),
-                                          fallback=halving == max_halvings)
+                                          fallback=halving == max_halvings, V_prev=V)
                 cols, ovl = assign(stepper.E, V, W, cand.right, cand.left)
                 ok = ovl.min() >= overlap_min
             except AnalysisInputError:
