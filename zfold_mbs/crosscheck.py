@@ -1,0 +1,149 @@
+"""Cross-check of the time-domain simulation against the descriptor eigenvalue (issue 7, item 4).
+
+At a fixed fold and offset:
+
+1. the linear model of the card (``coupled_model``, full-order wake) and its
+   flutter speed V_f with the card's modal damping (``flutter_analysis`` over
+   ``[speed_min, speed_max]``);
+2. at U = r V_f the *reference eigenvalue*: the eigenvalue of the pencil
+   (Eq. 21) with the structural damping removed (C_s = 0: the Exudyn
+   structure has no modal damping), nearest the controlling branch of the
+   damped model at U;
+3. a free response of the Exudyn + UVLM simulation at U, started with the
+   velocity of that eigenvector's q-part, ``qdot(0) = Re(lam v_q)`` (scaled to a
+   small amplitude), q(0) = 0;
+4. a matrix-pencil fit (``zfold_mbs.response_fit``) of the tip deflections and
+   twists after the first ``skip`` seconds; the fitted exponent nearest the
+   reference frequency is compared with the eigenvalue.
+
+The structural basis of the linear model must represent the full-order
+Exudyn structure near the flutter frequency: the card's one vector per family
+puts the second chain bending mode 15 % high (zfold_mbs.basis), so the cross
+check uses ``vectors_per_family = 2`` with every vector kept (the lowest five
+modes within 0.9 %). ``crosscheck_card`` makes that copy.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from analyses.descriptor import assemble
+from zfold_mbs.card import Card
+from zfold_mbs.manoeuvre import InitialState
+from zfold_mbs.response_fit import matrix_pencil
+from zfold_mbs.simulation import RunSettings, Simulation
+
+__all__ = ["CrossCheck", "crosscheck_card", "flutter_reference", "pencil_eigenvalues", "free_response"]
+
+
+def crosscheck_card(card: Card, fold_deg: float | None = None, vectors_per_family: int = 2) -> Card:
+    """Copy of ``card`` with the structural basis of the cross-check (module docstring)."""
+    red = dataclasses.replace(card.reduction, vectors_per_family=vectors_per_family, structural_order=None,
+                              wake_order=None)
+    out = dataclasses.replace(card, reduction=red)
+    return out if fold_deg is None else out.with_configuration(fold_deg=fold_deg)
+
+
+def pencil_eigenvalues(prims, speed: float, damped: bool = True):
+    """Finite eigenvalues and right eigenvectors of the pencil (E, L) at ``speed`` (dense)."""
+    if not damped:
+        prims = dataclasses.replace(prims, Cs=np.zeros_like(prims.Cs))
+    p = assemble(prims, speed)
+    E = p.E.toarray() if hasattr(p.E, "toarray") else np.asarray(p.E)
+    L = p.L.toarray() if hasattr(p.L, "toarray") else np.asarray(p.L)
+    lam, V = sla.eig(L, E)
+    ok = np.isfinite(lam)
+    return lam[ok], V[:, ok]
+
+
+def flutter_reference(model, speeds=None):
+    """Flutter speed [m/s] and frequency [rad/s] of the card's linear model (card damping)."""
+    from analyses.flutter import flutter_analysis
+
+    c = model.card.flutter
+    if speeds is None:
+        speeds = np.linspace(c.speed_min, c.speed_max, c.speed_count)
+    res = flutter_analysis(model.full, speeds)
+    return res.flutter_speed, res.flutter_frequency
+
+
+@dataclass(frozen=True)
+class CrossCheck:
+    """One comparison: speed [m/s], reference eigenvalue and fitted exponent [1/s]."""
+
+    speed: float
+    ratio: float
+    reference: complex
+    fitted: complex
+    histories: dict
+    fit_residual: float
+
+    @property
+    def frequency_error(self) -> float:
+        return self.fitted.imag / self.reference.imag - 1.0
+
+    @property
+    def growth_error(self) -> float:
+        return self.fitted.real / self.reference.real - 1.0
+
+
+def reference_eigenpair(model, speed: float, omega_f: float):
+    """Undamped-structure eigenpair of the controlling branch at ``speed``.
+
+    The controlling branch is the damped eigenvalue (Im > 0) with the largest real part
+    among those within 40 % of the flutter frequency ``omega_f``; the reference is the
+    undamped eigenvalue nearest it.
+    """
+    lam_d, _ = pencil_eigenvalues(model.full, speed, damped=True)
+    cand = lam_d[(lam_d.imag > 0.6 * omega_f) & (lam_d.imag < 1.4 * omega_f)]
+    ctrl = cand[np.argmax(cand.real)]
+    lam, V = pencil_eigenvalues(model.full, speed, damped=False)
+    j = int(np.argmin(np.abs(lam - ctrl)))
+    return complex(lam[j]), V[:, j], complex(ctrl)
+
+
+def free_response(card: Card, model, speed: float, lam: complex, v: np.ndarray, duration: float,
+                  amplitude: float = 0.005, skip: float = 1.0, progress: bool = False):
+    """Simulate the free response started along eigenvector ``v`` and fit it (module docstring).
+
+    amplitude : float   peak reduced-coordinate amplitude of the started mode (~ m of tip motion)
+    """
+    n_q = model.structure.n_q
+    vq = v[:n_q]
+    vq = vq / vq[np.argmax(np.abs(vq))]
+    qdot = amplitude * np.real(lam * vq)
+    sim = Simulation(card, RunSettings(speed=speed, duration=duration,
+                                       initial=InitialState("mode", q=np.zeros(n_q), qdot=qdot)),
+                     model=model.structure)
+    res = sim.run(progress=progress)
+    h = res.histories
+    t = h["t"]
+    m = t >= skip
+    channels = [c for c in h if c.endswith("_dz_m") or c.endswith("_twist_deg")]
+    Y = np.column_stack([h[c][m] / (np.std(h[c][m]) or 1.0) for c in channels])
+    fit = matrix_pencil(t[m], Y, order=12)
+    return res, fit
+
+
+def run_crosscheck(card: Card, ratios=(0.8, 1.1), durations=(6.0, 6.0), progress: bool = False,
+                   vf=None) -> tuple[float, float, list[CrossCheck]]:
+    """Flutter reference and the free-response comparison at ``ratios`` x V_f."""
+    from zfold_mbs.coupled import coupled_model
+
+    model = coupled_model(card, reduce=False)
+    if vf is None:
+        vf, wf = flutter_reference(model)
+    else:
+        vf, wf = vf
+    out = []
+    for r, T in zip(ratios, durations):
+        U = r * vf
+        lam, v, _ = reference_eigenpair(model, U, wf)
+        res, fit = free_response(card, model, U, lam, v, T, progress=progress)
+        out.append(CrossCheck(speed=U, ratio=r, reference=lam, fitted=fit.nearest(lam.imag),
+                              histories=res.histories, fit_residual=fit.residual))
+    return vf, wf, out
