@@ -122,7 +122,7 @@ def coupled_model(card: Card, *, reduce: bool = True, wake_order: int | None = N
         if r_w < 1:
             raise InputError(f"reduction.wake_order: must be >= 1, got {r_w}")
         b_in = lin.B1 @ np.hstack([att.N_q1, att.N_v / semichord])
-        a1 = SparsePlusLowRank(lin.transport, lin.feedback_left.toarray(), lin.feedback_right)
+        a1 = SparsePlusLowRank(*lin.wake_generator_factors())
         basis = balanced_truncation(a1, b_in, full.C1, int(r_w))
         reduced = project_wake(full, basis.V, basis.W)
     return CoupledModel(card=card, structure=sm, attached=att, aero=lin, full=full, reduced=reduced,
