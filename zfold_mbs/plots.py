@@ -3,7 +3,9 @@
 Axes use V* = U / (b omega0) and f* = |Im lam| / omega0 when the card has a
 reference frequency, else U [m/s] and |Im lam| [rad/s]; the unit is in every
 label. Inert branches (no damping at all) are drawn dashed, neutral points
-as stars, the controlling one larger. Matplotlib is imported lazily with the
+as stars, the controlling one larger; branches starting above twice the
+highest neutral frequency are left out (they flatten the relevant ones; the
+data files keep every branch). Matplotlib is imported lazily with the
 Agg backend, so the figures can be made on a machine without a display.
 Figures are returned, not saved: write them with ``zfold_mbs.io.save_figure``.
 """
@@ -33,6 +35,17 @@ def _speed_axis(study):
     return study.speeds * scale, "V* = U / (b omega0) [-]", scale
 
 
+def _shown(study) -> list[int]:
+    """Branches drawn: those starting below twice the highest neutral frequency (or, without
+    crossings, twice the 4th-lowest branch frequency), so the fast in-plane and hinge roots do
+    not flatten the flutter-relevant ones; at least the four lowest."""
+    freqs = np.array([b.frequency_first for b in study.branches])
+    crossing = [b.neutral_frequency for b in study.branches if b.neutral_frequency is not None]
+    ref = max(crossing) if crossing else np.sort(freqs)[min(3, freqs.size - 1)]
+    keep = set(np.flatnonzero(freqs <= 2.0 * ref)) | set(np.argsort(freqs)[:4])
+    return sorted(int(j) for j in keep)
+
+
 def _style(study, j):
     b = study.branches[j]
     return dict(ls="--" if b.status == "inert" else "-", lw=1.0 if b.status == "inert" else 1.6,
@@ -54,7 +67,7 @@ def vg_figure(study):
     x, xlabel, _ = _speed_axis(study)
     data = vg_vf(study.result.tracked)
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for j in range(data.damping.shape[0]):
+    for j in _shown(study):
         ax.plot(x, data.damping[j], **_style(study, j))
     ax.axhline(0.0, color="0.5", lw=0.8)
     _stars(ax, study, lambda b: 0.0)
@@ -73,7 +86,7 @@ def vf_figure(study):
     w0 = study.coupled.omega0
     data = vg_vf(study.result.tracked, w0)
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for j in range(data.frequency.shape[0]):
+    for j in _shown(study):
         ax.plot(x, data.frequency[j], **_style(study, j))
     _stars(ax, study, lambda b: b.neutral_frequency / (w0 or 1.0))
     ax.set_xlabel(xlabel)
@@ -91,7 +104,7 @@ def root_locus_figure(study):
     unit = "/ omega0 [-]" if study.coupled.omega0 else "[rad/s]"
     lam = study.result.tracked.eigenvalues / w0
     fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    for j in range(lam.shape[0]):
+    for j in _shown(study):
         line, = ax.plot(lam[j].real, lam[j].imag, **_style(study, j))
         ok = np.flatnonzero(np.isfinite(lam[j]))
         if ok.size:
@@ -101,9 +114,9 @@ def root_locus_figure(study):
         if b.neutral_frequency is not None:
             big = b.label == study.controlling_label
             ax.plot(0.0, b.neutral_frequency / w0, "k*", ms=12 if big else 8, zorder=5)
-    ax.set_xlabel(f"Re lam {unit}")
+    ax.set_xlabel(f"Re lam {unit}   (o: lowest speed)")
     ax.set_ylabel(f"Im lam {unit}")
-    ax.set_title(_title(study, "root locus (o: lowest speed)"))
+    ax.set_title(_title(study, "root locus"))
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     return fig

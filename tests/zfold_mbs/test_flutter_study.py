@@ -131,18 +131,18 @@ def test_branch_tangents_match_central_difference(coupled, study, parameter, ste
 
 
 def test_soft_hinge_mode_is_dominated_by_its_hinge():
-    # Hinge springs 1e-3 N m/rad against beam bending stiffness EI/L ~ 3.5 N m: the lowest two
+    # Hinge springs 1e-2 N m/rad against beam bending stiffness EI/L ~ 3.5 N m: the lowest two
     # modes are rigid flapping about the hinges, so their strain energy is almost all in the
-    # springs (beam share ~ k_h / (EI/L) ~ 1e-3) and so is their left-right participation. The
-    # outer flapping mode also turns hinge 12 a little (9 % of its energy, measured), so the own
-    # hinge must hold > 0.8 and the two hinges together > 0.99. (The inner flapping mode, 0.05
-    # rad/s, is overdamped by the air at these speeds: it is no oscillatory branch.)
-    card = load_card(CARD).with_configuration(fold_deg=FOLD).with_hinge_stiffness(1e-3)
-    card = dataclasses.replace(card, flutter=dataclasses.replace(card.flutter, speed_min=0.2, speed_max=0.5,
-                                                                 speed_count=4))
+    # springs (beam share ~ k_h / (EI/L) ~ 3e-3). At 0.01-0.03 m/s the aerodynamic stiffness
+    # (~ q c L ~ 1e-5 N m/rad) is far below the springs, so the modes stay structural and so is
+    # their left-right participation. Each flapping mode also turns the other hinge a little
+    # (9 % of its energy, measured), so the own hinge must hold > 0.8 and the two together > 0.99.
+    card = load_card(CARD).with_configuration(fold_deg=FOLD).with_hinge_stiffness(1e-2)
+    card = dataclasses.replace(card, flutter=dataclasses.replace(card.flutter, speed_min=0.01, speed_max=0.03,
+                                                                 speed_count=3))
     st = flutter_study(card)
     hinge_branches = [b for b in st.branches if b.ancestor.startswith("theta")]
-    assert hinge_branches
+    assert sorted(b.ancestor for b in hinge_branches[:2]) == ["theta12", "theta23"]
     for b in hinge_branches:
         hinge = "J" + b.ancestor[len("theta"):]
         assert b.energy[hinge] > 0.8 and b.energy["J12"] + b.energy["J23"] > 0.99

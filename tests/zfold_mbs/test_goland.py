@@ -4,19 +4,10 @@ Like-for-like reference: SHARPy, 16 x 16 panels per side, mirrored, wake 10
 chords, 4 structural modes: 166 m/s (within 1 %), about 69.3 rad/s. The card
 (models/goland.toml) uses the same lattice and wake.
 
-Tolerance. We measure 171.30 m/s (reduced wake r_w = 8) and 171.23 m/s (full
-order), 3.2 % above SHARPy, and 68.12-68.13 rad/s, 1.7 % below. The gap is not
-discretization: refining chord panels, span panels or the wake moves our value
-by < 0.5 % and *away* from 166 for the lattice (docs/flutter.md, convergence
-table), the wake reduction is converged to 0.04 %, and the structural basis
-(1, 2 or 3 vectors per family) changes it by < 0.1 %. What differs from SHARPy
-is the model, not the grid: our continuous-time first-order row transport
-(Eq. 73) against SHARPy's discrete-time exact convection (halving the wake
-spacing lowers our speed by 0.25 %), and the sectional rotary inertia (SHARPy
-puts 0.1 J about the chordwise axis, our builder 1e-3 J). We do not tune to
-the number: the speed is asserted within 3.5 % (the measured gap plus the
-1 % quoted uncertainty of the reference would allow 4.2 %), the frequency
-within the issue's 3 %.
+Tolerance: the issue's 3 % for both. We measure 167.17 m/s (+0.7 %) and
+69.51 rad/s (+0.3 %), reduced (r_w = 8) and full order alike; the grid and
+order convergence and the history of the number (171.2 m/s before the
+near-wake placement of aero.linear was corrected) are in docs/flutter.md.
 """
 from pathlib import Path
 
@@ -28,7 +19,7 @@ from zfold_mbs.flutter_study import flutter_study, full_order_neutral
 
 MODELS = Path(__file__).resolve().parents[2] / "models"
 SHARPY_SPEED, SHARPY_FREQUENCY = 166.0, 69.3   # m/s, rad/s (REFERENCE-VALUES Sec. 4)
-SPEED_TOL, FREQ_TOL = 0.035, 0.03              # module docstring
+SPEED_TOL, FREQ_TOL = 0.03, 0.03               # module docstring
 
 
 @pytest.fixture(scope="module")
@@ -51,8 +42,8 @@ def test_reduced_goland_flutter_speed_and_frequency(study):
 
 def test_full_order_neutral_point_validates_the_reduced_wake(study):
     # the reduced neutral point recomputed with all 2560 wake states (sparse-plus-low-rank
-    # resolvent): same reference band, and the r_w = 8 wake error at the crossing is 0.04 %
-    # (measured), so 0.1 % is the bound asserted
+    # resolvent): same reference band, and the r_w = 8 wake error at the crossing is 0.002 %
+    # (measured; 0.04 % before the aero.linear near-wake revision), so 0.1 % is the bound asserted
     U, w = full_order_neutral(study)
     assert U == pytest.approx(SHARPY_SPEED, rel=SPEED_TOL)
     assert w == pytest.approx(SHARPY_FREQUENCY, rel=FREQ_TOL)
