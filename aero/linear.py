@@ -6,14 +6,47 @@ or folded lattice in the freestream ``U e_x``. Unknowns:
 * ``Gamma_b`` (P,): bound ring circulation;
 * ``Gamma_w0`` (S,): newly shed row, one ring per spanwise strip, equal to
   the trailing-edge ring circulation by the Kutta condition
-  (Eq. 14b: ``K4 = -E_TE``, ``K5 = I``, so ``T_shed = E_TE``);
-* ``Gamma_w`` (W = N_w S,): transported wake, rows ``m = 1..N_w`` of length
-  ``dx`` behind the shed row (state index ``(m-1) S + j``), fixed flat
-  along +x from the last ring vertex row (a quarter panel behind the
-  trailing edge). The modelled wake length is ``(N_w + 1) dx``.
+  (Eq. 14b: ``K4 = -E_TE``, ``K5 = I``, so ``T_shed = E_TE``). It runs from
+  the last ring vertex row (``dc/4`` behind the trailing edge, ``dc`` the
+  chordwise panel length) to ``dx/4`` behind the trailing edge, i.e. it is
+  ``(dx - dc)/4`` long: zero (``K2 = 0``, ``K_Gamma = K1``) for rows of one
+  panel length, reversed for shorter rows (:func:`linear_wake_grids`);
+* ``Gamma_w`` (W = N_w S,): transported wake, rows ``m = 1..N_w`` (state
+  index ``(m-1) S + j``), row ``m`` from ``(m - 3/4) dx`` to ``(m + 1/4) dx``
+  behind the trailing edge, fixed flat along +x. **The modelled
+  (transported) wake length is ``L_w = N_w dx``** (Table 2: 24 x 0.30 c =
+  7.2 c), starting a quarter row behind the trailing edge. At rest every row
+  carries the trailing-edge circulation: one closed strip of length
+  ``N_w dx + (dx - dc)/4`` behind the last ring vertex row
+  (:func:`aero.steady.solve_steady` with that ``wake_length``).
 
 Row transport Eq. (73): ``dGamma_m/dt = U/dx (Gamma_{m-1} - Gamma_m)``
-with ``Gamma_0 = Gamma_w0``, i.e. ``K6 = U S1`` (bidiagonal), ``K7 = U E0/dx``.
+with ``Gamma_0 = Gamma_w0 = Gamma_TE``, i.e. ``K6 = U S1`` (bidiagonal),
+``K7 = U E0/dx``. Row 1 is a first-order lag of the trailing-edge
+circulation with delay ``dx/U``, so the vortex at its leading segment,
+``Gamma_TE - Gamma_1 ~ (dx/U) dGamma_TE/dt``, is the vorticity shed over the
+last row's time; it sits a quarter row behind the trailing edge (Katz &
+Plotkin's recommended 0.2-0.3 ``U dt``). For ``dx = dc`` this is the
+continuous counterpart of the lagged Kutta scheme of :mod:`aero.unsteady`
+(whose newest ring row starts at the last ring vertex row for any ``dt``).
+
+Measured at the mid-span of an AR 40 wing against Theodorsen (heave lift,
+wake 20 c, ``tests/aero/test_linear_theodorsen.py``): 8 chordwise panels,
+``dx = dc = c/8``: -0.2 % / +0.5 deg at k = 0.1, +1.8 % / +2.7 deg at
+k = 0.5, +5.8 % / +3.1 deg at k = 1 (first order in ``dc``: 16 panels give
++2.9 % / +1.6 deg). Rows longer than panels (6 panels, ``dx = 0.3 c``, the
+baseline grid of Table 2): -1.2 % / +1.6 deg at k = 0.2. Two earlier
+placements were worse: a shed ring of length ``dx`` between the last ring
+vertex row and row 1 (the implicit scheme's counterpart, newest vorticity
+about 1.25 rows too far downstream) gave +3 % / +5 deg at k = 0.1 and
++27 % / +12 deg at k = 0.5 (8 panels, ``dx = dc``); transported rows
+starting at the last ring vertex row for every ``dx`` (newest vorticity at
+``dc/4`` instead of ``dx/4``) gave -6.2 % / -1.9 deg at k = 0.2 on the
+baseline grid. The price of the nearer shed vorticity is a stronger wake
+feedback and slower Hankel-singular-value decay: on the baseline grid the
+heave-pitch port FRF error of balanced truncation (:mod:`aero.reduction`)
+is 1.1 % at r_w = 4 and 0.08 % at r_w = 6 (0.2 % and 0.1 % with the former
+shed ring).
 
 Input ``u_n`` (P,) [m/s]: control-point normal-velocity perturbation of
 Eq. (13); the collocation right-hand side is ``b_n = -u_n`` (Eq. 14a).
@@ -24,8 +57,12 @@ oriented normal (Eq. 15), with the linear pressure of Eq. (74)
 ``C_Gamma = U C_Gamma1``: Kutta-Joukowski transport term on the bound
 segments, row ``p`` is ``rho n_p . (e_x x dl_p) (Gamma_p - Gamma_up(p))``
 (equal to ``-rho U A_p dGamma/dx`` on a flat panel);
-``C_Gammadot = -rho diag(A_p)`` (``phi_upper - phi_lower = -Gamma`` in the
-lattice orientation, see :mod:`aero.lattice`).
+``C_Gammadot`` (:func:`circulation_rate_pressure`, ``phi_upper - phi_lower
+= -Gamma`` in the lattice orientation, see :mod:`aero.lattice`): by default
+``"lumped"``, the panel integral of the lattice's step-wise potential jump,
+``-rho A_p (3/4 dGamma_p + 1/4 dGamma_up(p))``; ``"ring"`` is Katz &
+Plotkin's ``-rho A_p dGamma_p``, whose apparent mass is ``O(dc/c)`` too
+large (heave lift at k = 1, 8 chordwise panels: +9.3 % against +5.8 %).
 
 Eliminating ``Gamma_b`` and ``Gamma_w0`` by Eq. (72a) with
 ``M = K_Gamma^-1 K3`` and differentiating Eq. (72a) for the rate term
@@ -54,7 +91,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from aero.errors import AeroInputError
-from aero.influence import bound_influence, wake_grids, wake_influence
+from aero.influence import bound_influence, wake_influence
 from aero.lattice import Lattice
 
 
@@ -65,7 +102,8 @@ class WakeSettings:
     Attributes
     ----------
     n_rows : int
-        Transported wake rows ``N_w`` (the shed row comes on top), >= 1.
+        Transported wake rows ``N_w``, >= 1; the wake is ``N_w dx`` long
+        behind the last ring vertex row (module docstring).
     row_length : float [m]
         Row length ``dx`` (wake spacing times chord), > 0.
     """
@@ -97,13 +135,13 @@ class UVLMOperators:
     Attributes
     ----------
     K1 : (P, P)   bound-ring influence.
-    K2 : (P, S)   shed-row influence.
+    K2 : (P, S)   shed-row influence (zero for ``dx = dc``).
     K3 : (P, W)   transported-wake influence.
     K4 : (S, P)   Kutta: ``-E_TE`` (K5 = I).
     K6_1 : sparse (W, W)   ``K6 / U`` = S1.
     K7_1 : sparse (W, S)   ``K7 / U`` = E0 / dx.
     C_gamma1 : sparse (P, P) [kg/m^2]   ``C_Gamma / U``.
-    C_gammadot : (P,) [kg/m]   diagonal of ``C_Gammadot`` (= -rho A_p).
+    C_gammadot : sparse (P, P) [kg/m]   ``C_Gammadot`` (:func:`circulation_rate_pressure`).
     """
 
     K1: np.ndarray
@@ -113,7 +151,7 @@ class UVLMOperators:
     K6_1: sp.csr_matrix
     K7_1: sp.csr_matrix
     C_gamma1: sp.csr_matrix
-    C_gammadot: np.ndarray
+    C_gammadot: sp.csr_matrix
 
 
 class ScaledBlocks(NamedTuple):
@@ -294,6 +332,58 @@ def kutta_joukowski_transport(lattice: Lattice, density: float) -> sp.csr_matrix
     return sp.csr_matrix((vals, (rows, cols)), shape=(P, P))
 
 
+def linear_wake_grids(lattice: Lattice, wake: WakeSettings) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+    """Vertex grids of the shed row and of the transported rows (module docstring).
+
+    The transported wake starts a quarter row, ``dx/4``, behind the
+    trailing-edge corners along +x; the shed row closes the gap from the last
+    ring vertex row (``dc/4`` behind the trailing edge) to there, so it is
+    ``(dx - dc)/4`` long (zero for rows of one panel length, reversed for
+    shorter rows).
+
+    Returns
+    -------
+    shed : tuple of (2, nv+1, 3) arrays [m], one per surface
+    rows : tuple of (N_w+1, nv+1, 3) arrays [m], one per surface
+    """
+    ex = np.array([1.0, 0.0, 0.0])
+    steps = (np.arange(wake.n_rows + 1) * wake.row_length)[:, None, None] * ex
+    shed, rows = [], []
+    for s in range(lattice.n_surfaces):
+        start = lattice.corners[s][-1] + 0.25 * wake.row_length * ex
+        shed.append(np.stack([lattice.trailing_edge_vertices(s), start]))
+        rows.append(start[None] + steps)
+    return tuple(shed), tuple(rows)
+
+
+def circulation_rate_pressure(lattice: Lattice, density: float, weighting: str = "lumped") -> sp.csr_matrix:
+    """``C_Gammadot`` of Eq. (74): panel normal force per unit circulation rate.
+
+    ``"lumped"``: the panel integral of the lattice's own step-wise potential
+    jump, ``-rho A_p (3/4 dGamma_p + 1/4 dGamma_up(p))`` (``Gamma_up`` ahead
+    of the bound segment, the panel's first quarter; zero ahead of the
+    leading edge). ``"ring"``: ``-rho A_p dGamma_p`` (Katz & Plotkin), which
+    counts the trailing-edge ring's quarter panel beyond the trailing edge.
+    Same weightings as :class:`aero.unsteady.UnsteadySettings`.
+
+    Returns
+    -------
+    sparse (P, P) [kg/m]
+    """
+    if weighting not in ("lumped", "ring"):
+        raise AeroInputError(f"rate_weighting must be 'lumped' or 'ring', got {weighting!r}")
+    P = lattice.n_panels
+    a = -density * lattice.areas
+    if weighting == "ring":
+        return sp.csr_matrix((a, (np.arange(P), np.arange(P))), shape=(P, P))
+    up = lattice.upstream_panel
+    has = up >= 0
+    rows = np.concatenate([np.arange(P), np.arange(P)[has]])
+    cols = np.concatenate([np.arange(P), up[has]])
+    vals = np.concatenate([0.75 * a, 0.25 * a[has]])
+    return sp.csr_matrix((vals, (rows, cols)), shape=(P, P))
+
+
 def transport_matrices(n_rows: int, n_strips: int, row_length: float) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Row transport Eq. (73) per unit speed: ``S1`` (W, W) and ``E0/dx`` (W, S)."""
     W = n_rows * n_strips
@@ -304,7 +394,7 @@ def transport_matrices(n_rows: int, n_strips: int, row_length: float) -> tuple[s
 
 
 def build_linear(lattice: Lattice, wake: WakeSettings, density: float = 1.225,
-                 keep_operators: bool = True) -> LinearUVLM:
+                 keep_operators: bool = True, rate_weighting: str = "lumped") -> LinearUVLM:
     """Assemble the speed-free linear UVLM blocks of a rigid lattice.
 
     Parameters
@@ -316,6 +406,8 @@ def build_linear(lattice: Lattice, wake: WakeSettings, density: float = 1.225,
     density : float [kg/m^3], > 0
     keep_operators : bool
         Keep the K1..K7 and pressure intermediates (:class:`UVLMOperators`).
+    rate_weighting : {"lumped", "ring"}
+        Circulation-rate pressure weighting (:func:`circulation_rate_pressure`).
 
     Returns
     -------
@@ -325,15 +417,16 @@ def build_linear(lattice: Lattice, wake: WakeSettings, density: float = 1.225,
         raise AeroInputError(f"wake must be aero.linear.WakeSettings, got {type(wake).__name__}")
     if not np.isfinite(density) or density <= 0.0:
         raise AeroInputError(f"density must be > 0, got {density!r}")
+    if rate_weighting not in ("lumped", "ring"):
+        raise AeroInputError(f"rate_weighting must be 'lumped' or 'ring', got {rate_weighting!r}")
     P, S, nr = lattice.n_panels, lattice.n_strips, wake.n_rows
     W = nr * S
     te = lattice.trailing_edge_panels
 
     K1 = bound_influence(lattice)
-    Kw = wake_influence(lattice, wake_grids(lattice, nr + 1, wake.row_length))
-    K2 = np.ascontiguousarray(Kw[:, 0, :])
-    K3 = Kw[:, 1:, :].reshape(P, W)
-    del Kw
+    shed, rows = linear_wake_grids(lattice, wake)
+    K2 = wake_influence(lattice, shed).reshape(P, S)
+    K3 = wake_influence(lattice, rows).reshape(P, W)
 
     K_gamma = K1.copy()
     np.add.at(K_gamma.T, te, K2.T)              # K1 + K2 T_shed, T_shed = E_TE
@@ -354,11 +447,11 @@ def build_linear(lattice: Lattice, wake: WakeSettings, density: float = 1.225,
 
     # f = U C_Gamma1 Gamma_b + C_Gammadot dGamma_b/dt, dGamma_b/dt = -K^-1 du_n/dt - M dGamma_w/dt
     c_g1 = kutta_joukowski_transport(lattice, density)
-    c_gdot = -density * lattice.areas
+    c_gdot = circulation_rate_pressure(lattice, density, rate_weighting)
     MA1 = (S1.T @ M.T).T + (M[:, :S] @ E0_top) @ right_A     # M A1 without the dense product
-    C1 = -(c_g1 @ M) - c_gdot[:, None] * MA1
-    D1 = -(c_g1 @ K_inv) - c_gdot[:, None] * (M[:, :S] @ B1[:S])
-    Ddot1 = -c_gdot[:, None] * K_inv
+    C1 = -(c_g1 @ M) - c_gdot @ MA1
+    D1 = -(c_g1 @ K_inv) - c_gdot @ (M[:, :S] @ B1[:S])
+    Ddot1 = -(c_gdot @ K_inv)
     ops = None
     if keep_operators:
         K4 = np.zeros((S, P))

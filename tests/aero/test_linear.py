@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from aero.errors import AeroInputError
+from aero.influence import bound_influence, wake_influence
 from aero.lattice import Surface, build_lattice, flat_chart
 from aero.linear import WakeSettings, build_linear
 from aero.steady import solve_steady
@@ -27,8 +28,10 @@ def _rect(mirror, nu=3, nv_half=4):
 
 @pytest.mark.parametrize("make", [lambda: _rect(True), lambda: _folded(True), lambda: _folded(False)])
 def test_zero_frequency_gain_equals_steady_solve(make):
-    # At s = 0 every wake row carries the trailing-edge circulation (Eq. 73 at rest), i.e. one
-    # closed flat strip of length (N_w + 1) dx: the steady solve with that closed wake is the
+    # At s = 0 every wake row carries the trailing-edge circulation (Eq. 73 at rest): with the
+    # shed row (last ring vertex row -> dx/4 behind the TE) one closed flat strip of length
+    # N_w dx + (dx - dc)/4 behind the last ring vertex row (transported length L_w = N_w dx,
+    # Table 2, aero.linear). The steady solve with that closed wake is the
     # like-for-like reference. Its KJ loads use U_inf = U (cos a, 0, sin a) on the same bound
     # segments, so its normal force is exactly cos(a) times the linear one (the e_z x dl part
     # has no normal component for surfaces folded about x). Both are linear solves with
@@ -39,7 +42,9 @@ def test_zero_frequency_gain_equals_steady_solve(make):
     U, a = 9.0, np.deg2rad(2.0)
     u_n = lat.normals @ (U * np.array([np.cos(a), 0.0, np.sin(a)]))  # Eq. (13), rigid, v_A = 0
     f_lin = lin.static_gain(U) @ u_n
-    st = solve_steady(lat, a, speed=U, density=1.1, wake_length=(wake.n_rows + 1) * wake.row_length)
+    dc = C / lat.shapes[0][0]
+    length = wake.n_rows * wake.row_length + (wake.row_length - dc) / 4
+    st = solve_steady(lat, a, speed=U, density=1.1, wake_length=length)
     np.testing.assert_allclose(st.panel_normal_force / np.cos(a), f_lin, rtol=1e-8, atol=1e-8 * np.abs(f_lin).max())
     # and the FRF at omega = 0 is the same gain
     np.testing.assert_allclose(lin.frequency_response([0.0], U)[0].real, lin.static_gain(U), rtol=1e-9,
@@ -63,11 +68,26 @@ def test_mirrored_half_equals_explicit_full_span():
 
 
 def _independent_frf(lat, lin, wake, U, rho, omegas):
-    """Un-eliminated Eq. (14) + Eq. (74) at explicit speed U: [Gamma_b, Gamma_w0, Gamma_w]."""
-    ops = lin.operators
+    """Un-eliminated Eq. (14) + Eq. (74) at explicit speed U: [Gamma_b, Gamma_w0, Gamma_w].
+
+    Influences assembled here from aero.influence: bound rings; the shed ring from the last
+    ring vertex row to dx/4 behind the trailing-edge corners; N_w rows of dx from there.
+    The lumped rate weighting is written out per panel.
+    """
     P, S, nr = lat.n_panels, lat.n_strips, wake.n_rows
     W = nr * S
     dx = wake.row_length
+    K1 = bound_influence(lat)
+    start = [c[-1] + [0.25 * dx, 0.0, 0.0] for c in lat.corners]
+    shed = tuple(np.stack([lat.trailing_edge_vertices(i), st]) for i, st in enumerate(start))
+    rows = tuple(st[None] + np.arange(nr + 1)[:, None, None] * [dx, 0.0, 0.0] for st in start)
+    K2 = wake_influence(lat, shed).reshape(P, S)
+    K3 = wake_influence(lat, rows).reshape(P, W)
+    Cr = np.zeros((P, P))        # d(potential jump)/dt integrated over the panel: 3/4 own, 1/4 upstream
+    for p in range(P):
+        Cr[p, p] = -0.75 * rho * lat.areas[p]
+        if lat.upstream_panel[p] >= 0:
+            Cr[p, lat.upstream_panel[p]] = -0.25 * rho * lat.areas[p]
     K6 = np.zeros((W, W))
     K7 = np.zeros((W, S))
     for m in range(nr):          # Eq. (73), row 0 = shed row
@@ -90,7 +110,7 @@ def _independent_frf(lat, lin, wake, U, rho, omegas):
     for w in omegas:
         s = 1j * w
         A = np.zeros((P + S + W, P + S + W), dtype=complex)
-        A[:P, :P], A[:P, P:P + S], A[:P, P + S:] = ops.K1, ops.K2, ops.K3
+        A[:P, :P], A[:P, P:P + S], A[:P, P + S:] = K1, K2, K3
         A[P + np.arange(S), te] = -1.0
         A[P:P + S, P:P + S] = np.eye(S)
         A[P + S:, P:P + S] = -K7
@@ -99,7 +119,7 @@ def _independent_frf(lat, lin, wake, U, rho, omegas):
         rhs[:P] = -np.eye(P)
         X = np.linalg.solve(A, rhs)
         gb = X[:P]
-        out.append(Cg @ gb + s * (-rho * lat.areas)[:, None] * gb)
+        out.append(Cg @ gb + s * Cr @ gb)
     return np.array(out)
 
 
@@ -159,6 +179,7 @@ def test_wake_generator_is_stable():
     lambda: WakeSettings.from_chords(5, 0.0, C), lambda: WakeSettings.from_chords(5, -0.3, C),
     lambda: WakeSettings(5, float("nan")),
     lambda: build_linear(_rect(True, 2, 2), WakeSettings(3, 0.05), density=0.0),
+    lambda: build_linear(_rect(True, 2, 2), WakeSettings(3, 0.05), rate_weighting="panel"),
     lambda: build_linear(_rect(True, 2, 2), WakeSettings(3, 0.05)).frequency_response([1.0], 0.0),
     lambda: build_linear(_rect(True, 2, 2), WakeSettings(3, 0.05)).scaled(-1.0),
 ])
@@ -178,14 +199,16 @@ def test_pressure_rate_block_tends_to_theodorsen_apparent_mass():
     # As s -> oo, G_a(s) = s Ddot_w + D_w + O(1/s) (Eq. 75), and Theodorsen's plunge lift is
     # pi rho b^2 dw/dt + 2 pi rho U b C(k) w with |C| bounded: the s-coefficient per unit span
     # of a 2-D section is the apparent mass pi rho b^2 (Bisplinghoff-Ashley-Halfman Ch. 5).
-    # Mid-span of an AR-200 wing with the shed row a quarter panel long: the error is first
-    # order in the chordwise panel size (measured 22 %, 11 %, 6 % for 8, 16, 32 panels), so
-    # assert the observed order and that the Richardson extrapolation is within 1 %.
+    # Mid-span of an AR-200 wing, lumped rate weighting (aero.linear.circulation_rate_pressure;
+    # the s-coefficient does not depend on the wake rows beyond the shed row): the error is
+    # first order in the chordwise panel size (measured 10.0 %, 5.4 %, 2.8 % for 8, 16, 32
+    # panels; 12.5 %, 6.25 %, 3.1 % with "ring"), so assert the observed order and that the
+    # Richardson extrapolation is within 1 % (measured 0.25 %).
     c, rho, aspect, nv = 1.0, 1.0, 200.0, 8
     ratios = []
     for nu in (8, 16, 32):
         lat = build_lattice([Surface(flat_chart([0, 0, 0], [0, aspect * c / 2, 0], c), nu, nv)], mirror=True)
-        lin = build_linear(lat, WakeSettings.from_chords(4, 0.25 / nu, c), density=rho)
+        lin = build_linear(lat, WakeSettings.from_chords(4, 1.0 / nu, c), density=rho)
         f = lin.Ddot1 @ np.ones(lat.n_panels)
         per_span = np.bincount(lat.strip_of_panel, weights=f)[0] / (aspect * c / 2 / nv)
         ratios.append(per_span / (np.pi * rho * (c / 2) ** 2))

@@ -194,14 +194,15 @@ def test_theodorsen_error_shrinks_with_wake_length():
 
 # --------------------------------------------------------------------------- linear model
 
-def _linear_case(dx, wake_chords=15.0):
+def _linear_case(nc, wake_chords=15.0):
     chart = stretched_chart(10.0 * CHORD, growth=0.0)  # AR 20, 8 uniform strips
-    lat = build_lattice([Surface(chart, 4, 8)], mirror=True)
+    lat = build_lattice([Surface(chart, nc, 8)], mirror=True)
+    dx = CHORD / nc  # rows of one panel length: aero.linear's shed row has zero length
     rows = int(round(wake_chords * CHORD / dx))
-    # the linear model's shed row plus N_w transported rows == the time-marching rows
-    lin = build_linear(lat, WakeSettings(rows - 1, dx), density=RHO)
+    # N_w transported rows from the last ring vertex row == the lagged scheme's ring rows
+    lin = build_linear(lat, WakeSettings(rows, dx), density=RHO, rate_weighting="lumped")
     st = UnsteadySettings(freestream=(SPEED, 0.0, 0.0), dt=dx / SPEED, rho=RHO, wake_rows=rows, rigid=True,
-                          kutta="implicit", rate_weighting="ring")
+                          kutta="lagged", rate_weighting="lumped")
     return lat, lin, st
 
 
@@ -215,17 +216,18 @@ def _marched_response(lat, st, u_hat, omega):
     return harmonic_fit(t, f, omega, 2, period)
 
 
-@pytest.mark.parametrize("k", [0.05, 0.1, 0.2])
-def test_linear_model_equals_small_amplitude_time_marching(k):
-    # Same lattice (4 x 8, mirrored, AR 20), implicit Kutta and ring-rate pressure as in
-    # aero.linear, rows dx = c/4 = U dt, wake 15 c. The marching is exactly linear in the
-    # inflow (fixed geometry), so the only differences are the row transport (exact shift
-    # vs Eq. 73's first-order upwind: per row O((omega dx/U)^2), accumulated over the
-    # ~1/k semichords of wake that carry the lift deficit) and BDF2 vs s Gamma
-    # (O((omega dt)^2)/3). omega dt = k dx / b <= 0.1 here; measured 0.11 %, 0.34 %,
-    # 0.74 % (total force), below the 1 % asked for.
-    dx = CHORD / 4.0
-    lat, lin, st = _linear_case(dx)
+@pytest.mark.parametrize("k, nc", [(0.05, 4), (0.1, 4), (0.2, 8)])
+def test_linear_model_equals_small_amplitude_time_marching(k, nc):
+    # Same lattice (nc x 8, mirrored, AR 20), rows dx = dc = c/nc = U dt, wake 15 c, the lagged
+    # Kutta scheme and lumped rate weighting: the discrete counterpart of aero.linear (row 1 a
+    # lag of Gamma_TE by dx/U on the last ring vertex row). The marching is exactly linear in
+    # the inflow (fixed geometry), so the only differences are the row transport (exact
+    # one-step shift vs Eq. 73's first-order upwind lag: per row O((omega dx/U)^2),
+    # accumulated over the ~1/k semichords of wake that carry the lift deficit) and BDF2 vs
+    # s Gamma (O((omega dt)^2)/3). k = 0.2 needs dc = c/8 (omega dt = 0.05; at c/4 the gap
+    # is 1.4 %). Measured total-force gap 0.18 %, 0.56 %, 0.76 % (largest panel 0.15 %,
+    # 0.46 %, 0.52 % of the largest panel force); asked for: 1 %.
+    lat, lin, st = _linear_case(nc)
     omega = k * SPEED / B
     u_hat = np.full(lat.n_panels, 0.05 + 0.0j)
     f_lin = lin.frequency_response([omega], SPEED)[0] @ u_hat
@@ -235,13 +237,14 @@ def test_linear_model_equals_small_amplitude_time_marching(k):
 
 
 def test_linear_model_difference_is_transport_discretization():
-    # Halving dx at k = 0.2 shrinks the discrepancy (7.4e-3 -> 4.4e-3): it is the
-    # discretization of Eq. (73), not a modelling difference.
+    # Refining panels and rows together (dx = dc = c/4 -> c/8) at k = 0.2 shrinks the
+    # discrepancy (measured 1.43 % -> 0.76 %, first order): it is the discretization of
+    # Eq. (73), not a modelling difference.
     k = 0.2
     omega = k * SPEED / B
     diffs = []
-    for dx in (CHORD / 4.0, CHORD / 8.0):
-        lat, lin, st = _linear_case(dx)
+    for nc in (4, 8):
+        lat, lin, st = _linear_case(nc)
         u_hat = np.full(lat.n_panels, 0.05 + 0.0j)
         f_lin = lin.frequency_response([omega], SPEED)[0] @ u_hat
         diffs.append(abs(_marched_response(lat, st, u_hat, omega).sum() / f_lin.sum() - 1.0))
@@ -291,7 +294,7 @@ def test_marching_equals_its_exact_discrete_frequency_response(k, kutta, weighti
 def test_constant_inflow_converges_to_linear_static_gain(kutta):
     # Both Kutta schemes have the linear model's steady state (every wake row carries
     # the trailing-edge circulation), so G_a(0) u_n is reached to round-off.
-    lat, lin, st = _linear_case(CHORD / 4.0, wake_chords=3.0)
+    lat, lin, st = _linear_case(4, wake_chords=3.0)
     st = replace(st, kutta=kutta)
     rng = np.random.default_rng(3)
     u_n = rng.normal(size=lat.n_panels)
