@@ -25,10 +25,11 @@ sys.path = [p for p in sys.path if Path(p or ".").resolve() != HERE]
 
 
 def _case(name, card, **kw):
-    from zfold_mbs.flutter_study import _coupled, flutter_study
+    from zfold_mbs.coupled import coupled_model
+    from zfold_mbs.flutter_study import flutter_study
 
     t0 = time.perf_counter()
-    cm = _coupled(card, reduce=not kw.get("full_order", False))
+    cm = coupled_model(card, reduce=not kw.get("full_order", False))
     t1 = time.perf_counter()
     st = flutter_study(card, coupled=cm, **kw)
     t2 = time.perf_counter()

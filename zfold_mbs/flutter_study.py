@@ -44,7 +44,6 @@ FlutterStudy.to_dict() / to_json()   the ``zfold flutter --json`` document
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Mapping
@@ -239,6 +238,18 @@ def _label_low_high(neutral: Mapping[int, NeutralPoint], tracked: TrackedBranche
     return {"L": a, "H": b} if abs(neutral[a].frequency) <= fb else {"L": b, "H": a}
 
 
+def _divergence(prims: Primitives, grid: np.ndarray) -> dict:
+    """{'divergence_speed': lowest static divergence speed in the sweep or None} when
+    ``analyses.flutter`` provides it (lam = 0 of Eq. 21; never part of the flutter envelope)."""
+    import analyses.flutter as af
+
+    if not hasattr(af, "divergence_speeds") or "divergence_speed" not in FlutterResult.__dataclass_fields__:
+        return {}
+    div = af.divergence_speeds(prims)
+    div = div[(div >= grid[0]) & (div <= grid[-1])]
+    return {"divergence_speed": float(div[0]) if div.size else None}
+
+
 def _resolved(card: Card, speed: float, omega: float) -> bool:
     """Wake rows per shed wavelength 2 pi U / omega >= ROWS_PER_WAVELENGTH (Eq. 73 validity)."""
     dx = card.grid.wake_spacing * card.components[0].chord
@@ -264,31 +275,6 @@ def _ancestor(coupled: CoupledModel, v: np.ndarray, n_q: int) -> str:
     q = v[:n_q]
     e = np.real(np.conj(q) * (coupled.structure.K_s @ q))
     return coupled.structure.labels[int(np.argmax(e))]
-
-
-def _coupled(card: Card, *, reduce: bool) -> CoupledModel:
-    """``coupled_model`` with a stand-in for its reduced-wake step.
-
-    TEMPORARY: at commit 2a62f61 ``coupled_model(reduce=True)`` calls ``.toarray()``
-    on ``LinearUVLM.feedback_left``, which became an ndarray (commit 4b1663b), and
-    fails after the whole linear build. While its source still has that call, the
-    same balanced truncation (same ports, same order) is done here instead.
-    """
-    import inspect
-
-    if not reduce or "feedback_left.toarray()" not in inspect.getsource(coupled_model):
-        return coupled_model(card, reduce=reduce)
-    from aero.gramians import SparsePlusLowRank
-    from aero.reduction import balanced_truncation
-
-    cm = coupled_model(card, reduce=False)
-    if card.reduction.wake_order is None:
-        return cm
-    lin, att, b = cm.aero, cm.attached, cm.semichord
-    a1 = SparsePlusLowRank(*lin.wake_generator_factors())
-    basis = balanced_truncation(a1, lin.B1 @ np.hstack([att.N_q1, att.N_v / b]), cm.full.C1,
-                                int(card.reduction.wake_order))
-    return dataclasses.replace(cm, reduced=project_wake(cm.full, basis.V, basis.W), wake_basis=basis)
 
 
 # ----------------------------------------------------------------------------
@@ -382,7 +368,7 @@ def flutter_study(card: Card, *, full_order: bool = False, speeds=None, coupled:
     check_card(card, full_order=full_order or (coupled is not None and coupled.reduced is not None))
     grid = _speed_grid(card, speeds)
     if coupled is None:
-        coupled = _coupled(card, reduce=not full_order)
+        coupled = coupled_model(card, reduce=not full_order)
     elif coupled.card.configuration != card.configuration:
         raise InputError("coupled: the linearized model was built for a different configuration than the card")
     if not full_order and coupled.reduced is None:
@@ -415,7 +401,7 @@ def flutter_study(card: Card, *, full_order: bool = False, speeds=None, coupled:
     labels = _label_low_high(neutral, tracked, {j for j, st in status.items() if st == 'inert'})
     result = FlutterResult(tracked=tracked, crossings=tuple(sorted(neutral.values(), key=lambda p: p.speed)),
                            neutral=neutral, flutter_speed=Vf, flutter_frequency=wf, controlling_branch=jf,
-                           labels=labels)
+                           labels=labels, **_divergence(prims, grid))
 
     dP = {}
     if tangents and neutral:

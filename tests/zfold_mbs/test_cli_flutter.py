@@ -71,12 +71,18 @@ def test_json_and_outputs(tmp_path, capsys):
 
 
 def test_no_crossing_is_reported_with_exit_0(tmp_path, capsys):
-    # the baseline at 30 deg flutters near 2.7 m/s (measured); below 2 m/s every branch is stable
-    text = BASELINE.read_text().replace("speed_max = 12.0", "speed_max = 2.0").replace("speed_count = 45", "speed_count = 6")
+    # below the first neutral speed of the card at 30 deg (computed here, so the test does not
+    # depend on the calibration of the baseline structure) every branch is stable
+    from zfold_mbs.flutter_study import flutter_study
+
+    U_f = flutter_study(load_card(BASELINE).with_configuration(fold_deg=30.0)).flutter_speed
+    hi = round(0.8 * U_f, 3)
+    text = (BASELINE.read_text().replace("speed_max = 12.0", f"speed_max = {hi}")
+            .replace("speed_count = 45", "speed_count = 6"))
     path = _write(tmp_path, text)
     assert main(["flutter", path, "--fold", "30", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["flutter_speed_m_s"] is None and doc["controlling_branch"] is None
     assert all(br["neutral_speed_m_s"] is None for br in doc["branches"])
     assert main(["flutter", path, "--fold", "30"]) == 0
-    assert "no flutter crossing in [1, 2] m/s" in capsys.readouterr().out
+    assert f"no flutter crossing in [1, {hi:g}] m/s" in capsys.readouterr().out
