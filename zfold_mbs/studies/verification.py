@@ -16,10 +16,11 @@ Errors are those of Eq. (25), e_y = 100 |y - y_ref| / |y_ref| for
 y = V_f* and omega_f / omega_0.
 
 Wake-length convention. As in Table 2 (24 x 0.30 = 7.2) the wake length is
-L_w/c = N_w dx_w/c with N_w the *transported* rows of ``aero.linear``
-(``Grid.wake_length``). That model also carries the newly shed row, so the
-modelled vorticity reaches (N_w + 1) dx_w (plus a quarter panel) behind the
-trailing edge; the sequences are the paper's in this N_w dx_w convention.
+L_w/c = N_w dx_w/c with N_w the *transported* rows (``Grid.wake_length``).
+``aero.linear`` uses the same count: its N_w rows span N_w dx_w, from a
+quarter row behind the trailing edge, with the short newly shed segment in
+front of them (see its module docstring), so every L_w of the sequences is
+the modelled transported-wake length.
 
 Full-order wakes. The reference wake has 3 x 16 x 64 = 3072 states. Each
 grid point is first tracked with a balanced reduced wake of order

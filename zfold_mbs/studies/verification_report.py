@@ -74,7 +74,7 @@ def verification_markdown(ver: Verification, figures: list[str] | None = None) -
            f"controlling branch {ref.label}.", "",
            f"Every spatial value is a full-order-wake neutral point refined from a balanced r_w = "
            f"{p.spatial_wake_order} tracking model; the reduced value is listed beside it. "
-           "Wake length L_w/c = N_w dx_w/c counts the transported rows (the shed row comes on top).", "",
+           "Wake length L_w/c = N_w dx_w/c: the transported rows of aero.linear (Table 2 convention).", "",
            "## Table 3", "", table3_markdown(ver), ""]
     for seq, (_, xlabel, title) in _SEQ.items():
         out += [f"## {title}", "", f"| {xlabel} | N_w | V_f* | omega_f/omega0 | branch | e_V [%] | e_omega [%] "

@@ -1,0 +1,132 @@
+"""`zfold calibrate CARD [--out DIR] [--max-evaluations N] [--step S]`.
+
+Chooses the unpublished section properties of a Z-fold card (mass, radius of
+gyration, EI_out, EI_in, GJ root/outboard, cg offsets) by Nelder-Mead on the
+written objective of ``zfold_mbs.studies.calibration`` (docs/calibration.md),
+starting from the card's own values, and reports how close each paper target
+came. Deterministic (fixed initial simplex). Writes, atomically:
+
+* ``DIR/calibration.json``  design, objective pieces, target table, evaluated slice, history
+* ``DIR/<card name>_calibrated.toml``  the card with the calibrated [[component]] blocks
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import time
+from pathlib import Path
+
+from zfold_mbs.card import load_card
+from zfold_mbs.errors import InputError
+from zfold_mbs.io import write_json, write_text
+
+NAME = "calibrate"
+HELP = "calibrate the Z-fold section properties against the paper's flutter targets"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("card", help="model card (TOML) to start from")
+    parser.add_argument("--out", default="calibration", metavar="DIR", help="output folder (default ./calibration)")
+    parser.add_argument("--max-evaluations", type=int, default=120, metavar="N",
+                        help="objective evaluations of the Nelder-Mead search (default 120; 0: evaluate only)")
+    parser.add_argument("--step", type=float, default=0.15, help="initial simplex step in log-variables (default 0.15)")
+
+
+def target_table(result, targets) -> list[dict]:
+    """Rows {target, paper, achieved, miss} for the report."""
+    from zfold_mbs.studies.calibration import target_rows
+
+    return target_rows(result.slice, targets)
+
+
+def components_toml(card) -> str:
+    """[[component]] blocks of a card (values to 6 significant digits)."""
+    out = []
+    for c in card.components:
+        out.append("[[component]]\n"
+                   f"length = {c.length:g}\nchord = {c.chord:g}\n"
+                   f"mass_per_length = {c.mass_per_length:.6g}\npolar_inertia = {c.polar_inertia:.6g}\n"
+                   f"ei_out = {c.ei_out:.6g}\nei_in = {c.ei_in:.6g}\ngj = {c.gj:.6g}\n"
+                   f"cg_offset = {c.cg_offset:.6g}\n")
+    return "\n".join(out)
+
+
+def replace_components(text: str, card) -> str:
+    """Source card text with its [[component]] blocks replaced (comments before [[hinge]] kept)."""
+    lines = text.splitlines(keepends=True)
+    starts = [i for i, l in enumerate(lines) if re.match(r"\s*\[\[component\]\]", l)]
+    hinge = next((i for i, l in enumerate(lines) if re.match(r"\s*\[\[hinge\]\]", l)), None)
+    if not starts or hinge is None or hinge < starts[-1]:
+        raise InputError("card: expected [[component]] blocks followed by [[hinge]] blocks")
+    end = hinge
+    while end > starts[-1] and (lines[end - 1].lstrip().startswith("#") or not lines[end - 1].strip()):
+        end -= 1
+    return "".join(lines[:starts[0]]) + components_toml(card) + "\n" + "".join(lines[end:]).lstrip("\n")
+
+
+def run(args: argparse.Namespace) -> int:
+    from zfold_mbs.studies.calibration import Targets, calibrate, design_of, evaluate_slice, objective_terms
+
+    if args.max_evaluations < 0:
+        raise InputError(f"--max-evaluations: must be >= 0, got {args.max_evaluations}")
+    if not args.step > 0:
+        raise InputError(f"--step: must be > 0, got {args.step}")
+    card = load_card(args.card)
+    targets = Targets()
+    t0 = time.perf_counter()
+    from tqdm import tqdm
+
+    bar = tqdm(total=max(args.max_evaluations, 1), desc="calibrate", unit="eval")
+    best = [float("inf")]
+
+    def callback(n, J, terms):
+        best[0] = min(best[0], J)
+        bar.set_postfix(J=f"{best[0]:.4g}")
+        bar.update()
+
+    if args.max_evaluations == 0:
+        from types import SimpleNamespace
+
+        ev = evaluate_slice(card, targets)
+        result = SimpleNamespace(design=design_of(card), card=card, terms=objective_terms(ev, targets), slice=ev,
+                                 history=(), evaluations=1)
+        bar.update()
+    else:
+        result = calibrate(card, targets, max_evaluations=args.max_evaluations, initial_step=args.step,
+                           callback=callback)
+    bar.close()
+    rows = target_table(result, targets)
+    out = Path(args.out)
+    ev = result.slice
+    doc = {
+        "card": str(args.card),
+        "design": {k: getattr(result.design, k) for k in result.design.__dataclass_fields__},
+        "objective": dict(result.terms),
+        "targets": rows,
+        "slice": {"offset": targets.offset, "folds_deg": list(ev.folds_deg),
+                  "controlling_branch": list(ev.controlling),
+                  "L": {"neutral_speed_vstar": ev.vstar["L"], "frequency_ratio": ev.frequency["L"]},
+                  "H": {"neutral_speed_vstar": ev.vstar["H"], "frequency_ratio": ev.frequency["H"]},
+                  "hinge_energy_share": ev.hinge_share},
+        "evaluations": result.evaluations,
+        "history": [{"x": list(x), "objective": J} for x, J in result.history],
+        "wall_time_s": time.perf_counter() - t0,
+    }
+    write_json(out / "calibration.json", doc)
+    name = card.model.name
+    write_text(out / f"{name}_calibrated.toml", replace_components(Path(args.card).read_text(), result.card))
+    print(f"{name}: objective J = {result.terms['total']:.5g} after {result.evaluations} evaluations "
+          f"({doc['wall_time_s']:.0f} s)")
+    print("  " + ", ".join(f"{k} {v:.4g}" for k, v in result.terms.items() if k != "total"))
+    d = result.design
+    print(f"  m = {d.mass_per_length:.4g} kg/m, r_g/c = {d.gyration:.4g}, EI_out = {d.ei_out:.4g} N m^2, "
+          f"EI_in = {d.ei_in_ratio * d.ei_out:.4g} N m^2, GJ = {d.gj_root:.4g} (root) / "
+          f"{d.gj_root * d.gj_outboard_ratio:.4g} (outboard) N m^2, cg = {d.cg_root:.4g} / {d.cg_outboard:.4g} c")
+    print(f"  {'target':<44} {'paper':>9} {'ours':>9} {'miss':>9}")
+    for r in rows:
+        ours = "-" if r["achieved"] is None else (r["achieved"] if isinstance(r["achieved"], str)
+                                                   else f"{r['achieved']:.4g}")
+        paper = r["paper"] if isinstance(r["paper"], str) else f"{r['paper']:.4g}"
+        print(f"  {r['target']:<44} {paper:>9} {ours:>9} {r['miss']:>9}")
+    print(f"wrote {out / 'calibration.json'} and {out / (name + '_calibrated.toml')}")
+    return 0

@@ -1,0 +1,548 @@
+"""Two-parameter flutter map with continued L and H branches (paper Sec. IV A, Eq. 30-31, Figs. 8, G1, G2).
+
+At every configuration mu = (eps_A, phi) of a grid the reduced coupled model
+(``zfold_mbs.coupled``) is swept over the card's speed range; each tracked
+oscillatory branch gets its first destabilizing *oscillatory* neutral speed
+V_j0 (Re lam_j = 0 with |Im lam_j| > 0; a real root through zero is static
+divergence and is not a flutter crossing). The envelope of Eq. (31) is taken
+over the two continued branches L and H:
+
+    V_f*(eps_A, phi) = min(V_L0*, V_H0*),    f_f* = |omega_f| / omega_0.
+
+Branch identity (the paper: "two oscillatory pairs continued through the
+parameter region ... not reassigned by instantaneous frequency sorting")
+----------------------------------------------------------------------------
+Labels are never given by frequency order at each configuration. They are
+given once, at a reference configuration, and then *continued* by the
+content of the low-speed ancestors:
+
+1. Reference: the grid offset nearest the card's ``[configuration] offset``,
+   at the first fold angle. Of the branches with an oscillatory crossing the
+   two with the lowest neutral speeds are named by their neutral frequency,
+   'L' the lower and 'H' the higher. With only one crossing branch, its
+   partner is the tracked branch that comes closest to neutrality (largest
+   max Re lam / |lam| over the sweep), named by the ancestor frequencies.
+2. Continuation: the ancestor of branch j is the displacement part a_j (n_q,)
+   of its right eigenvector at the first sweep speed (V* ~ 0.4, where the
+   coupled roots stay close to their structural progenitors). The q
+   coordinates are the same component-local vectors and hinge rotations at
+   every configuration (Eq. 23, 27), so ancestors of neighbouring
+   configurations can be compared directly with the mass inner product
+       o_jk = |a_j^H M b_k| / (|a_j|_M |b_k|_M),   M = (M_s + M_s') / 2.
+   All branches of the previous configuration are assigned to those of the
+   next by maximal total overlap (Hungarian); L and H take their matches.
+   If a matched overlap of L or H is below ``overlap_min`` the step is
+   halved (extra configurations between the grid points, up to
+   ``max_depth`` halvings), as speed tracking halves its speed steps.
+   Continuation runs from the reference along the first fold angle across the
+   offsets, then along each offset slice in increasing fold angle.
+
+Switches of the controlling branch between neighbouring fold angles of a
+slice are located in fold angle to ``switch_tol_deg`` by a bracketing search
+(regula falsi on V_L - V_H, safeguarded by bisection; labels at each probe
+continued from the lower bracket end), so the
+located fold angle lies inside an interval whose two ends have different
+controlling branches.
+
+Public API
+----------
+MapGrid, PointAnalysis, BranchValue, MapPoint, Switch, FlutterMap
+analyse_point(card, offset, fold_deg, n_branches=6) -> PointAnalysis
+flutter_map(card, grid=None, workers=1, progress=False, ...) -> FlutterMap
+continue_labels(prev, labels, new) -> (labels, overlaps)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Mapping
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from zfold_mbs.card import Card
+from zfold_mbs.errors import InputError
+
+__all__ = ["BRANCHES", "BranchValue", "FlutterMap", "MapGrid", "MapPoint", "PointAnalysis", "Switch",
+           "analyse_point", "ancestor_overlaps", "continue_labels", "flutter_map", "name_reference"]
+
+BRANCHES = ("L", "H")
+DIVERGENCE_FREQ_RATIO = 1e-6  # |Im lam| / omega0 below this at neutrality: a real root (divergence)
+
+
+# ----------------------------------------------------------------------------
+# grid and results
+# ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class MapGrid:
+    """Offsets eps_A (chord fractions) and fold angles phi [deg] of the map, both increasing."""
+
+    offsets: tuple[float, ...]
+    folds_deg: tuple[float, ...]
+
+    def __post_init__(self):
+        for name, vals in (("offsets", self.offsets), ("folds_deg", self.folds_deg)):
+            v = np.asarray(vals, dtype=float)
+            if v.size < 1 or not np.all(np.isfinite(v)) or np.any(np.diff(v) <= 0):
+                raise InputError(f"grid.{name}: must be a finite increasing list, got {list(vals)}")
+        object.__setattr__(self, "offsets", tuple(float(x) for x in self.offsets))
+        object.__setattr__(self, "folds_deg", tuple(float(x) for x in self.folds_deg))
+
+    @classmethod
+    def paper(cls) -> "MapGrid":
+        """The paper's map: eps_A = -0.35:0.05:-0.10, phi = 0:5:60 deg (78 points, Sec. IV A)."""
+        return cls.from_ranges((-0.35, -0.10, 0.05), (0.0, 60.0, 5.0))
+
+    @classmethod
+    def from_ranges(cls, offsets: tuple[float, float, float], folds: tuple[float, float, float]) -> "MapGrid":
+        """Grids from (start, stop, step) triples, stop included (rounded to 1e-9)."""
+        def rng(name, start, stop, step):
+            if not step > 0 or stop < start:
+                raise InputError(f"{name}: need start <= stop and step > 0, got {start}:{step}:{stop}")
+            n = int(math.floor((stop - start) / step + 1e-9)) + 1
+            return tuple(round(start + i * step, 9) for i in range(n))
+        return cls(rng("offsets", *offsets), rng("folds", *folds))
+
+    @property
+    def n_points(self) -> int:
+        return len(self.offsets) * len(self.folds_deg)
+
+
+@dataclass(frozen=True, eq=False)
+class PointAnalysis:
+    """Branch data of one configuration, small enough to send between processes.
+
+    Attributes
+    ----------
+    offset, fold_deg : configuration (eps_A, phi [deg])
+    ancestors : (n_q, nb) complex   displacement part of each branch's right eigenvector at the first speed
+    mass : (n_q, n_q)               reduced mass M_s [kg, kg m, kg m^2 by coordinate]
+    ancestor_frequency : (nb,)      Im lam / omega0 at the first speed
+    neutral_vstar : (nb,)           first destabilizing oscillatory neutral V* (NaN: none in range)
+    neutral_frequency : (nb,)       |Im lam| / omega0 there (NaN: none)
+    max_growth : (nb,)              max over the sweep of Re lam / |lam|
+    hinge_share : (nb,)             largest hinge energy share (Eq. 34) of the neutral root (NaN: none)
+    """
+
+    offset: float
+    fold_deg: float
+    ancestors: np.ndarray
+    mass: np.ndarray
+    ancestor_frequency: np.ndarray
+    neutral_vstar: np.ndarray
+    neutral_frequency: np.ndarray
+    max_growth: np.ndarray
+    hinge_share: np.ndarray
+
+    @property
+    def n_branches(self) -> int:
+        return self.ancestors.shape[1]
+
+
+@dataclass(frozen=True)
+class BranchValue:
+    """Neutral speed V* and frequency ratio of one labelled branch (None: no crossing in range)."""
+
+    neutral_speed_vstar: float | None
+    frequency_ratio: float | None
+
+
+@dataclass(frozen=True)
+class MapPoint:
+    """One map configuration: continued L/H branches, controlling branch and envelope (Eq. 31)."""
+
+    offset: float
+    fold_deg: float
+    L: BranchValue
+    H: BranchValue
+    controlling_branch: str | None
+    flutter_speed_vstar: float | None
+    flutter_frequency_ratio: float | None
+    branch_index: Mapping[str, int] = field(default_factory=dict)
+    label_overlap: float = 1.0          # smallest continuation overlap used to reach this point
+    hinge_share: float | None = None    # largest hinge energy share of the controlling root
+
+
+@dataclass(frozen=True)
+class Switch:
+    """A change of controlling branch on an offset slice, located to ``tol_deg`` in fold angle.
+
+    fold_deg is the midpoint of the final bracket [fold_lo, fold_hi]; speed_from/speed_to are
+    the two branch speeds V* at the bracket end where ``from`` controls (``to`` at the other end
+    is within tol of it when the branch speeds cross continuously).
+    """
+
+    offset: float
+    fold_deg: float
+    from_: str
+    to: str
+    fold_lo: float
+    fold_hi: float
+    speeds_lo: Mapping[str, float | None]
+    speeds_hi: Mapping[str, float | None]
+
+
+@dataclass(frozen=True, eq=False)
+class FlutterMap:
+    """Result of :func:`flutter_map`: points in (offset, fold) order and located switches."""
+
+    grid: MapGrid
+    points: tuple[MapPoint, ...]
+    switches: tuple[Switch, ...]
+    extra_evaluations: int = 0
+
+    def point(self, offset: float, fold_deg: float) -> MapPoint:
+        """The map point nearest (offset, fold_deg)."""
+        return min(self.points, key=lambda p: (abs(p.offset - offset), abs(p.fold_deg - fold_deg)))
+
+    def slice(self, offset: float) -> tuple[MapPoint, ...]:
+        """Points of the offset slice nearest `offset`, in increasing fold angle."""
+        e = min(self.grid.offsets, key=lambda x: abs(x - offset))
+        return tuple(p for p in self.points if p.offset == e)
+
+    def to_dict(self) -> dict:
+        """The ``flutter_map.json`` document (schema in docs/flutter-map.md)."""
+        def bv(b: BranchValue) -> dict:
+            return {"neutral_speed_vstar": b.neutral_speed_vstar, "frequency_ratio": b.frequency_ratio}
+        return {
+            "points": [{"offset": p.offset, "fold_deg": p.fold_deg,
+                        "flutter_speed_vstar": p.flutter_speed_vstar,
+                        "flutter_frequency_ratio": p.flutter_frequency_ratio,
+                        "controlling_branch": p.controlling_branch, "L": bv(p.L), "H": bv(p.H)}
+                       for p in self.points],
+            "switches": [{"offset": s.offset, "fold_deg": s.fold_deg, "from": s.from_, "to": s.to}
+                         for s in self.switches],
+        }
+
+    def to_csv(self) -> str:
+        """One row per map point (same quantities as the JSON plus the continuation overlap)."""
+        def f(x):
+            return "" if x is None else f"{x:.10g}"
+        rows = ["offset,fold_deg,flutter_speed_vstar,flutter_frequency_ratio,controlling_branch,"
+                "L_neutral_speed_vstar,L_frequency_ratio,H_neutral_speed_vstar,H_frequency_ratio,"
+                "label_overlap,hinge_energy_share"]
+        for p in self.points:
+            rows.append(",".join([f(p.offset), f(p.fold_deg), f(p.flutter_speed_vstar),
+                                  f(p.flutter_frequency_ratio), p.controlling_branch or "",
+                                  f(p.L.neutral_speed_vstar), f(p.L.frequency_ratio),
+                                  f(p.H.neutral_speed_vstar), f(p.H.frequency_ratio),
+                                  f(p.label_overlap), f(p.hinge_share)]))
+        return "\n".join(rows) + "\n"
+
+
+# ----------------------------------------------------------------------------
+# one configuration
+# ----------------------------------------------------------------------------
+def _speeds(card: Card) -> np.ndarray:
+    f = card.flutter
+    return np.linspace(f.speed_min, f.speed_max, f.speed_count)
+
+
+def analyse_point(card: Card, offset: float, fold_deg: float, n_branches: int = 6) -> PointAnalysis:
+    """Track the `n_branches` lowest structural branches of one configuration over the card's speeds.
+
+    Uses the reduced-wake primitives (card ``[reduction]``) and dense tracking
+    (``analyses.flutter.flutter_analysis``); see the module docstring for the crossing rule.
+    """
+    from analyses.flutter import flutter_analysis
+    from analyses.participation import energy_shares
+    from zfold_mbs import coupled as _coupled
+
+    conf = card.with_configuration(offset=offset, fold_deg=fold_deg)
+    w0 = conf.model.omega0
+    if w0 is None:
+        raise InputError("model.reference_frequency_hz: the flutter map needs omega0 for V* and f*")
+    cm = _coupled.coupled_model(conf)
+    sm = cm.structure
+    res = flutter_analysis(cm.primitives(), _speeds(conf), method="dense", n_branches=n_branches)
+    tr = res.tracked
+    nq, nb = sm.n_q, tr.n_branches
+    vstar = np.full(nb, np.nan)
+    freq = np.full(nb, np.nan)
+    hinge = np.full(nb, np.nan)
+    hinge_k = {g: K for g, K in sm.block_stiffness.items() if g.startswith("J")}
+    for p in res.crossings:  # ordered by speed: keep each branch's first oscillatory destabilizing one
+        j = p.branch
+        if p.direction <= 0 or not np.isnan(vstar[j]) or abs(p.frequency) <= DIVERGENCE_FREQ_RATIO * w0:
+            continue
+        vstar[j] = cm.vstar(p.speed)
+        freq[j] = abs(p.frequency) / w0
+        if hinge_k:
+            sh = energy_shares(p.right[:nq], sm.block_stiffness).as_dict()
+            hinge[j] = max(sh[g] for g in hinge_k)
+    lam = tr.eigenvalues
+    with np.errstate(divide="ignore", invalid="ignore"):
+        growth = np.nanmax(np.where(np.abs(lam) > 0, lam.real / np.abs(lam), np.nan), axis=1)
+    return PointAnalysis(offset=float(offset), fold_deg=float(fold_deg), ancestors=tr.right[0, :nq, :].copy(),
+                         mass=np.array(sm.M_s), ancestor_frequency=lam[:, 0].imag / w0,
+                         neutral_vstar=vstar, neutral_frequency=freq, max_growth=growth, hinge_share=hinge)
+
+
+# ----------------------------------------------------------------------------
+# labels
+# ----------------------------------------------------------------------------
+def name_reference(p: PointAnalysis) -> dict[str, int]:
+    """L/H at the reference configuration (module docstring, rule 1). Raises if nothing crosses."""
+    crossing = [j for j in range(p.n_branches) if np.isfinite(p.neutral_vstar[j])]
+    if not crossing:
+        raise InputError(f"reference configuration (offset {p.offset:g}, fold {p.fold_deg:g} deg): no branch "
+                         "has a flutter crossing in the speed range; widen [flutter] speed_max")
+    crossing.sort(key=lambda j: p.neutral_vstar[j])
+    if len(crossing) >= 2:
+        a, b = crossing[:2]
+        fa, fb = p.neutral_frequency[a], p.neutral_frequency[b]
+    else:
+        a = crossing[0]
+        others = [j for j in range(p.n_branches) if j != a]
+        if not others:
+            raise InputError("reference configuration: only one tracked branch; cannot name L and H")
+        b = max(others, key=lambda j: p.max_growth[j])
+        fa, fb = p.ancestor_frequency[a], p.ancestor_frequency[b]
+    return {"L": a, "H": b} if fa <= fb else {"L": b, "H": a}
+
+
+def ancestor_overlaps(prev: PointAnalysis, new: PointAnalysis) -> np.ndarray:
+    """Mass-weighted ancestor overlaps o_jk (module docstring), shape (nb_prev, nb_new), in [0, 1]."""
+    if prev.ancestors.shape[0] != new.ancestors.shape[0]:
+        raise InputError("configurations have different structural coordinates; cannot continue labels")
+    M = 0.5 * (prev.mass + new.mass)
+    A, B = prev.ancestors, new.ancestors
+    na = np.sqrt(np.abs(np.einsum("ij,ik,kj->j", A.conj(), M, A)))
+    nb = np.sqrt(np.abs(np.einsum("ij,ik,kj->j", B.conj(), M, B)))
+    return np.abs(A.conj().T @ M @ B) / np.outer(na, nb)
+
+
+def continue_labels(prev: PointAnalysis, labels: Mapping[str, int],
+                    new: PointAnalysis) -> tuple[dict[str, int], dict[str, float]]:
+    """Labels at `new` continued from `prev` by the Hungarian ancestor assignment; and their overlaps."""
+    O = ancestor_overlaps(prev, new)
+    rows, cols = linear_sum_assignment(-O)
+    match = dict(zip(rows.tolist(), cols.tolist()))
+    out, ovl = {}, {}
+    for name, j in labels.items():
+        if j not in match:  # fewer branches at `new` than at `prev`: best remaining overlap
+            taken = set(out.values())
+            k = max((k for k in range(O.shape[1]) if k not in taken), key=lambda k: O[j, k])
+        else:
+            k = match[j]
+        out[name], ovl[name] = int(k), float(O[j, k])
+    return out, ovl
+
+
+# ----------------------------------------------------------------------------
+# the map
+# ----------------------------------------------------------------------------
+Evaluator = Callable[[float, float], PointAnalysis]
+
+
+class _Continuer:
+    """Continue labels between two configurations, inserting midpoints on weak overlap."""
+
+    def __init__(self, evaluate: Evaluator, overlap_min: float, max_depth: int):
+        self.evaluate, self.overlap_min, self.max_depth = evaluate, overlap_min, max_depth
+        self.extra = 0
+
+    def __call__(self, a: PointAnalysis, la: Mapping[str, int], b: PointAnalysis,
+                 depth: int = 0) -> tuple[dict[str, int], float]:
+        lb, ovl = continue_labels(a, la, b)
+        worst = min(ovl.values())
+        if worst >= self.overlap_min or depth >= self.max_depth:
+            return lb, worst
+        mid = self.evaluate(0.5 * (a.offset + b.offset), 0.5 * (a.fold_deg + b.fold_deg))
+        self.extra += 1
+        lm, w1 = self(a, la, mid, depth + 1)
+        lb, w2 = self(mid, lm, b, depth + 1)
+        return lb, min(w1, w2)
+
+
+def _branch_value(p: PointAnalysis, j: int) -> BranchValue:
+    v, f = p.neutral_vstar[j], p.neutral_frequency[j]
+    return BranchValue(None if np.isnan(v) else float(v), None if np.isnan(f) else float(f))
+
+
+def controlling(p: PointAnalysis, labels: Mapping[str, int]) -> str | None:
+    """'L' or 'H', whichever has the lower finite neutral speed (Eq. 31); None if neither crosses."""
+    finite = {n: p.neutral_vstar[j] for n, j in labels.items() if np.isfinite(p.neutral_vstar[j])}
+    return min(finite, key=finite.get) if finite else None
+
+
+def map_point(p: PointAnalysis, labels: Mapping[str, int], overlap: float = 1.0) -> MapPoint:
+    """The :class:`MapPoint` of a labelled configuration."""
+    c = controlling(p, labels)
+    vals = {n: _branch_value(p, labels[n]) for n in BRANCHES}
+    hs = None
+    if c is not None and np.isfinite(p.hinge_share[labels[c]]):
+        hs = float(p.hinge_share[labels[c]])
+    return MapPoint(offset=p.offset, fold_deg=p.fold_deg, L=vals["L"], H=vals["H"], controlling_branch=c,
+                    flutter_speed_vstar=None if c is None else vals[c].neutral_speed_vstar,
+                    flutter_frequency_ratio=None if c is None else vals[c].frequency_ratio,
+                    branch_index=dict(labels), label_overlap=float(overlap), hinge_share=hs)
+
+
+def _gap(p: PointAnalysis, labels: Mapping[str, int]) -> float:
+    """V_L - V_H at a configuration (NaN if either has no crossing)."""
+    return float(p.neutral_vstar[labels["L"]] - p.neutral_vstar[labels["H"]])
+
+
+def locate_switch(evaluate: Evaluator, cont: _Continuer, a: PointAnalysis, la: Mapping[str, int],
+                  b: PointAnalysis, lb: Mapping[str, int], tol_deg: float) -> Switch | None:
+    """Bracket the fold angle between a and b (same offset) where the controlling branch changes.
+
+    Safeguarded regula falsi on g = V_L - V_H: while g is finite with opposite signs at the
+    bracket ends the next probe is its secant root, nudged by 0.45 tol towards the end that
+    did not move last so the bracket closes from both sides; a step that does not halve the
+    bracket twice in a row, or a missing g (a branch without crossing, a jump), falls back
+    to bisection. Ends when the bracket is narrower than tol_deg.
+    """
+    ca, cb = controlling(a, la), controlling(b, lb)
+    if ca is None or cb is None or ca == cb:
+        return None
+    last, stalls = None, 0
+    while b.fold_deg - a.fold_deg > tol_deg:
+        width = b.fold_deg - a.fold_deg
+        ga, gb = _gap(a, la), _gap(b, lb)
+        f = 0.5 * (a.fold_deg + b.fold_deg)
+        if stalls < 2 and np.isfinite(ga) and np.isfinite(gb) and ga * gb < 0:
+            f = a.fold_deg + ga * width / (ga - gb) + (0.45 if last == "a" else -0.45) * tol_deg
+            f = min(max(f, a.fold_deg + 0.05 * tol_deg), b.fold_deg - 0.05 * tol_deg)
+        else:
+            stalls = 0
+        m = evaluate(a.offset, f)
+        lm, _ = cont(a, la, m)
+        if controlling(m, lm) == ca:
+            a, la, last = m, lm, "a"
+        else:
+            b, lb, last = m, lm, "b"
+        stalls = stalls + 1 if b.fold_deg - a.fold_deg > 0.5 * width else 0
+
+    def speeds(p, lab):
+        return {n: _branch_value(p, lab[n]).neutral_speed_vstar for n in BRANCHES}
+    return Switch(offset=a.offset, fold_deg=round(0.5 * (a.fold_deg + b.fold_deg), 6), from_=ca,
+                  to=controlling(b, lb) or cb, fold_lo=a.fold_deg, fold_hi=b.fold_deg,
+                  speeds_lo=speeds(a, la), speeds_hi=speeds(b, lb))
+
+
+def _pool_eval(args):
+    card, e, f, nb = args
+    return analyse_point(card, e, f, nb)
+
+
+def _pool_switch(args):
+    """Locate one switch with a private configuration cache; returns (Switch or None, new points)."""
+    card, nb, overlap_min, max_depth, tol, a, la, b, lb = args
+    table: dict[tuple[float, float], PointAnalysis] = {}
+
+    def evaluate(e: float, f: float) -> PointAnalysis:
+        key = (round(e, 9), round(f, 9))
+        if key not in table:
+            table[key] = analyse_point(card, e, f, nb)
+        return table[key]
+
+    cont = _Continuer(evaluate, overlap_min, max_depth)
+    return locate_switch(evaluate, cont, a, la, b, lb, tol), len(table)
+
+
+def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6, workers: int = 1,
+                overlap_min: float = 0.9, max_depth: int = 3, switch_tol_deg: float = 0.01,
+                reference_offset: float | None = None, progress: bool = False,
+                locate_switches: bool = True) -> FlutterMap:
+    """Continued L/H neutral speeds, envelope and controlling-branch switches over a grid.
+
+    Parameters
+    ----------
+    card : Card                 model card (its configuration only selects the reference offset)
+    grid : MapGrid              default :meth:`MapGrid.paper`
+    n_branches : int            lowest structural branches tracked per configuration
+    workers : int               processes for the grid points (1: in-process)
+    overlap_min : float         continuation overlap below which a fold/offset step is halved
+    max_depth : int             maximum halvings per grid step
+    switch_tol_deg : float      final bracket width of a located switch [deg]
+    reference_offset : float    offset of the naming configuration (default: card's, snapped to grid)
+    progress : bool             tqdm progress bars on stderr
+    locate_switches : bool      bisect the switches (False: points only)
+    """
+    grid = grid or MapGrid.paper()
+    if not 0.0 < overlap_min < 1.0:
+        raise InputError(f"overlap_min: must lie in (0, 1), got {overlap_min}")
+    if not switch_tol_deg > 0:
+        raise InputError(f"switch_tol_deg: must be > 0, got {switch_tol_deg}")
+    tasks = [(card, e, f, n_branches) for e in grid.offsets for f in grid.folds_deg]
+    pool = None
+    if workers > 1:
+        import multiprocessing as mp
+
+        pool = mp.get_context("fork").Pool(workers)
+    try:
+        bar = _bar(progress, len(tasks), "flutter map")
+        results = []
+        for r in (pool.imap(_pool_eval, tasks, chunksize=1) if pool else map(_pool_eval, tasks)):
+            results.append(r)
+            bar.update()
+        bar.close()
+        table = {(r.offset, r.fold_deg): r for r in results}
+
+        def evaluate(e: float, f: float) -> PointAnalysis:
+            key = (round(e, 9), round(f, 9))
+            if key not in table:
+                table[key] = analyse_point(card, e, f, n_branches)
+            return table[key]
+
+        cont = _Continuer(evaluate, overlap_min, max_depth)
+        e_ref = card.configuration.offset if reference_offset is None else reference_offset
+        i_ref = int(np.argmin([abs(e - e_ref) for e in grid.offsets]))
+        f0 = grid.folds_deg[0]
+        ref = table[(grid.offsets[i_ref], f0)]
+        labels = {(ref.offset, f0): (name_reference(ref), 1.0)}
+        for step in (1, -1):  # along the first fold angle, away from the reference offset
+            i = i_ref
+            while 0 <= i + step < len(grid.offsets):
+                a, b = table[(grid.offsets[i], f0)], table[(grid.offsets[i + step], f0)]
+                lb, w = cont(a, labels[(a.offset, f0)][0], b)
+                labels[(b.offset, f0)] = (lb, min(w, labels[(a.offset, f0)][1]))
+                i += step
+        for e in grid.offsets:
+            for f_a, f_b in zip(grid.folds_deg[:-1], grid.folds_deg[1:]):
+                lb, w = cont(table[(e, f_a)], labels[(e, f_a)][0], table[(e, f_b)])
+                labels[(e, f_b)] = (lb, w)
+        points = tuple(map_point(table[(e, f)], *labels[(e, f)]) for e in grid.offsets for f in grid.folds_deg)
+        n_extra = len(table) - grid.n_points
+
+        switches = []
+        if locate_switches:
+            jobs = [(card, n_branches, overlap_min, max_depth, switch_tol_deg,
+                     table[(e, f_a)], labels[(e, f_a)][0], table[(e, f_b)], labels[(e, f_b)][0])
+                    for e in grid.offsets for f_a, f_b in zip(grid.folds_deg[:-1], grid.folds_deg[1:])
+                    if _differs(table[(e, f_a)], labels[(e, f_a)][0], table[(e, f_b)], labels[(e, f_b)][0])]
+            sbar = _bar(progress, len(jobs), "switches")
+            for s, n in (pool.imap(_pool_switch, jobs, chunksize=1) if pool else map(_pool_switch, jobs)):
+                if s is not None:
+                    switches.append(s)
+                n_extra += n
+                sbar.update()
+            sbar.close()
+    finally:
+        if pool is not None:
+            pool.close()
+            pool.join()
+    return FlutterMap(grid=grid, points=points, switches=tuple(switches), extra_evaluations=n_extra)
+
+
+def _differs(a, la, b, lb) -> bool:
+    ca, cb = controlling(a, la), controlling(b, lb)
+    return ca is not None and cb is not None and ca != cb
+
+
+class _NoBar:
+    def update(self, n=1):
+        pass
+
+    def close(self):
+        pass
+
+
+def _bar(enabled: bool, total: int, desc: str):
+    if not enabled:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="pt", leave=True)
