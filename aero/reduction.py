@@ -29,13 +29,13 @@ normal forces [N] (p ports; a caller may fold in air density and areas).
 All matrices are real; ``W^H = W^T``.
 
 Measured on the baseline Z-fold surface at fold 30 deg (Table 2 grid, 576
-wake states, 144 panels; k = 0.01..2, 60 points, trapezoidal in ln k),
-Eq. (29) total error with panel ports for r_w = 1..10:
-3.56 2.25 1.49 1.03 0.78 0.64 0.50 0.40 0.32 0.25 %. Balanced on, and
-measured with, per-component heave/pitch ports: 5.54 2.14 0.20 0.21 0.12
-0.10 0.07 0.06 % for r_w = 1..8 (paper, r_w = 4: 0.24-0.39 %). On a
-reduced-frequency grid Eq. (29) does not depend on U (``G/U`` is a function
-of k only, Eq. 19).
+wake states, 144 panels; k = 0.01..2, 60 points, trapezoidal in ln k;
+aero.linear at 09a9ba5), Eq. (29) total error with panel ports for
+r_w = 1..10: 7.24 5.47 4.33 3.60 3.14 2.84 2.62 2.45 2.31 2.19 %. Balanced
+on, and measured with, per-component heave/pitch ports: 19.98 11.02 2.08
+1.11 0.52 0.08 0.08 0.05 % for r_w = 1..8 (paper, r_w = 4 with its
+structural ports: 0.24-0.39 %). On a reduced-frequency grid Eq. (29) does
+not depend on U (``G/U`` is a function of k only, Eq. 19).
 """
 from __future__ import annotations
 
@@ -166,9 +166,9 @@ def balanced_truncation(
     directions by their effect on the generalized force; the reduced blocks
     are still ``W^T B1`` and ``C1 V`` on all panels (Eq. 35). On the Z-fold
     baseline with per-component heave/pitch ports this lowers the ported
-    Eq. (29) error at ``r_w = 4`` from 1.6 % (panel-balanced) to 0.21 %,
-    the range the paper reports (0.24-0.39 %), which suggests the paper
-    balances the generalized transfer.
+    Eq. (29) error at ``r_w = 6`` from 1.47 % (panel-balanced) to 0.08 %
+    (module docstring); the paper's small errors at ``r_w = 4`` suggest it
+    balances the generalized transfer too.
 
     Parameters
     ----------
@@ -448,8 +448,9 @@ def common_basis(
     ``r = 12`` from ``r_a = 8`` samples was 5x that of ``r = 8``). Larger
     ``r_a`` than ``order`` change little, because of the ``S_a^1/2`` weights.
     On the Z-fold baseline (fold 27.5 / 30 / 32.5 deg, ``r_a = 8``) the common
-    basis gives Eq. (29) errors within 0.3 % (relative) of each sample's own
-    balanced truncation for ``r = 4 .. 8``.
+    basis gives Eq. (29) errors within 0.05 % (relative) of each sample's own
+    balanced truncation for ``r = 4 .. 8`` (0.3 % with the aero.linear of
+    4b1663b).
 
     Parameters
     ----------
