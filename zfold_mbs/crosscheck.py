@@ -37,7 +37,7 @@ from zfold_mbs.manoeuvre import InitialState
 from zfold_mbs.response_fit import matrix_pencil
 from zfold_mbs.simulation import RunSettings, Simulation
 
-__all__ = ["CrossCheck", "crosscheck_card", "flutter_reference", "pencil_eigenvalues", "free_response"]
+__all__ = ["CrossCheck", "FlutterReference", "crosscheck_card", "reference_eigenpair", "run_crosscheck", "flutter_reference", "pencil_eigenvalues", "free_response"]
 
 
 def crosscheck_card(card: Card, fold_deg: float | None = None, vectors_per_family: int = 2) -> Card:
@@ -60,15 +60,36 @@ def pencil_eigenvalues(prims, speed: float, damped: bool = True):
     return lam[ok], V[:, ok]
 
 
-def flutter_reference(model, speeds=None):
-    """Flutter speed [m/s] and frequency [rad/s] of the card's linear model (card damping)."""
+@dataclass(frozen=True, eq=False)
+class FlutterReference:
+    """Flutter speed [m/s], frequency [rad/s] and the controlling branch over the sweep."""
+
+    speed: float
+    frequency: float
+    branch_speeds: np.ndarray
+    branch_eigenvalues: np.ndarray
+
+    def branch_at(self, speed: float) -> complex:
+        """Controlling-branch eigenvalue interpolated linearly in speed."""
+        ok = np.isfinite(self.branch_eigenvalues)
+        sp, ev = self.branch_speeds[ok], self.branch_eigenvalues[ok]
+        return complex(np.interp(speed, sp, ev.real), np.interp(speed, sp, ev.imag))
+
+
+def flutter_reference(model, speeds=None) -> FlutterReference:
+    """Flutter speed and controlling branch of the card's linear model (card damping)."""
     from analyses.flutter import flutter_analysis
 
     c = model.card.flutter
     if speeds is None:
         speeds = np.linspace(c.speed_min, c.speed_max, c.speed_count)
     res = flutter_analysis(model.full, speeds)
-    return res.flutter_speed, res.flutter_frequency
+    if res.flutter_speed is None:
+        raise ValueError("no flutter crossing in the card's speed range")
+    j = res.controlling_branch
+    return FlutterReference(speed=res.flutter_speed, frequency=res.flutter_frequency,
+                            branch_speeds=np.asarray(res.tracked.speeds),
+                            branch_eigenvalues=np.asarray(res.tracked.eigenvalues[j]))
 
 
 @dataclass(frozen=True)
@@ -91,16 +112,14 @@ class CrossCheck:
         return self.fitted.real / self.reference.real - 1.0
 
 
-def reference_eigenpair(model, speed: float, omega_f: float):
+def reference_eigenpair(model, speed: float, flutter: FlutterReference):
     """Undamped-structure eigenpair of the controlling branch at ``speed``.
 
-    The controlling branch is the damped eigenvalue (Im > 0) with the largest real part
-    among those within 40 % of the flutter frequency ``omega_f``; the reference is the
-    undamped eigenvalue nearest it.
+    The controlling branch at ``speed`` is the damped eigenvalue nearest the tracked
+    branch (interpolated); the reference is the undamped eigenvalue nearest that.
     """
     lam_d, _ = pencil_eigenvalues(model.full, speed, damped=True)
-    cand = lam_d[(lam_d.imag > 0.6 * omega_f) & (lam_d.imag < 1.4 * omega_f)]
-    ctrl = cand[np.argmax(cand.real)]
+    ctrl = lam_d[np.argmin(np.abs(lam_d - flutter.branch_at(speed)))]
     lam, V = pencil_eigenvalues(model.full, speed, damped=False)
     j = int(np.argmin(np.abs(lam - ctrl)))
     return complex(lam[j]), V[:, j], complex(ctrl)
@@ -130,20 +149,20 @@ def free_response(card: Card, model, speed: float, lam: complex, v: np.ndarray, 
 
 
 def run_crosscheck(card: Card, ratios=(0.8, 1.1), durations=(6.0, 6.0), progress: bool = False,
-                   vf=None) -> tuple[float, float, list[CrossCheck]]:
-    """Flutter reference and the free-response comparison at ``ratios`` x V_f."""
+                   flutter: FlutterReference | None = None, model=None):
+    """Flutter reference and the free-response comparison at ``ratios`` x V_f.
+
+    Returns (FlutterReference, [CrossCheck, ...]).
+    """
     from zfold_mbs.coupled import coupled_model
 
-    model = coupled_model(card, reduce=False)
-    if vf is None:
-        vf, wf = flutter_reference(model)
-    else:
-        vf, wf = vf
+    model = coupled_model(card, reduce=False) if model is None else model
+    flutter = flutter_reference(model) if flutter is None else flutter
     out = []
     for r, T in zip(ratios, durations):
-        U = r * vf
-        lam, v, _ = reference_eigenpair(model, U, wf)
+        U = r * flutter.speed
+        lam, v, _ = reference_eigenpair(model, U, flutter)
         res, fit = free_response(card, model, U, lam, v, T, progress=progress)
         out.append(CrossCheck(speed=U, ratio=r, reference=lam, fitted=fit.nearest(lam.imag),
                               histories=res.histories, fit_residual=fit.residual))
-    return vf, wf, out
+    return flutter, out

@@ -109,6 +109,7 @@ class InitialState:
     kind : "rest", "static" or "mode"
     q : (n_q,) reduced coordinates of the initial displacement (kind "mode") [model units]
     qdot : (n_q,) reduced rates [1/s] (optional, kind "mode")
+    xdot : (n_full,) full-order Lie tangent rates (du' global, node-local omega), instead of qdot
     warmup_steps : int      aerodynamic steps marched with the structure held at the
                             initial state before t = 0 (builds the wake; "static" uses
                             at least the wake length)
@@ -117,6 +118,7 @@ class InitialState:
     kind: str = "rest"
     q: np.ndarray | None = None
     qdot: np.ndarray | None = None
+    xdot: np.ndarray | None = None
     warmup_steps: int = 0
 
     def __post_init__(self):

@@ -79,6 +79,7 @@ from zfold_mbs.structure import Structure, build_structure
 __all__ = ["RunSettings", "Simulation", "SimulationResult", "generalized_alpha_amplification", "simulate"]
 
 GRAVITY = 9.81  # m/s^2
+FOLD_MAX_DT = 0.008  # s, largest structural step used during a fold manoeuvre
 
 
 def generalized_alpha_amplification(omega_dt: float, rho_inf: float) -> np.ndarray:
@@ -128,7 +129,9 @@ class RunSettings:
     dt : float [s] or None       aerodynamic step (default dx_w / U); required without air
     substeps : int               structural steps per aerodynamic step
     rho_inf : float              generalized-alpha spectral radius
-    structural_damping : float [s]   stiffness-proportional beam damping coefficient (D = c K)
+    structural_damping : float [1/s]  mass-proportional damping c: node force -c m v and moment
+                                  -c I_p omega (zeta = c / (2 omega)); applied with the loads
+                                  (explicit, staggered), for settling runs
     hinge_damping : float [N m s/rad]
     wake_rows : int or None      time-marching wake rows (default card wake_rows + 1)
     record_every : int           record histories every n structural steps
@@ -266,7 +269,12 @@ class Simulation:
         chord = card.components[0].chord
         self.air = s.speed > 0
         self.dt_aero = s.dt if s.dt is not None else card.grid.wake_spacing * chord / s.speed
-        self.dt = self.dt_aero / s.substeps
+        # folding: the implicit integrator needs dt_struct <= FOLD_MAX_DT (measured: a 60 deg fold
+        # fails at 0.018 s and converges at 0.01 s), so the structure substeps
+        self.substeps = s.substeps
+        if not fold.is_fixed:
+            self.substeps = max(s.substeps, int(math.ceil(self.dt_aero / FOLD_MAX_DT - 1e-9)))
+        self.dt = self.dt_aero / self.substeps
         self.n_steps = int(math.ceil(s.duration / self.dt - 1e-9))
         self.freestream = s.speed * np.array([math.cos(s.alpha), 0.0, math.sin(s.alpha)])
         geometry = s.geometry if s.geometry != "auto" else ("linear" if fold.is_fixed else "exact")
@@ -296,16 +304,16 @@ class Simulation:
                 if t == "RigidBody":
                     mm = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=i))
                     mbs.AddLoad(eii.LoadMassProportional(markerNumber=mm, loadVector=[0.0, 0.0, -GRAVITY]))
-        if s.structural_damping > 0:
-            for i, t in enumerate(types):
-                if t.startswith("BeamGeometricallyExact"):
-                    sec = mbs.GetObject(i)["sectionData"]
-                    new = exu.BeamSection()
-                    new.stiffnessMatrix = np.asarray(sec.stiffnessMatrix)
-                    new.dampingMatrix = s.structural_damping * np.asarray(sec.stiffnessMatrix)
-                    new.inertia = np.asarray(sec.inertia)
-                    new.massPerLength = sec.massPerLength
-                    mbs.SetObjectParameter(i, "sectionData", new)
+        # mass-proportional damping (settling): node force -c m v, moment -c I_p w omega
+        from zfold_mbs.beams import lumped_mass_weights
+
+        m_node, j_node = [], []
+        for comp in self.card.components:
+            w = lumped_mass_weights(self.card.grid.beam_elements, comp.length)
+            m_node.append(comp.mass_per_length * w)
+            j_node.append(comp.polar_inertia * w)
+        self._node_mass = np.concatenate(m_node)
+        self._node_inertia = np.concatenate(j_node)
         self._clamp = [i for i, t in enumerate(types) if t == "JointGeneric" and i not in st.hinge_joints][0]
         for spring in st.hinge_springs:
             mbs.SetObjectParameter(spring, "damping", float(s.hinge_damping))
@@ -359,9 +367,14 @@ class Simulation:
             self._relax_to(q)
         c = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
         c_t = np.zeros_like(c)
-        if init.qdot is not None:
+        if init.qdot is not None or init.xdot is not None:
             pos, frames, _, _ = self.node_state(c, c_t)
-            x_t = self.model.full_vector(np.asarray(init.qdot, dtype=float))
+            if init.xdot is not None:
+                x_t = np.asarray(init.xdot, dtype=float)
+                if x_t.shape != (self.model.Phi.shape[0],):
+                    raise InputError(f"initial state: xdot must have {self.model.Phi.shape[0]} entries, got {x_t.shape}")
+            else:
+                x_t = self.model.full_vector(np.asarray(init.qdot, dtype=float))
             j = self.model.structure.ode2_index[:, None] + np.arange(6)[None, :]
             # Lie tangent rates (du' global, node-local omega) -> global omega
             om = np.einsum("nij,nj->ni", frames @ SECTION_TO_NODE, x_t[j[:, 3:]])
@@ -395,10 +408,10 @@ class Simulation:
         ss.staticSolver.newton.absoluteTolerance = 1e-9
         ss.staticSolver.numberOfLoadSteps = 2
         ss.staticSolver.verboseMode = 0
-        ss.linearSolverType = exu.LinearSolverType.EigenSparse
-        ss.solutionSettings.writeSolutionToFile = False
-        ss.displayComputationTime = False
-        ss.displayStatistics = False
+        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        ss.solution.file.write = False
+        ss.show.computationTime = False
+        ss.show.statistics = False
         try:
             mbs.SolveStatic(ss)
         except Exception as exc:  # noqa: BLE001
@@ -473,7 +486,8 @@ class Simulation:
             bar = tqdm(total=round(s.duration, 6), unit="s", desc="simulate", bar_format=(
                 "{l_bar}{bar}| {n:.2f}/{total:.2f} s sim [{elapsed}<{remaining}, {postfix}]"))
         wall0 = time.perf_counter()
-        tau = self.dt_aero * (s.substeps + 1) / (2 * s.substeps) if s.predictor else 0.0
+        m_sub = self.substeps
+        tau = self.dt_aero * (m_sub + 1) / (2 * m_sub) if s.predictor else 0.0
         lift_factor = 2.0 if mirror else 1.0
 
         def record(t, pos, R, loads):
@@ -503,17 +517,26 @@ class Simulation:
                 n = state["step"]
                 c = np.asarray(mbs_.systemData.GetODE2Coordinates())
                 c_t = np.asarray(mbs_.systemData.GetODE2Coordinates_t())
-                if self.air and n % s.substeps == 0:
+                damp = s.structural_damping > 0.0
+                aero_step = self.air and n % m_sub == 0
+                if aero_step or damp:
                     if tau > 0.0:
                         c_tt = np.asarray(mbs_.systemData.GetODE2Coordinates_tt())
                         cp, cp_t = c + tau * c_t + 0.5 * tau**2 * c_tt, c_t + tau * c_tt
                     else:
                         cp, cp_t = c, c_t
-                    loads = self.element.step(*self.node_state(cp, cp_t))
+                    kin = self.node_state(cp, cp_t)
+                    if aero_step:
+                        state["loads"] = self.element.step(*kin)
+                    loads = state["loads"]
+                    fn = loads.node_forces.copy() if loads is not None else np.zeros((st.n_stations, 3))
+                    mn = loads.node_moments.copy() if loads is not None else np.zeros((st.n_stations, 3))
+                    if damp:
+                        fn -= s.structural_damping * self._node_mass[:, None] * kin[2]
+                        mn -= s.structural_damping * self._node_inertia[:, None] * kin[3]
                     for k in range(st.n_stations):
-                        mbs_.SetLoadParameter(self._force_loads[k], "loadVector", list(loads.node_forces[k]))
-                        mbs_.SetLoadParameter(self._torque_loads[k], "loadVector", list(loads.node_moments[k]))
-                    state["loads"] = loads
+                        mbs_.SetLoadParameter(self._force_loads[k], "loadVector", list(fn[k]))
+                        mbs_.SetLoadParameter(self._torque_loads[k], "loadVector", list(mn[k]))
                 if s.fold_drive == "spring" and not self.schedule.is_fixed:
                     for h, spring in enumerate(st.hinge_springs):
                         mbs_.SetObjectParameter(spring, "offset",
@@ -534,6 +557,16 @@ class Simulation:
                 state["error"] = exc
                 return False
 
+        warm = s.initial.warmup_steps
+        if s.initial.kind == "static" and self.element is not None:
+            warm = max(warm, self.element.uvlm.settings.wake_rows + 5)
+        if warm and self.element is not None:
+            # march the wake with the structure held at its initial state (no rates)
+            c0 = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
+            state0 = self.node_state(c0, np.zeros_like(c0))
+            for _ in range(warm):
+                self.element.step(*state0)
+
         mbs.SetPreStepUserFunction(prestep)
         ss = exu.SimulationSettings()
         ss.timeIntegration.numberOfSteps = self.n_steps
@@ -543,11 +576,11 @@ class Simulation:
         ss.timeIntegration.newton.absoluteTolerance = self._abs_tol
         ss.timeIntegration.verboseMode = self._verbose
         ss.timeIntegration.adaptiveStep = False  # a retried step would advance the UVLM twice
-        ss.linearSolverType = exu.LinearSolverType.EigenSparse
-        ss.solutionSettings.writeSolutionToFile = False
-        ss.solutionSettings.sensorsWritePeriod = 1e9
-        ss.displayComputationTime = False
-        ss.displayStatistics = False
+        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        ss.solution.file.write = False
+        ss.solution.sensors.writePeriod = 1e9
+        ss.show.computationTime = False
+        ss.show.statistics = False
         ok = True
         try:
             mbs.SolveDynamic(ss, exu.DynamicSolverType.GeneralizedAlpha)
@@ -582,6 +615,7 @@ class Simulation:
             "steps": self.n_steps,
             "dt_aero_s": self.dt_aero,
             "dt_struct_s": self.dt,
+            "substeps": self.substeps,
             "geometry": self.geometry if self.air else "none",
             "fold_from_deg": math.degrees(self.schedule.phi_from),
             "fold_to_deg": math.degrees(self.schedule.phi_to),
