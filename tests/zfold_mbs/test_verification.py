@@ -5,7 +5,6 @@ dx_w/c = 0.30; about 10 s) is shared by the tests of this module.
 """
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
 
@@ -140,6 +139,7 @@ def test_written_files_hold_the_numbers(quick, tmp_path):
     assert doc["reference"]["vstar"] == pytest.approx(quick.reference.vstar, rel=1e-15)
     spat = [d["e_speed_pct"] for d in doc["spatial"]]
     assert spat == pytest.approx([e.e_speed for e in quick.spatial], rel=1e-15)
+    assert doc["quick"] is True
     assert not list(tmp_path.glob(".*.tmp*"))  # atomic writes leave no temporaries
 
 
@@ -151,4 +151,9 @@ def test_bad_plans_and_grids_raise():
     assert SpatialGrid(16, 64, 0.15).wake_length == pytest.approx(9.6)
     g = SpatialGrid(6, 10, 0.3).apply(load_card(CARD))
     assert (g.grid.beam_elements, g.grid.span_panels, g.grid.wake_rows) == (6, 6, 10)
-    assert dataclasses.replace(VerificationPlan.paper()).wake_rows_spacing == (32, 36, 40, 46, 53, 64)
+    paper = VerificationPlan.paper()
+    assert paper.wake_rows_spacing == (32, 36, 40, 46, 53, 64) and paper.is_quick is False
+    # the paper's spacings (Sec. III B) from whole row counts over L_w/c = 9.6
+    dx = [p for p, _ in paper.spatial_grids()["wake_spacing"]]
+    assert dx == pytest.approx([0.3000, 0.2667, 0.2400, 0.2087, 0.1811, 0.1500], abs=5e-5)
+    assert [g.wake_rows for _, g in paper.spatial_grids()["wake_length"]] == list(range(48, 65, 2))

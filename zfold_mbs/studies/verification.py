@@ -148,6 +148,7 @@ class VerificationPlan:
     rom_reference : (r_s, r_w)
     baseline_wake_order : int or None  r_w whose errors Table 3 reports (None: the card's [reduction] wake_order)
     speed_count : int or None          sweep points (None: the card's [flutter] speed_count)
+    is_quick : bool                    True for the :meth:`quick` subset
     """
 
     reference: SpatialGrid = SpatialGrid(16, 64, 0.15)
@@ -163,7 +164,7 @@ class VerificationPlan:
     rom_reference: tuple = (9, 8)
     baseline_wake_order: int | None = None
     speed_count: int | None = None
-    quick: bool = False
+    is_quick: bool = False
 
     @classmethod
     def paper(cls) -> "VerificationPlan":
@@ -177,7 +178,7 @@ class VerificationPlan:
         0.40, 0.30; ROM sequences at P1 only."""
         return cls(reference=SpatialGrid(8, 16, 0.30), elements=(4, 6, 8), wake_rows_length=(10, 12, 14, 16),
                    wake_rows_spacing=(8, 10, 12, 16), spatial_wake_order=24,
-                   rom_points={"P1": PAPER_POINTS["P1"]}, quick=True)
+                   rom_points={"P1": PAPER_POINTS["P1"]}, is_quick=True)
 
     def __post_init__(self):
         ref = self.reference
@@ -480,7 +481,7 @@ class Verification:
 
         return {
             "card": self.card_name,
-            "quick": self.plan.quick,
+            "quick": self.plan.is_quick,
             "point": {"offset": self.plan.offset, "fold_deg": self.plan.fold_deg},
             "baseline_grid": dict(dataclasses.asdict(self.baseline), wake_length=self.baseline.wake_length),
             "reference_grid": dict(dataclasses.asdict(self.plan.reference), wake_length=self.plan.reference.wake_length),

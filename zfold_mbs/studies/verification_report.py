@@ -67,7 +67,7 @@ def verification_markdown(ver: Verification, figures: list[str] | None = None) -
     """The ``verification.md`` report."""
     p, ref = ver.plan, ver.reference
     r = p.reference
-    out = [f"# Verification of {ver.card_name}{' (quick subset)' if p.quick else ''}", "",
+    out = [f"# Verification of {ver.card_name}{' (quick subset)' if p.is_quick else ''}", "",
            f"Spatial refinement at (eps_A, phi) = ({p.offset:g}, {p.fold_deg:g} deg) against the common "
            f"reference N_e = N_v = {r.n_elements}, L_w/c = {r.wake_length:g}, dx_w/c = {r.wake_spacing:g} "
            f"(N_w = {r.wake_rows}): V_f* = {ref.vstar:.6f}, omega_f/omega0 = {ref.frequency_ratio:.6f}, "
