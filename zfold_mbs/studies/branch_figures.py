@@ -295,7 +295,7 @@ def fig_root_loci(studies):
         pad = 0.05 * (pts.max() - pts.min())
         ax.set_xlim(pts.min() - pad, pts.max() + pad)
         ax.set_ylim(0.0, ymax)
-        ins = ax.inset_axes([0.07, 0.52, 0.38, 0.38])
+        ins = ax.inset_axes([0.58, 0.55, 0.38, 0.36])  # upper right: unstable high-frequency side, usually empty
         for br in d["branches"]:
             if br["label"] in _COLORS:
                 ins.plot(br["re"], br["im"], ".-", color=_COLORS[br["label"]], lw=1.2, ms=3)
@@ -313,7 +313,7 @@ def fig_root_loci(studies):
         ax.set_xlabel("Re lam / omega0 [-]")
         ax.set_ylabel("Im lam / omega0 [-]")
         ax.set_title(_case_title(st), fontsize=9)
-        ax.legend(fontsize=8, loc="lower right")
+        ax.legend(fontsize=8, loc="lower left")
         ax.grid(alpha=0.3)
     fig.suptitle(f"Fig. 9: tracked root loci, eps_A = {studies[0].card.configuration.offset:g} "
                  "(stars: neutral roots; filled: controlling)", fontsize=10)
