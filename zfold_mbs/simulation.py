@@ -478,7 +478,7 @@ class Simulation:
         snaps = []
         ref_fold = self._signs * self.schedule.phi_from
         next_snap = [0.0]
-        state = {"step": 0, "loads": None, "error": None}
+        state = {"step": 0, "loads": None, "error": None, "aero_time": 0.0, "aero_steps": 0}
         bar = None
         if progress:
             from tqdm import tqdm
@@ -527,7 +527,10 @@ class Simulation:
                         cp, cp_t = c, c_t
                     kin = self.node_state(cp, cp_t)
                     if aero_step:
+                        ta = time.perf_counter()
                         state["loads"] = self.element.step(*kin)
+                        state["aero_time"] += time.perf_counter() - ta
+                        state["aero_steps"] += 1
                     loads = state["loads"]
                     fn = loads.node_forces.copy() if loads is not None else np.zeros((st.n_stations, 3))
                     mn = loads.node_moments.copy() if loads is not None else np.zeros((st.n_stations, 3))
@@ -573,6 +576,8 @@ class Simulation:
         ss.timeIntegration.endTime = self.n_steps * self.dt
         ss.timeIntegration.generalizedAlpha.spectralRadius = float(s.rho_inf)
         ss.timeIntegration.newton.relativeTolerance = 1e-5
+        for key, value in self._newton_extra.items():
+            setattr(ss.timeIntegration.newton, key, value)
         ss.timeIntegration.newton.absoluteTolerance = self._abs_tol
         ss.timeIntegration.verboseMode = self._verbose
         ss.timeIntegration.adaptiveStep = False  # a retried step would advance the UVLM twice
@@ -616,6 +621,7 @@ class Simulation:
             "dt_aero_s": self.dt_aero,
             "dt_struct_s": self.dt,
             "substeps": self.substeps,
+            "aero_ms_per_step": 1e3 * state["aero_time"] / max(state["aero_steps"], 1),
             "geometry": self.geometry if self.air else "none",
             "fold_from_deg": math.degrees(self.schedule.phi_from),
             "fold_to_deg": math.degrees(self.schedule.phi_to),
@@ -628,6 +634,7 @@ class Simulation:
 
     _verbose = 0
     _abs_tol = 1e-5
+    _newton_extra: dict = {"modifiedNewtonJacUpdatePerStep": True}  # fastest measured (benchmarks/simulate.py)
     _rbm_sign = 1.0  # clamp joint torque about x is positive for upward lift (checked against the lift)
 
     def _snapshot(self, t, pos, R) -> dict:

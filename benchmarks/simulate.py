@@ -1,0 +1,68 @@
+"""Real-time factor of the time-domain simulation (Exudyn + UVLM), baseline card.
+
+Baseline card (models/zfold_baseline.toml): 3 components x 8 beam elements,
+6 x 24 panels (6 chordwise x 8 spanwise per component), 24 transported wake
+rows (+ the shed row), fixed fold from the card, U = 5 m/s, dt = dx_w / U,
+small free response started along the first out-of-plane bending vector B1.
+Prints the real-time factor (simulated / wall time) and the aerodynamic cost
+per step for both geometry modes of the force element (zfold_mbs.aero_element):
+"linear" (reference influence, exact normals and velocities; the default for
+fixed-fold runs) and "exact" (re-lattice and full wake influence every step;
+the default for fold manoeuvres).
+
+    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/simulate.py [--duration 4]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+# benchmarks/aero.py would shadow the aero package: drop this folder from the path
+sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
+
+import numpy as np  # noqa: E402
+
+from zfold_mbs.basis import structural_model  # noqa: E402
+from zfold_mbs.card import load_card  # noqa: E402
+from zfold_mbs.manoeuvre import InitialState  # noqa: E402
+from zfold_mbs.simulation import RunSettings, Simulation  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--card", default="models/zfold_baseline.toml")
+    ap.add_argument("--speed", type=float, default=5.0)
+    ap.add_argument("--duration", type=float, default=4.0)
+    ap.add_argument("--modes", nargs="+", default=["linear", "exact"])
+    ap.add_argument("--repeat", type=int, default=3, help="runs per mode; the fastest is reported (shared machine)")
+    args = ap.parse_args()
+    card = load_card(args.card)
+    g = card.grid
+    t0 = time.perf_counter()
+    model = structural_model(card)
+    print(f"card {card.model.name}: {card.n_components} x {g.beam_elements} elements, "
+          f"{g.chord_panels} x {g.span_panels_per_component * card.n_components} panels, {g.wake_rows} wake rows "
+          f"(+ shed row), U = {args.speed:g} m/s, fold {card.configuration.fold_deg:g} deg "
+          f"(structural model {time.perf_counter() - t0:.2f} s)")
+    qdot = np.zeros(model.n_q)
+    qdot[model.index("B1")] = 0.02
+    for mode in args.modes:
+        runs = []
+        for _ in range(args.repeat if mode == "linear" else 1):
+            t0 = time.perf_counter()
+            sim = Simulation(card, RunSettings(speed=args.speed, duration=args.duration, geometry=mode,
+                                               initial=InitialState("mode", q=np.zeros(model.n_q), qdot=qdot)),
+                             model=model)
+            build = time.perf_counter() - t0
+            runs.append(sim.run().summary)
+        s = min(runs, key=lambda r: r["wall_time_s"])
+        per_step = 1e3 * s["wall_time_s"] / s["steps"]
+        print(f"  geometry {mode:6s}: dt = {1e3 * s['dt_aero_s']:.2f} ms, {s['steps']} steps, "
+              f"wall {s['wall_time_s']:.2f} s (build {build:.2f} s) -> real-time factor {s['real_time_factor']:.2f}; "
+              f"per step {per_step:.2f} ms of which aero {s['aero_ms_per_step']:.2f} ms")
+
+
+if __name__ == "__main__":
+    main()

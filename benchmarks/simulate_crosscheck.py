@@ -1,0 +1,79 @@
+"""Cross-check of the Exudyn + UVLM free response against the descriptor eigenvalue (issue 7, item 4).
+
+Baseline card at fold 0 (its offset), linear model with two vectors per
+family (``zfold_mbs.crosscheck.crosscheck_card``) and the full-order wake;
+V_f from ``flutter_analysis`` over the card's speed range; free responses at
+0.8 and 1.1 V_f started along the controlling eigenvector; matrix-pencil fit
+of the tip signals after 1 s. Prints a Markdown table and writes the figure
+docs/simulation-crosscheck.png.
+
+    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/simulate_crosscheck.py
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
+
+import numpy as np  # noqa: E402
+
+from zfold_mbs.card import load_card  # noqa: E402
+from zfold_mbs.coupled import coupled_model  # noqa: E402
+from zfold_mbs.crosscheck import crosscheck_card, flutter_reference, run_crosscheck  # noqa: E402
+from zfold_mbs.io import save_figure  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--card", default="models/zfold_baseline.toml")
+    ap.add_argument("--fold", type=float, default=0.0, help="fold [deg]")
+    ap.add_argument("--duration", type=float, default=6.0)
+    ap.add_argument("--figure", default="docs/simulation-crosscheck.png")
+    args = ap.parse_args()
+    t0 = time.perf_counter()
+    card = crosscheck_card(load_card(args.card), fold_deg=args.fold)
+    model = coupled_model(card, reduce=False)
+    fl = flutter_reference(model)
+    print(f"{card.model.name}, fold {args.fold:g} deg, offset {card.configuration.offset:g}: V_f = {fl.speed:.4f} m/s, "
+          f"f_f = {fl.frequency / (2 * np.pi):.4f} Hz ({time.perf_counter() - t0:.1f} s)")
+    fl, checks = run_crosscheck(card, durations=(args.duration, args.duration), flutter=fl, model=model)
+    print()
+    print("| U / V_f | U [m/s] | descriptor sigma [1/s] | simulated sigma [1/s] | growth error | "
+          "descriptor f [Hz] | simulated f [Hz] | frequency error |")
+    print("|---|---|---|---|---|---|---|---|")
+    for c in checks:
+        print(f"| {c.ratio:.2f} | {c.speed:.3f} | {c.reference.real:+.4f} | {c.fitted.real:+.4f} | "
+              f"{100 * c.growth_error:+.1f} % | {c.reference.imag / (2 * np.pi):.4f} | "
+              f"{c.fitted.imag / (2 * np.pi):.4f} | {100 * c.frequency_error:+.2f} % |")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(len(checks), 1, figsize=(7.5, 2.8 * len(checks)), sharex=True)
+    for a, c in zip(np.atleast_1d(ax), checks):
+        t = c.histories["t"]
+        y = c.histories["tip3_dz_m"]
+        a.plot(t, 1e3 * y, lw=1.0, label="Exudyn + UVLM, tip 3 dz")
+        m = t >= 1.0
+        i0 = np.argmax(m)
+        env = np.abs(y[m]).max() * np.exp(c.reference.real * (t - t[i0]))
+        a.plot(t[m], 1e3 * env / env.max() * np.abs(y[m]).max(), "k--", lw=0.8,
+               label=f"descriptor envelope exp({c.reference.real:+.3f} t)")
+        a.plot(t[m], -1e3 * env / env.max() * np.abs(y[m]).max(), "k--", lw=0.8)
+        a.set_ylabel("dz [mm]")
+        a.set_title(f"U = {c.ratio:.1f} V_f = {c.speed:.2f} m/s: sigma {c.fitted.real:+.3f} vs {c.reference.real:+.3f} 1/s, "
+                    f"f {c.fitted.imag / 6.2832:.3f} vs {c.reference.imag / 6.2832:.3f} Hz", fontsize=8)
+        a.legend(fontsize=7)
+        a.grid(alpha=0.3)
+    np.atleast_1d(ax)[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    save_figure(fig, args.figure, dpi=110)
+    print(f"\nwrote {args.figure} ({time.perf_counter() - t0:.1f} s)")
+
+
+if __name__ == "__main__":
+    main()
