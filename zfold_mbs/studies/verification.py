@@ -71,7 +71,7 @@ import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Callable
 
 import numpy as np
 
@@ -484,7 +484,8 @@ class Verification:
             "quick": self.plan.is_quick,
             "point": {"offset": self.plan.offset, "fold_deg": self.plan.fold_deg},
             "baseline_grid": dict(dataclasses.asdict(self.baseline), wake_length=self.baseline.wake_length),
-            "reference_grid": dict(dataclasses.asdict(self.plan.reference), wake_length=self.plan.reference.wake_length),
+            "reference_grid": dict(dataclasses.asdict(self.plan.reference),
+                                   wake_length=self.plan.reference.wake_length),
             "reference": fv(self.reference),
             "spatial": [{"sequence": e.sequence, "parameter": e.parameter,
                          "grid": dict(dataclasses.asdict(e.grid), wake_length=e.grid.wake_length),

@@ -53,7 +53,8 @@ def _fmt(x, digits=4) -> str:
 
 def table3_markdown(ver: Verification) -> str:
     """Table 3 as Markdown: ours | paper for speed, frequency and FRF errors [%]."""
-    lines = ["| Comparison | V_f* error [%] ours | paper | omega_f error [%] ours | paper | FRF error [%] ours | paper |",
+    lines = ["| Comparison | V_f* error [%] ours | paper | omega_f error [%] ours | paper "
+             "| FRF error [%] ours | paper |",
              "|---|---|---|---|---|---|---|"]
     for row in ver.table3():
         o, p = row["ours"] or {}, row["paper"]
