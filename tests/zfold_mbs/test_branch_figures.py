@@ -135,3 +135,11 @@ def test_cli_bad_inputs(tmp_path):
     bad.write_text('{"points": []}')
     assert main(["branches", str(CARD), "--out", str(tmp_path), "--map", str(bad)]) == 2
     assert main(["branches", str(CARD), "--out", str(tmp_path), "--speed-count", "1"]) == 2
+
+
+def test_reproduce_stage_finds_the_map_switches():
+    from zfold_mbs.studies.branch_figures import _switches
+
+    sw = [{"offset": -0.25, "fold_deg": 9.0, "from": "H", "to": "L"}]
+    assert _switches({"structure": {"0": {}}, "flutter_map": {"points": [], "switches": sw}}) is sw
+    assert _switches({"structure": {"0": {}}}) is None

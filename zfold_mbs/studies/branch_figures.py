@@ -503,3 +503,53 @@ def branch_figures(card: Card, out_dir: str | Path, *, offset: float = DEFAULT_O
     res = BranchFigures(studies=tuple(studies), valley=valley, ancestors=ancestors, paths=())
     paths.append(io.write_json(out / "branch_figures.json", res.to_dict()))
     return BranchFigures(studies=tuple(studies), valley=valley, ancestors=ancestors, paths=tuple(paths))
+
+
+# ----------------------------------------------------------------------------
+# zfold reproduce stage
+# ----------------------------------------------------------------------------
+PAPER_SEQUENCE = ((6.25, "H", 0.295277), (12.5, "L", 0.147218), (13.125, "H", 0.293424))  # Sec. IV B
+PAPER_HINGE_SHARE_MAX = 0.013  # Sec. IV C: individual hinge-energy shares <= 1.3 %
+
+
+def _switches(previous: Mapping) -> list | None:
+    for res in previous.values():
+        if isinstance(res, Mapping) and isinstance(res.get("switches"), list):
+            return res["switches"]
+    return None
+
+
+def stage_branches(card_path, out_dir, previous, *, offset: float = DEFAULT_OFFSET):
+    """``zfold reproduce`` stage: Figs. 9-12 into OUT/branches at fold angles around the switches of
+    the offset slice found by an earlier stage (any previous result with a ``switches`` list, i.e.
+    ``flutter_map.json``), else the paper's angles; Markdown compares with Sec. IV B-C."""
+    from zfold_mbs.card import load_card
+    from zfold_mbs.pipeline import StageOutput
+
+    sw = _switches(previous)
+    try:
+        folds = folds_around_switches(sw, offset) if sw else DEFAULT_FOLDS_DEG
+        source = f"around the switches of the {offset:g} slice" if sw else "the paper's (no map switches)"
+    except InputError:
+        folds, source = DEFAULT_FOLDS_DEG, f"the paper's (the map has no switch on the {offset:g} slice)"
+    res = branch_figures(load_card(card_path), Path(out_dir) / "branches", offset=offset, folds_deg=folds)
+    doc = res.to_dict()
+    rows = []
+    for st in res.studies:
+        sh = shares_data(st)
+        hinge = max(v for g, v in sh["energy"].items() if g.startswith("J"))
+        rows.append(f"| {st.card.configuration.fold_deg:.4g} | {sh['label']} | {sh['vstar']:.4f} | "
+                    f"{sh['frequency_ratio']:.4f} | {sh['energy'].get('B1', 0):.3f} | "
+                    f"{sh['energy'].get('B2', 0):.3f} | {100 * hinge:.2f} |")
+    ours = "-".join(st.controlling_label for st in res.studies)
+    paper = "-".join(lab for _, lab, _ in PAPER_SEQUENCE)
+    md = (f"Offset {offset:g}, fold angles {source}: controlling sequence **{ours}** (paper {paper} at "
+          + ", ".join(f"{f:g} deg ({lab}, f* = {w:.4f})" for f, lab, w in PAPER_SEQUENCE) + ").\n\n"
+          "| fold [deg] | controlling | V_f* | f* | energy B1 | energy B2 | max hinge energy [%] |\n"
+          "|---|---|---|---|---|---|---|\n" + "\n".join(rows)
+          + f"\n\nPaper: hinge-energy shares <= {100 * PAPER_HINGE_SHARE_MAX:.1f} %; the L-controlled root "
+          "concentrates energy in B1, the H-controlled ones distribute more through B2. Fig. 12 shows the "
+          f"ancestors at phi = {doc['valley_fold_deg']:g} deg. Numbers: `branches/branch_figures.json`.\n\n"
+          + "\n".join(f"![{p.stem}](branches/{p.name})" for p in res.paths if p.suffix == ".png") + "\n")
+    figs = tuple(f"branches/{p.name}" for p in res.paths if p.suffix == ".png")
+    return StageOutput(doc, md, figs)

@@ -179,3 +179,24 @@ def write_verification(ver: Verification, out_dir: str | Path) -> list[Path]:
     paths.append(io.write_json(out / "verification.json", ver.to_dict()))
     paths.append(io.write_text(out / "verification.md", verification_markdown(ver, [p.name for p in paths])))
     return paths
+
+
+def stage_verification(card_path, out_dir, previous, *, quick: bool = False):
+    """``zfold reproduce`` stage: run the verification, write its files into OUT/verification,
+    return a ``zfold_mbs.pipeline.StageOutput`` (results: the JSON document; Markdown: Table 3
+    beside the paper's and Figs. 3-7)."""
+    from zfold_mbs.card import load_card
+    from zfold_mbs.pipeline import StageOutput
+    from zfold_mbs.studies.verification import VerificationPlan, run_verification
+
+    ver = run_verification(load_card(card_path), VerificationPlan.quick() if quick else VerificationPlan.paper())
+    sub = Path(out_dir) / "verification"
+    paths = write_verification(ver, sub)
+    figs = tuple(f"verification/{p.name}" for p in paths if p.suffix == ".png")
+    r = ver.reference
+    md = (f"Common spatial reference (Eq. 24) at (eps_A, phi) = ({ver.plan.offset:g}, {ver.plan.fold_deg:g} deg): "
+          f"V_f* = {r.vstar:.5f}, omega_f/omega0 = {r.frequency_ratio:.5f} ({r.label} controls); full-order wake "
+          f"at every grid. Wall time {ver.timings_s['total']:.0f} s. Details: `verification/verification.md`.\n\n"
+          "**Table 3** (ours beside the paper's):\n\n" + table3_markdown(ver) + "\n\n"
+          + "\n".join(f"![{Path(f).stem}]({f})" for f in figs) + "\n")
+    return StageOutput(ver.to_dict(), md, figs)
