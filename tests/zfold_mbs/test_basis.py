@@ -21,7 +21,9 @@ FOLDS = (0.0, 30.0, 60.0)
 
 @pytest.fixture(scope="module")
 def baseline():
-    return load_card(MODELS / "zfold_baseline.toml")
+    # uniform test wing (identical components, cg on the axis): the analytic references hold
+    # whatever the calibrated baseline card contains
+    return load_card(Path(__file__).resolve().parents[1] / "data" / "zfold_uniform.toml")
 
 
 @pytest.fixture(scope="module")

@@ -80,7 +80,9 @@ def test_cantilever_matches_euler_bernoulli_and_st_venant(cantilever_modes):
 
 @pytest.fixture(scope="module")
 def baseline():
-    return load_card(MODELS / "zfold_baseline.toml")
+    # uniform test wing (identical components, cg on the axis): the analytic references hold
+    # whatever the calibrated baseline card contains
+    return load_card(Path(__file__).resolve().parents[1] / "data" / "zfold_uniform.toml")
 
 
 def test_zfold_at_fold0_with_stiff_hinges_is_the_straight_cantilever(baseline):
