@@ -59,11 +59,12 @@ def main() -> None:
         y = c.histories["tip3_dz_m"]
         a.plot(t, 1e3 * y, lw=1.0, label="Exudyn + UVLM, tip 3 dz")
         m = t >= 1.0
-        i0 = np.argmax(m)
-        env = np.abs(y[m]).max() * np.exp(c.reference.real * (t - t[i0]))
-        a.plot(t[m], 1e3 * env / env.max() * np.abs(y[m]).max(), "k--", lw=0.8,
-               label=f"descriptor envelope exp({c.reference.real:+.3f} t)")
-        a.plot(t[m], -1e3 * env / env.max() * np.abs(y[m]).max(), "k--", lw=0.8)
+        tm, ym = t[m], y[m]
+        period = 2 * np.pi / c.reference.imag
+        a0 = np.abs(ym[tm < tm[0] + period]).max()
+        env = 1e3 * a0 * np.exp(c.reference.real * (tm - tm[0]))
+        a.plot(tm, env, "k--", lw=0.8, label=f"descriptor envelope exp({c.reference.real:+.3f} t)")
+        a.plot(tm, -env, "k--", lw=0.8)
         a.set_ylabel("dz [mm]")
         a.set_title(f"U = {c.ratio:.1f} V_f = {c.speed:.2f} m/s: sigma {c.fitted.real:+.3f} vs {c.reference.real:+.3f} 1/s, "
                     f"f {c.fitted.imag / 6.2832:.3f} vs {c.reference.imag / 6.2832:.3f} Hz", fontsize=8)

@@ -68,7 +68,7 @@ def write_animation(snapshots: list, path: str | os.PathLike, max_frames: int = 
     path = Path(path)
     if not snapshots:
         raise ValueError("no snapshots to animate")
-    step = max(1, int(np.ceil(len(snapshots) / max_frames)))
+    step = max(1, len(snapshots) // max_frames)
     frames = snapshots[::step]
     pts = [np.concatenate([s.reshape(-1, 3) for s in f["surfaces"] + f["wake"]]) for f in frames]
     allp = np.concatenate(pts)

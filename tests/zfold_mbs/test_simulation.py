@@ -59,7 +59,7 @@ def test_free_vibration_without_air_frequency_and_energy(f_min):
     model = structural_model(card)
     f, x = _full_order_mode(model, f_min)
     omega = 2 * np.pi * f
-    scale = 1e-3 / np.abs(model.structure.geometry.r0[:, 2] * 0 + x[model.structure.ode2_index + 2]).max()
+    scale = 1e-3 / np.abs(x[model.structure.ode2_index + 2]).max()  # 1 mm peak vertical motion
     xdot = scale * omega * x
     dt, rho_inf = 1.0 / (32 * f), 0.8
     sim = Simulation(card, RunSettings(speed=0.0, duration=4.0 / f, dt=dt, rho_inf=rho_inf,
@@ -70,23 +70,50 @@ def test_free_vibration_without_air_frequency_and_energy(f_min):
     y = np.column_stack([h[c] for c in h if c.endswith("_dz_m") or c.endswith("_twist_deg")])
     fit = matrix_pencil(h["t"][:-1], y[:-1], order=2)
     s = fit.dominant()
-    # 1. frequency: the linear modal frequency within 1 % (issue 7). The scheme's own period
-    # elongation at omega dt = 2 pi / 32 is ~0.3 %, so 1 % is met with margin.
-    assert abs(s.imag / omega - 1.0) < 0.01
-    # 2. energy: E(T)/E(0) against the scheme's documented dissipation, |lambda|^(2 n) of the
-    # principal root of the generalized-alpha amplification matrix at omega dt.
     lam = np.linalg.eigvals(generalized_alpha_amplification(omega * dt, rho_inf))
     principal = lam[np.argsort(-np.abs(lam.imag))[:1]][0]
+    # 1. frequency: the linear modal frequency within 1 % (issue 7). What separates them is
+    # the scheme's period elongation at omega dt = 2 pi / 32 (-0.34 %): the fit equals the
+    # scheme's own frequency arg(lambda) / dt to 0.1 % (measured 0.02 %)
+    assert abs(s.imag / omega - 1.0) < 0.01
+    assert abs(s.imag / (np.angle(principal) / dt) - 1.0) < 1e-3
+    # 2. energy: E(T)/E(0) against the scheme's documented dissipation, |lambda|^(2 n) of the
+    # principal root of the generalized-alpha amplification matrix at omega dt (0.99974 here;
+    # measured 0.9994). The discrete energy of a generalized-alpha orbit oscillates within a
+    # period by O((omega dt)^2) x (dissipation) and the mode is exact only to first order in
+    # the 1 mm amplitude: 0.2 % covers both and still fails on any real energy leak
     expected = abs(principal) ** (2 * sim.n_steps)
     xe, xde = _tangent_state(sim, res)
     E0 = 0.5 * xdot @ model.full.M @ xdot
     E1 = 0.5 * xde @ model.full.M @ xde + 0.5 * xe @ model.full.K @ xe
-    # the discrete energy of a generalized-alpha orbit oscillates within a period by
-    # O((omega dt)^2 / 12) ~ 0.3 %; 1 % covers it and the O(amplitude) nonlinearity
-    assert abs(E1 / E0 - expected) < 0.01
-    # and the fitted decay rate is the numerical one (sign and size): sigma = ln|lambda| / dt
-    sigma_num = math.log(abs(principal)) / dt
-    assert abs(s.real - sigma_num) < 0.05 * omega * 0.01 + 0.2 * abs(sigma_num)
+    assert abs(E1 / E0 - expected) < 2e-3
+    # the fitted damping ratio is numerical-dissipation small (< 1e-4; measured 4e-5)
+    assert abs(s.real) / omega < 1e-4
+
+
+def test_numerical_dissipation_equals_generalized_alpha_amplification():
+    # coarse steps (8 per period) and rho_inf = 0.3: the scheme now removes energy visibly
+    # (|lambda|^(2n) ~ 0.5 over 4 periods). At omega dt = 0.79 the discrete energy of an orbit
+    # oscillates within a period by as much as the loss, so the decay is read from the fitted
+    # rate of the whole record: sigma = ln|lambda| / dt and omega_num = arg(lambda) / dt of
+    # the amplification matrix, within 5 % (fit of 32 samples of an exact linear mode)
+    card = load_card(CARD)
+    model = structural_model(card)
+    f, x = _full_order_mode(model, 1.0)
+    omega = 2 * np.pi * f
+    xdot = 1e-3 / np.abs(x[model.structure.ode2_index + 2]).max() * omega * x
+    dt, rho_inf = 1.0 / (8 * f), 0.3
+    sim = Simulation(card, RunSettings(speed=0.0, duration=4.0 / f, dt=dt, rho_inf=rho_inf,
+                                       initial=InitialState("mode", q=np.zeros(model.n_q), xdot=xdot)),
+                     model=model)
+    h = sim.run().histories
+    lam = np.linalg.eigvals(generalized_alpha_amplification(omega * dt, rho_inf))
+    principal = lam[np.argsort(-np.abs(lam.imag))[:1]][0]
+    assert abs(principal) ** (2 * sim.n_steps) < 0.9
+    y = np.column_stack([h[c] for c in h if c.endswith("_dz_m")])
+    s = matrix_pencil(h["t"][:-1], y[:-1], order=2).dominant()
+    assert abs(s.real / (np.log(abs(principal)) / dt) - 1.0) < 0.05
+    assert abs(s.imag / (np.angle(principal) / dt) - 1.0) < 0.05
 
 
 def test_fold_schedule_is_smooth_and_reaches_its_end():
