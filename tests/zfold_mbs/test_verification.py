@@ -5,6 +5,7 @@ dx_w/c = 0.30; about 10 s) is shared by the tests of this module.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -157,3 +158,14 @@ def test_bad_plans_and_grids_raise():
     dx = [p for p, _ in paper.spatial_grids()["wake_spacing"]]
     assert dx == pytest.approx([0.3000, 0.2667, 0.2400, 0.2087, 0.1811, 0.1500], abs=5e-5)
     assert [g.wake_rows for _, g in paper.spatial_grids()["wake_length"]] == list(range(48, 65, 2))
+
+
+def test_reference_without_crossing_is_an_input_error():
+    # the baseline flutter speed is above 4 m/s on every grid (Table 3 reference V* ~ 2, b omega0 = 2.5 m/s):
+    # a speed range ending at 2 m/s has no crossing, and the common reference cannot be missing
+    from zfold_mbs.studies.verification import NoCrossing
+
+    card = load_card(CARD)
+    card = dataclasses.replace(card, flutter=dataclasses.replace(card.flutter, speed_max=2.0, speed_count=5))
+    with pytest.raises(NoCrossing, match="no crossing"):
+        run_verification(card, VerificationPlan.quick())

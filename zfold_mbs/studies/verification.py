@@ -81,7 +81,7 @@ from analyses.descriptor import Primitives, project_wake
 from zfold_mbs.card import Card
 from zfold_mbs.errors import InputError
 
-__all__ = ["PAPER", "FlutterValue", "RomEntry", "SpatialEntry", "SpatialGrid", "Verification",
+__all__ = ["PAPER", "FlutterValue", "NoCrossing", "RomEntry", "SpatialEntry", "SpatialGrid", "Verification",
            "VerificationPlan", "error_pct", "flutter_value", "generalized_transfer", "port_weights",
            "reduced_coupled", "rom_point", "run_verification", "wake_factors"]
 
@@ -253,13 +253,23 @@ def _speeds(card: Card, count: int | None) -> np.ndarray:
     return np.linspace(f.speed_min, f.speed_max, count or f.speed_count)
 
 
+class NoCrossing(InputError):
+    """No flutter crossing in the card's speed range (a result for a ROM/grid entry, an error
+    for a reference)."""
+
+
+def _missing(wake_order: int) -> FlutterValue:
+    nan = float("nan")
+    return FlutterValue(nan, nan, "none", nan, nan, nan, wake_order, False)
+
+
 def _study(card: Card, coupled, speed_count):
     from zfold_mbs.flutter_study import flutter_study
 
     st = flutter_study(card, coupled=coupled, speeds=_speeds(card, speed_count))
     if st.flutter_speed is None:
         conf = card.configuration
-        raise InputError(f"flutter: no crossing in [{card.flutter.speed_min:g}, {card.flutter.speed_max:g}] m/s "
+        raise NoCrossing(f"flutter: no crossing in [{card.flutter.speed_min:g}, {card.flutter.speed_max:g}] m/s "
                          f"at offset {conf.offset:g}, fold {conf.fold_deg:g} deg; widen [flutter] speed_max")
     return st
 
@@ -364,14 +374,19 @@ def rom_point(card: Card, name: str, offset: float, fold_deg: float, plan: Verif
         cm = coupled_model(c, reduce=False, structure=structural_model(c))
         return c, cm, wake_factors(cm)
 
-    def value(c, cm_r, r_w):
-        st = _study(c, cm_r, plan.speed_count)
+    def value(c, cm_r, r_w, required=False):
+        try:
+            st = _study(c, cm_r, plan.speed_count)
+        except NoCrossing:
+            if required:
+                raise
+            return _missing(r_w)  # shown as a gap (NaN / null), as the paper shows "all finite results"
         v = st.flutter_speed_vstar, st.flutter_frequency_ratio
         return FlutterValue(v[0], v[1], st.controlling_label, st.flutter_speed, v[0], v[1], r_w, False)
 
     c_ref, cm_ref, fac_ref = model(rs_ref)
     ref_models = {r_w: reduced_coupled(cm_ref, r_w, fac_ref) for r_w in plan.wake_orders}
-    ref_value = value(c_ref, ref_models[rw_ref], rw_ref)
+    ref_value = value(c_ref, ref_models[rw_ref], rw_ref, required=True)
     fg = _frf_grid(cm_ref, ref_value.speed)
     wts = port_weights(cm_ref.structure.M_s)
     g_ref = generalized_transfer(ref_models[rw_ref].reduced, fg.speed, fg.omega, wts)
@@ -449,6 +464,7 @@ class Verification:
             return None
 
         def rng(vals):
+            vals = [v for v in vals if math.isfinite(v)]
             return (min(vals), max(vals)) if vals else None
 
         rows = []
@@ -523,8 +539,13 @@ def run_verification(card: Card, plan: VerificationPlan | None = None,
                 progress(f"N_e={g.n_elements} N_w={g.wake_rows} dx={g.wake_spacing:.4f}")
             if g.n_elements not in structures:  # one structural model per N_e, reused across wakes
                 structures[g.n_elements] = structural_model(g.apply(point))
-            values[g] = flutter_value(point, g, wake_order=plan.spatial_wake_order,
-                                      structure=structures[g.n_elements], speed_count=plan.speed_count)
+            try:
+                values[g] = flutter_value(point, g, wake_order=plan.spatial_wake_order,
+                                          structure=structures[g.n_elements], speed_count=plan.speed_count)
+            except NoCrossing:
+                if g == plan.reference:
+                    raise
+                values[g] = _missing(plan.spatial_wake_order)
         return values[g]
 
     ref = value_of(plan.reference)
