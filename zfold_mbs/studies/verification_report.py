@@ -125,8 +125,16 @@ def _spatial_figure(ver: Verification, seq: str):
     axs[1].set_ylabel("omega_f / omega0 [-]")
     _log_errors(axs[2], x, [[e.e_speed for e in es], [e.e_frequency for e in es]],
                 ["e_V (Eq. 25)", "e_omega (Eq. 25)"], ["o-", "s-"])
+    # the paper's Table 3 errors at the baseline grid, where it lies inside the sequence
+    from zfold_mbs.studies.verification import PAPER
+
+    base, key = {"structure": (8.0, "structure_8"), "wake_length": (7.2, "wake_length_7.2"),
+                 "wake_spacing": (0.30, "wake_spacing_0.30")}[seq]
+    if x.min() - 1e-9 <= base <= x.max() + 1e-9:
+        axs[2].semilogy([base], [PAPER[key]["speed"]], "x", color="C0", ms=9, label="paper e_V (Table 3)")
+        axs[2].semilogy([base], [PAPER[key]["frequency"]], "+", color="C1", ms=11, label="paper e_omega (Table 3)")
     axs[2].set_ylabel("error vs common reference [%]")
-    axs[2].legend(fontsize=8)
+    axs[2].legend(fontsize=7)
     xr = {"structure": ver.plan.reference.n_elements, "wake_length": ver.plan.reference.wake_length,
           "wake_spacing": ver.plan.reference.wake_spacing}[seq]
     for ax in axs:
