@@ -16,6 +16,12 @@ Two paths give the same normalized pairs:
 
   and then rebuilds the full right and left descriptor eigenvectors. This is
   the path for large full-order wakes, where dense eig at every speed is slow.
+  The wake is eliminated either through a complex Schur form of A1 (dense,
+  O(n_w^3) once, the reference) or, given the structured form A1 = S + L R,
+  B1 = L_B R_B (:mod:`analyses.structured`), through projected resolvents
+  whose cost per evaluation does not grow with n_w beyond O(n_w (k + k_B))
+  setup; the pencil is then applied, never assembled
+  (:mod:`analyses.structured_pencil`).
 
 Residuals are backward errors, reported per solve (:class:`Residuals`).
 :func:`phase_gauge` applies the phase convention of Eq. (79).
@@ -32,6 +38,8 @@ from scipy.sparse.csgraph import connected_components
 
 from analyses.descriptor import Primitives, assemble, effective_structure
 from analyses.errors import AnalysisInputError
+from analyses.structured import StructuredGenerator
+from analyses.structured_pencil import StructuredPencil
 
 
 @dataclass(frozen=True)
@@ -81,14 +89,24 @@ def residuals(E: np.ndarray, L: np.ndarray, lam: np.ndarray, V: np.ndarray, W: n
     lam = np.asarray(lam)
     if lam.size == 0:
         return Residuals(0.0, 0.0, 0.0, 0.0)
-    nL, nE = np.linalg.norm(L), np.linalg.norm(E)
-    EV = E @ V
-    scale = nL + np.abs(lam) * nE
-    r = np.linalg.norm(L @ V - EV * lam, axis=0) / (scale * np.linalg.norm(V, axis=0))
-    WhE = W.conj().T @ E
-    l = np.linalg.norm(W.conj().T @ L - lam[:, None] * WhE, axis=1) / (scale * np.linalg.norm(W, axis=0))
+    return residuals_from_products(np.linalg.norm(E), np.linalg.norm(L), lam, V, W,
+                                   E @ V, L @ V, E.conj().T @ W, L.conj().T @ W)
+
+
+def residuals_from_products(norm_E: float, norm_L: float, lam: np.ndarray, V: np.ndarray, W: np.ndarray,
+                            EV: np.ndarray, LV: np.ndarray, EhW: np.ndarray, LhW: np.ndarray) -> Residuals:
+    """:func:`residuals` from Frobenius norms and the products E V, L V, E^H W, L^H W (n, k).
+
+    For pencils that are applied rather than stored (e.g. a structured wake block).
+    """
+    lam = np.asarray(lam)
+    if lam.size == 0:
+        return Residuals(0.0, 0.0, 0.0, 0.0)
+    scale = norm_L + np.abs(lam) * norm_E
+    r = np.linalg.norm(LV - EV * lam, axis=0) / (scale * np.linalg.norm(V, axis=0))
+    l = np.linalg.norm(LhW - EhW * np.conj(lam), axis=0) / (scale * np.linalg.norm(W, axis=0))
     G = W.conj().T @ EV - np.eye(lam.size)
-    Gr = np.abs(G) / (np.outer(np.linalg.norm(W, axis=0), np.linalg.norm(V, axis=0)) * nE)
+    Gr = np.abs(G) / (np.outer(np.linalg.norm(W, axis=0), np.linalg.norm(V, axis=0)) * norm_E)
     return Residuals(float(r.max()), float(l.max()), float(Gr.max()), float(np.abs(G).max()))
 
 
@@ -202,9 +220,20 @@ def phase_gauge(E: np.ndarray, v_prev: np.ndarray, w_prev: np.ndarray,
 class TargetedSolver:
     """Eigenpairs near targets via the structural Schur complement T(lam) (n_q x n_q).
 
-    The complex Schur form A1 = Q S Q^H is computed once (A1 does not depend on
-    speed), so every evaluation of T(lam) costs one triangular solve with n_q
-    right-hand sides instead of a factorization of the full pencil.
+    Dense wake (default): the complex Schur form A1 = Q S Q^H is computed once
+    (A1 does not depend on speed), so every evaluation of T(lam) costs one
+    triangular solve with n_q right-hand sides instead of a factorization of
+    the full pencil.
+
+    Structured wake (``generator``): with A1 = S + L R, B1 = L_B R_B,
+
+        T(lam) = lam^2 M_e + lam C_e + K_e - U^2 P(lam) (U R_B Nq1 + lam R_B Nv),
+        T'(lam) = 2 lam M_e + C_e - U^2 (P'(lam) (U R_B Nq1 + lam R_B Nv) + P(lam) R_B Nv),
+
+    with P(lam) = C1 (lam I - U A1)^-1 L_B (n_q x k_B) from
+    :class:`analyses.structured.ProjectedResolvent`; no n_w x n_w array is
+    formed or factored, the pencil is applied through
+    :class:`analyses.structured_pencil.StructuredPencil` (E sparse).
 
     Newton's method on the bordered system [T(lam) x = 0, c^H x = 1] gives
     (lam, x); the left null vector y of T(lam) follows from an SVD. The
@@ -219,11 +248,19 @@ class TargetedSolver:
     Parameters
     ----------
     prims : primitive set (full-order or reduced wake).
+    generator : optional StructuredGenerator of prims.A1, prims.B1 (checked by
+        random probes); selects the structured path.
     """
 
-    def __init__(self, prims: Primitives):
+    def __init__(self, prims: Primitives, generator: StructuredGenerator | None = None):
         self.prims = prims
+        self.generator = generator
         p = prims
+        if generator is not None:
+            self.pencil = StructuredPencil(p, generator)
+            self._proj = generator.projected(p.C1)
+            return
+        self.pencil = None
         if p.n_w and np.isrealobj(p.A1):
             # real Schur form then rotation to complex triangular: ~3x cheaper than zgees
             S, Q = sla.rsf2csf(*sla.schur(p.A1, output="real"))
@@ -237,6 +274,11 @@ class TargetedSolver:
         self._Bv = Q.conj().T @ (p.B1 @ p.Nv)   # (n_w, n_q)
         self._Ct_h = self._Ct.conj().T
         self._cache_U, self._work, self._diag = None, None, None
+
+    @property
+    def structured(self) -> bool:
+        """True on the structured-wake path."""
+        return self.generator is not None
 
     def _res(self, lam, U, X, trans="N"):
         # R X = (lam I - U S)^-1 X (trans='C': (lam I - U S)^-H X), triangular. The matrix
@@ -254,12 +296,24 @@ class TargetedSolver:
 
     def _T(self, lam, U, eff):
         Me, Ce, Ke = eff
+        if self.structured:
+            pen = self.pencil
+            if U == 0.0:   # no wake coupling at rest: U^2 C1 (lam I)^-1 B1 (...) = 0
+                return lam**2 * Me + lam * Ce + Ke, None
+            P, dP = self._proj(lam, U)
+            G = U * pen.Gq + lam * pen.Gv
+            return lam**2 * Me + lam * Ce + Ke - U**2 * (P @ G), (P, dP, G)
         Y1 = self._res(lam, U, U * self._Bq + lam * self._Bv)   # (lam I - U S)^-1 F(lam)
         return lam**2 * Me + lam * Ce + Ke - U**2 * (self._Ct @ Y1), Y1
 
     def _dT_times(self, lam, U, eff, Y1, x):
-        # T'(lam) x with single-vector solves: d/dlam[R F] = R (F' - R F) = R (Bv - Y1)
+        # T'(lam) x; dense path with single-vector solves: d/dlam[R F] = R (F' - R F) = R (Bv - Y1)
         Me, Ce, _ = eff
+        if self.structured:
+            if Y1 is None:
+                return 2 * lam * (Me @ x) + Ce @ x
+            P, dP, G = Y1
+            return 2 * lam * (Me @ x) + Ce @ x - U**2 * (dP @ (G @ x) + P @ (self.pencil.Gv @ x))
         return 2 * lam * (Me @ x) + Ce @ x - U**2 * (self._Ct @ self._res(lam, U, self._Bv @ x - Y1 @ x))
 
     def matrices(self, lam: complex, U: float, eff=None) -> tuple[np.ndarray, np.ndarray]:
@@ -267,6 +321,11 @@ class TargetedSolver:
         eff = eff if eff is not None else effective_structure(self.prims, U)
         Me, Ce, _ = eff
         T, Y1 = self._T(lam, U, eff)
+        if self.structured:
+            if Y1 is None:
+                return T, 2 * lam * Me + Ce
+            P, dP, G = Y1
+            return T, 2 * lam * Me + Ce - U**2 * (dP @ G + P @ self.pencil.Gv)
         Y2 = self._res(lam, U, self._Bv - Y1)
         return T, 2 * lam * Me + Ce - U**2 * (self._Ct @ Y2)
 
@@ -316,32 +375,67 @@ class TargetedSolver:
             guesses = np.asarray(guesses)
             if guesses.shape != (p.n_q, targets.size):
                 raise AnalysisInputError(f"guesses have shape {guesses.shape}, expected {(p.n_q, targets.size)}")
-        lams, Vs, Ws = [], [], []
+        lams = []
         for k, sigma in enumerate(targets):
             lam, ok = self._newton(sigma, U, eff, tol, maxiter, None if guesses is None else guesses[:, k])
             if not ok:
                 raise AnalysisInputError(f"targeted eigen-solve did not converge from target {sigma} at U={U}")
-            v, w = self._vectors(lam, U, eff)
-            lams.append(lam); Vs.append(v); Ws.append(w)
+            lams.append(lam)
         lam = np.array(lams)
         sep = np.abs(lam[:, None] - lam[None, :]) + np.diag(np.full(lam.size, np.inf))
         if lam.size > 1 and sep.min() <= 1e-8 * max(1.0, np.abs(lam).max()):
             raise AnalysisInputError(f"two targets converged to the same eigenvalue at U={U}")
-        V, W = np.array(Vs).T, np.array(Ws).T
+        if self.structured:
+            return self._structured_pairs(lam, U, eff)
+        V, W = map(np.array, zip(*[self._vectors(l, U, eff) for l in lam]))
+        V, W = V.T, W.T
         pen = assemble(p, U)
         V, W = biorthonormalize(pen.E, lam, V, W)
         return EigenResult(lam, V, W, residuals(pen.E, pen.L, lam, V, W))
 
-    def _vectors(self, lam, U, eff):
-        # null vectors of T(lam) from its SVD, then rebuilt descriptor vectors (module docstring)
-        p = self.prims
-        Me, Ce, Ke = eff
+    def _null_vectors(self, lam, U, eff):
         T, _ = self._T(lam, U, eff)
         Uu, _, Vh = np.linalg.svd(T)
-        x, y = Vh[-1].conj(), Uu[:, -1]
+        return Vh[-1].conj(), Uu[:, -1]
+
+    def _vectors(self, lam, U, eff):
+        # null vectors of T(lam) from its SVD, then rebuilt descriptor vectors (class docstring)
+        p = self.prims
+        Me, Ce, Ke = eff
+        x, y = self._null_vectors(lam, U, eff)
         z = U * (self._Q @ self._res(lam, U, (U * self._Bq + lam * self._Bv) @ x))
         v = np.concatenate([x, lam * x, z])
         wz = U * (self._Q @ self._res(lam, U, self._Ct_h @ y, trans="C"))
         wq = np.conj(lam) * (Me.conj().T @ y) + Ce.conj().T @ y - U * ((p.B1 @ p.Nv).conj().T @ wz)
         w = np.concatenate([wq, y, wz])
         return v, w
+
+    def _structured_pairs(self, lam, U, eff) -> EigenResult:
+        # the same rebuild as _vectors, the wake parts of all pairs in one batched solve each
+        pen = self.pencil
+        Me, Ce, _ = eff
+        X, Y = map(np.array, zip(*[self._null_vectors(l, U, eff) for l in lam]))
+        X, Y = X.T, Y.T                                              # (n_q, k)
+        if U == 0.0:
+            Z = np.zeros((self.prims.n_w, lam.size), complex)
+            Wz = Z.copy()
+        else:
+            S = (U * pen.Gq) @ X + (pen.Gv @ X) * lam                # R_B (U Nq1 + lam Nv) x
+            Z = U * self._proj.right(lam, U, S)
+            Wz = U * self._proj.left(lam, U, Y)
+        Wq = (Me.conj().T @ Y) * np.conj(lam) + Ce.conj().T @ Y - U * (pen.Gv.conj().T @ (pen._LBh @ Wz))
+        V = np.concatenate([X, X * lam, Z])
+        W = np.concatenate([Wq, Y, Wz])
+        V, W = biorthonormalize(pen.E, lam, V, W)
+        return EigenResult(lam, V, W, self.pair_residuals(U, lam, V, W))
+
+    def pair_residuals(self, U: float, lam, V: np.ndarray, W: np.ndarray) -> Residuals:
+        """Eq. (22) residuals of pairs (lam (k,), V, W (n, k)) at speed U, without an n x n array
+        on the structured path (same definition as :func:`residuals`)."""
+        lam = np.atleast_1d(np.asarray(lam))
+        if not self.structured:
+            pen = assemble(self.prims, U)
+            return residuals(pen.E, pen.L, lam, V, W)
+        pen = self.pencil
+        return residuals_from_products(pen.norm_E, pen.norm_L(U), lam, V, W, pen.E @ V, pen.L_times(U, V),
+                                       pen.E.conj().T @ W, pen.Lh_times(U, W))

@@ -20,7 +20,7 @@ import scipy.linalg as sla
 from analyses.descriptor import Primitives
 from analyses.eigen import TargetedSolver
 from analyses.errors import AnalysisInputError
-from analyses.sensitivity import dlambda_dspeed
+from analyses.structured import StructuredGenerator
 from analyses.tracking import TrackedBranches, Stepper, march, track_branches
 
 
@@ -78,7 +78,7 @@ def _bracket_indices(tracked: TrackedBranches, j: int) -> list[tuple[int, int]]:
 
 
 def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, *,
-                   stepper: Stepper | None = None, xtol: float = 1e-13, maxiter: int = 60,
+                   stepper: Stepper | None = None, generator=None, xtol: float = 1e-13, maxiter: int = 60,
                    overlap_min: float = 0.8, max_halvings: int = 8,
                    freq_tol: float = 1e-8) -> NeutralPoint:
     """Neutral point of branch j between tracked speeds k and k+1 (Re lam changes sign).
@@ -86,9 +86,10 @@ def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, 
     Safeguarded Newton on g(U) = Re lam_j(U) with g' = Re(d lam/dU) (Eq. 37);
     a step leaving the current bracket is replaced by bisection. Converged
     when the Newton correction is below xtol * U. A root with |Im lam| <= freq_tol
-    [rad/s] at neutrality is classified as divergence.
+    [rad/s] at neutrality is classified as divergence. Without a `stepper` one is
+    built (with the structured wake `generator`, if given, for method 'targeted').
     """
-    stepper = stepper or Stepper(prims, tracked.method)
+    stepper = stepper or Stepper(prims, tracked.method, generator=generator)
     ends = {}
     for kk in (k, k + 1):
         lam, v, w = tracked.pair(j, kk)
@@ -103,12 +104,12 @@ def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, 
         near_a = abs(U - Ua) <= abs(Ub - U)
         U0, l0, V0, W0 = (Ua, la, Va, Wa) if near_a else (Ub, lb, Vb, Wb)
         if U == U0:
-            return l0, V0, W0, dlambda_dspeed(prims, U, l0, V0, W0)
+            return l0, V0, W0, stepper.dlambda_dspeed(U, l0, V0, W0)
         steps, _ = march(stepper, U0, l0, V0, W0, U, overlap_min=overlap_min, max_halvings=max_halvings)
         if steps[-1][0] != U:
             raise AnalysisInputError(f"branch {j} stopped oscillating before U={U} during neutral refinement")
         _, l, V, W, *_ = steps[-1]
-        return l, V, W, dlambda_dspeed(prims, U, l, V, W)
+        return l, V, W, stepper.dlambda_dspeed(U, l, V, W)
 
     U = Ua - ga * (Ub - Ua) / (gb - ga) if gb != ga else 0.5 * (Ua + Ub)
     for _ in range(maxiter):
@@ -120,6 +121,14 @@ def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, 
             Ua, la, Va, Wa, ga = U, l, V, W, g
         else:
             Ub, lb, Vb, Wb, gb = U, l, V, W, g
+        if dg != 0 and abs(g / dg) <= xtol * max(1.0, abs(U)):
+            # converged. A round-off-sized correction may point just outside the bracket (U is
+            # now one of its ends); bisecting from there would only shrink the bracket onto U
+            U_new = U - g / dg
+            if min(Ua, Ub) <= U_new <= max(Ua, Ub) and U_new != U:
+                U = U_new
+                l, V, W, dl = evaluate(U)
+            break
         U_new = U - g / dg if dg != 0 else 0.5 * (Ua + Ub)
         if not min(Ua, Ub) < U_new < max(Ua, Ub):
             U_new = 0.5 * (Ua + Ub)
@@ -136,13 +145,14 @@ def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, 
 
 
 def neutral_points(prims: Primitives, tracked: TrackedBranches, *,
-                   solver: TargetedSolver | None = None, **kw) -> tuple[NeutralPoint, ...]:
+                   solver: TargetedSolver | None = None, generator=None, **kw) -> tuple[NeutralPoint, ...]:
     """All neutral crossings of all tracked branches, ordered by speed.
 
-    `solver` (method 'targeted') reuses a TargetedSolver; other keywords go to
-    :func:`refine_neutral`.
+    `solver` (method 'targeted') reuses a TargetedSolver, `generator` selects the
+    structured wake (as in :func:`analyses.tracking.track_branches`); other
+    keywords go to :func:`refine_neutral`.
     """
-    stepper = Stepper(prims, tracked.method, solver)
+    stepper = Stepper(prims, tracked.method, solver, generator=generator)
     pts = [refine_neutral(prims, tracked, j, k, stepper=stepper, **kw)
            for j in range(tracked.n_branches) for k, _ in _bracket_indices(tracked, j)]
     return tuple(sorted(pts, key=lambda p: p.speed))
@@ -179,18 +189,20 @@ def label_low_high(neutral: Mapping[int, NeutralPoint], tracked: TrackedBranches
 def flutter_analysis(prims: Primitives, speeds, **track_kw) -> FlutterResult:
     """Track branches over `speeds` [m/s], find neutral speeds, the envelope and L/H labels.
 
-    Keyword arguments go to :func:`analyses.tracking.track_branches`.
+    Keyword arguments go to :func:`analyses.tracking.track_branches` (e.g.
+    method='targeted', generator=<StructuredGenerator> for a full-order wake).
     """
     if track_kw.get("method") == "targeted" and track_kw.get("solver") is None:
-        track_kw = dict(track_kw, solver=TargetedSolver(prims))  # one Schur form for both stages
+        # one Schur form (or one structured wake) for both stages
+        track_kw = dict(track_kw, solver=TargetedSolver(prims, track_kw.get("generator")))
     tracked = track_branches(prims, speeds, **track_kw)
-    ref_kw = {k: track_kw[k] for k in ("overlap_min", "max_halvings", "solver") if k in track_kw}
+    ref_kw = {k: track_kw[k] for k in ("overlap_min", "max_halvings", "solver", "generator") if k in track_kw}
     crossings = neutral_points(prims, tracked, **ref_kw)
     neutral = {}
     for p in crossings:
         if p.direction > 0 and p.kind == "flutter" and p.branch not in neutral:
             neutral[p.branch] = p
-    div = divergence_speeds(prims)
+    div = divergence_speeds(prims, track_kw["solver"].generator if track_kw.get("solver") else None)
     div = div[(div >= tracked.speeds[0]) & (div <= tracked.speeds[-1])]
     if neutral:
         j = min(neutral, key=lambda b: neutral[b].speed)
@@ -203,16 +215,21 @@ def flutter_analysis(prims: Primitives, speeds, **track_kw) -> FlutterResult:
                          divergence_speed=float(div[0]) if div.size else None)
 
 
-def divergence_speeds(prims: Primitives) -> np.ndarray:
+def divergence_speeds(prims: Primitives, generator: StructuredGenerator | None = None) -> np.ndarray:
     """Static divergence speeds [m/s], ascending: the pencil has lam = 0 (Eq. 21 with x' = 0).
 
     With v = 0 and the wake at rest, z = -U A1^-1 B1 Nq1 q, so
     K_s q = U^2 G q with G = (D1 - C1 A1^-1 B1) Nq1; U^2 = 1/mu for the real
     positive eigenvalues mu of G q = mu K_s q. Needs an invertible A1 (a stable wake).
+    With the structured form of A1, B1 (`generator`) A1^-1 B1 costs one sparse
+    LU and k + k_B column solves instead of a dense n_w x n_w solve.
     """
     p = prims
     G = p.D1 @ p.Nq1
-    if p.n_w:
+    if p.n_w and generator is not None:
+        # (0 I - 1 A1)^-1 L_B = -A1^-1 L_B, and B1 Nq1 = L_B (R_B Nq1)
+        G = G + p.C1 @ (generator.resolvent(0.0, 1.0).input_columns() @ (generator.input_right @ p.Nq1))
+    elif p.n_w:
         try:
             G = G - p.C1 @ np.linalg.solve(p.A1, p.B1 @ p.Nq1)
         except np.linalg.LinAlgError:

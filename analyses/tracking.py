@@ -34,6 +34,7 @@ from analyses.descriptor import Primitives, assemble
 from analyses.eigen import EigenResult, TargetedSolver, eig_dense, phase_gauge
 from analyses.errors import AnalysisInputError
 from analyses.sensitivity import dlambda_dspeed
+from analyses.structured import StructuredGenerator
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,26 +114,39 @@ class Stepper:
     """Candidate pairs at a speed, dense or targeted, predicted from the previous pairs.
 
     Holds what is reused across solves (the speed-independent E and, for
-    method 'targeted', the TargetedSolver with its Schur form of A1); pass one
-    to :func:`march` and :func:`analyses.flutter.refine_neutral`.
+    method 'targeted', the TargetedSolver with its Schur form of A1 or its
+    structured wake); pass one to :func:`march` and
+    :func:`analyses.flutter.refine_neutral`. With a structured wake
+    (``generator``, or a structured ``solver``) E is sparse and the speed
+    derivative of Eq. (37) is applied blockwise, so no n x n array is formed.
     """
 
     def __init__(self, prims: Primitives, method: str, solver: TargetedSolver | None = None,
-                 n_near: int = 4):
+                 n_near: int = 4, generator: StructuredGenerator | None = None):
         if method not in ("dense", "targeted"):
             raise AnalysisInputError(f"unknown tracking method {method!r}; use 'dense' or 'targeted'")
         if solver is not None and solver.prims is not prims:
             raise AnalysisInputError("solver was built for a different primitive set")
+        if generator is not None and method != "targeted":
+            raise AnalysisInputError("a structured wake generator needs method='targeted'")
+        if solver is not None and generator is not None and solver.generator is not generator:
+            raise AnalysisInputError("solver was built without (or with another) structured generator")
         self.prims, self.method, self.n_near = prims, method, n_near
-        self.E = assemble(prims, 0.0).E
         if method == "targeted":
-            self.targeted = solver if solver is not None else TargetedSolver(prims)
+            self.targeted = solver if solver is not None else TargetedSolver(prims, generator)
         else:
             self.targeted = None
+        self.pencil = self.targeted.pencil if self.targeted is not None else None
+        self.E = self.pencil.E if self.pencil is not None else assemble(prims, 0.0).E
+
+    def dlambda_dspeed(self, U, lam, V, W):
+        """d lam / dU of Eq. (37) for pairs (lam (k,), V, W (n, k)) at speed U."""
+        if self.pencil is not None:
+            return self.pencil.dlambda_dspeed(U, lam, V, W)
+        return dlambda_dspeed(self.prims, U, lam, V, W)
 
     def predict(self, U0, lam, V, W, U1):
-        dl = dlambda_dspeed(self.prims, U0, lam, V, W)
-        return lam + dl * (U1 - U0)
+        return lam + self.dlambda_dspeed(U0, lam, V, W) * (U1 - U0)
 
     def candidates(self, U, lam_pred, fallback: bool = True, V_prev=None) -> EigenResult:
         """Candidate pairs at U [m/s] near the predicted eigenvalues lam_pred.
@@ -167,13 +181,15 @@ _Stepper = Stepper  # former private name, kept for callers that already use it
 def _seed(stepper: Stepper, U0, n_branches, freq_min, structural) -> EigenResult:
     p = stepper.prims
     if stepper.method == "targeted":
-        w2 = eigh(p.Ks, p.Ms, eigvals_only=True)
+        # the undamped structural modes (K_s, M_s) refined by Newton at the first speed,
+        # each from its own frequency and mode shape (one basin per mode)
+        w2, modes = eigh(p.Ks, p.Ms)
         om = np.sqrt(np.clip(w2, 0.0, None))
-        om = om[om > freq_min]
+        keep = np.flatnonzero(om > freq_min)
         if n_branches is not None:
-            om = om[:n_branches]
+            keep = keep[:n_branches]
         try:
-            return stepper.targeted.solve(U0, 1j * om)
+            return stepper.targeted.solve(U0, 1j * om[keep], guesses=modes[:, keep].astype(complex))
         except AnalysisInputError:
             pass  # two seeds fell into one Newton basin: seed once from the dense spectrum
     pen = assemble(p, U0)
@@ -236,7 +252,8 @@ def march(stepper: Stepper, U0: float, lam, V, W, U1: float, *, overlap_min: flo
 def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
                    freq_min: float = 0.0, structural: bool = True, method: str = "dense",
                    overlap_min: float = 0.8, max_halvings: int = 8,
-                   solver: TargetedSolver | None = None) -> TrackedBranches:
+                   solver: TargetedSolver | None = None,
+                   generator: StructuredGenerator | None = None) -> TrackedBranches:
     """Track every oscillatory branch over an increasing speed grid.
 
     Parameters
@@ -255,13 +272,16 @@ def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
     max_halvings : refinement depth per grid interval.
     solver : a TargetedSolver for `prims` to reuse (its Schur form of A1) with
         method='targeted'; built here when omitted.
+    generator : structured form of prims.A1, prims.B1
+        (:class:`analyses.structured.StructuredGenerator`) for method='targeted':
+        the full-order wake is then eliminated without any dense n_w x n_w work.
     """
     speeds = np.asarray(speeds, dtype=float).ravel()
     if speeds.size < 2 or np.any(np.diff(speeds) <= 0) or not np.all(np.isfinite(speeds)):
         raise AnalysisInputError("speeds must be a finite, strictly increasing grid of at least 2 values")
     if not 0.0 < overlap_min < 1.0:
         raise AnalysisInputError(f"overlap_min must lie in (0, 1), got {overlap_min}")
-    stepper = Stepper(prims, method, solver)
+    stepper = Stepper(prims, method, solver, generator=generator)
     seed = _seed(stepper, speeds[0], n_branches, freq_min, structural)
     lam, V, W = seed.eigenvalues, seed.right, seed.left
     nb, n = lam.size, V.shape[0]

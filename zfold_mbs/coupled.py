@@ -24,6 +24,7 @@ structural_order``); hinge coordinates are always kept.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -31,6 +32,7 @@ from aero.linear import LinearUVLM, WakeSettings, build_linear
 from aero.gramians import SparsePlusLowRank
 from aero.reduction import BalancedWake, balanced_truncation
 from analyses.descriptor import Primitives, project_wake
+from analyses.structured import StructuredGenerator
 from zfold_mbs.attachment import AttachedLattice, attach
 from zfold_mbs.basis import StructuralModel, structural_model
 from zfold_mbs.card import Card
@@ -59,6 +61,7 @@ class CoupledModel:
     reduced : Primitives or None      wake projected to r_w (Eq. 35), None if not requested
     wake_basis : BalancedWake or None
     semichord : float                 b = c / 2 [m]
+    wake_generator : StructuredGenerator   structured A1, B1 of ``full`` (property)
     """
 
     card: Card
@@ -69,6 +72,18 @@ class CoupledModel:
     reduced: Primitives | None
     wake_basis: BalancedWake | None
     semichord: float
+
+    @cached_property
+    def wake_generator(self) -> StructuredGenerator:
+        """Structured form of the full-order wake blocks of :attr:`full`.
+
+        A1 = S1 + L R (sparse row transport + rank-S shed-row feedback) and
+        B1 = L_in R_in (only the first wake row is driven), from
+        ``aero.linear.LinearUVLM``; pass it to ``TargetedSolver`` /
+        ``track_branches(..., generator=...)`` for the full-order wake.
+        """
+        S1, L, R = self.aero.wake_generator_factors()
+        return StructuredGenerator(S1, L, R, self.aero.input_left, self.aero.input_right)
 
     def primitives(self, full_order: bool = False) -> Primitives:
         """The primitive set for the analysis: full-order wake or reduced."""
