@@ -169,3 +169,16 @@ def test_reference_without_crossing_is_an_input_error():
     card = dataclasses.replace(card, flutter=dataclasses.replace(card.flutter, speed_max=2.0, speed_count=5))
     with pytest.raises(NoCrossing, match="no crossing"):
         run_verification(card, VerificationPlan.quick())
+
+
+def test_rom_sequence_uses_the_projects_reduced_model():
+    # The wake sequence balances once and truncates at every order; at the card's r_w it must be
+    # the very model zfold_mbs.coupled builds for every other study (same ports, same gauge).
+    from zfold_mbs.coupled import coupled_model
+
+    card = load_card(CARD).with_configuration(offset=-0.35, fold_deg=60.0)
+    ref = coupled_model(card)
+    ours = reduced_coupled(coupled_model(card, reduce=False, structure=ref.structure), card.reduction.wake_order)
+    for name in ("A1", "B1", "C1"):
+        a, b = getattr(ref.reduced, name), getattr(ours.reduced, name)
+        assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(a))  # identical up to round-off

@@ -244,6 +244,7 @@ def reduced_coupled(coupled, order: int, factors=None):
     (the same structural ports as ``zfold_mbs.coupled``); `factors` from :func:`wake_factors`."""
     a1, b_in, zc, zo = wake_factors(coupled) if factors is None else factors
     basis = balance_factors(a1, b_in, coupled.full.C1, zc, zo, int(order))
+    # W^T V = I holds to ~1e-9 at the orders used here; 1e-6 admits the round-off of orders ~ 100
     return dataclasses.replace(coupled, reduced=project_wake(coupled.full, basis.V, basis.W, tol=1e-6),
                                wake_basis=basis)
 
