@@ -244,7 +244,8 @@ def reduced_coupled(coupled, order: int, factors=None):
     (the same structural ports as ``zfold_mbs.coupled``); `factors` from :func:`wake_factors`."""
     a1, b_in, zc, zo = wake_factors(coupled) if factors is None else factors
     basis = balance_factors(a1, b_in, coupled.full.C1, zc, zo, int(order))
-    # W^T V = I holds to ~1e-9 at the orders used here; 1e-6 admits the round-off of orders ~ 100
+    # W^T V = I to < 1e-8 up to order 64 (measured on the reference grid); 1e-6 leaves room for
+    # somewhat larger orders (order 96 reaches 2e-6 and is refused)
     return dataclasses.replace(coupled, reduced=project_wake(coupled.full, basis.V, basis.W, tol=1e-6),
                                wake_basis=basis)
 
