@@ -357,10 +357,13 @@ class Simulation:
         mbs = self.structure.mbs
         if init.kind == "rest":
             return
-        if init.kind == "mode":
-            q = np.asarray(init.q, dtype=float)
-        else:
-            q = self.static_solution()
+        if init.kind == "static":
+            self._static_equilibrium()
+            c = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
+            mbs.systemData.SetODE2Coordinates(list(c), configuration=exu.ConfigurationType.Initial)
+            mbs.systemData.SetODE2Coordinates_t(list(np.zeros_like(c)), configuration=exu.ConfigurationType.Initial)
+            return
+        q = np.asarray(init.q, dtype=float)
         if q.shape != (self.model.n_q,):
             raise InputError(f"initial state: q must have {self.model.n_q} entries, got {q.shape}")
         if np.any(q != 0.0):
@@ -383,6 +386,53 @@ class Simulation:
         mbs.systemData.SetODE2Coordinates_t(list(c_t), configuration=exu.ConfigurationType.Initial)
         self.initial_q = q
 
+    def _static_settings(self) -> exu.SimulationSettings:
+        ss = exu.SimulationSettings()
+        ss.staticSolver.newton.relativeTolerance = 1e-8
+        ss.staticSolver.newton.absoluteTolerance = 1e-9
+        ss.staticSolver.numberOfLoadSteps = 2
+        ss.staticSolver.verboseMode = 0
+        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        ss.solution.file.write = False
+        ss.show.computationTime = False
+        ss.show.statistics = False
+        return ss
+
+    def _set_node_loads(self, forces: np.ndarray, moments: np.ndarray) -> None:
+        mbs = self.structure.mbs
+        for k in range(self.structure.n_stations):
+            mbs.SetLoadParameter(self._force_loads[k], "loadVector", list(forces[k]))
+            mbs.SetLoadParameter(self._torque_loads[k], "loadVector", list(moments[k]))
+
+    def _static_equilibrium(self, max_iterations: int = 10, tol: float = 1e-7) -> None:
+        """Nonlinear static aeroelastic equilibrium (fixed point): march the wake to steady state
+        at the current shape, apply its pulled-back loads (plus gravity), solve the nonlinear
+        statics, repeat until the shape changes by less than ``tol`` [m]. Converges below the
+        divergence speed (the aeroelastic stiffness U^2 D1 N_q1 is smaller than K there)."""
+        mbs = self.structure.mbs
+        prev = None
+        for it in range(max_iterations):
+            c = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
+            if self.element is not None:
+                kin = self.node_state(c, np.zeros_like(c))
+                for _ in range(self.element.uvlm.settings.wake_rows + 5):
+                    loads = self.element.step(*kin)
+                self._set_node_loads(loads.node_forces, loads.node_moments)
+            try:
+                mbs.SolveStatic(self._static_settings())
+            except Exception as exc:  # noqa: BLE001
+                raise InputError(f"initial state: static aeroelastic solve failed ({exc}); "
+                                 "speed beyond divergence?") from exc
+            pos = self.node_state(np.asarray(mbs.systemData.GetODE2Coordinates()), np.zeros_like(c))[0]
+            if prev is not None and np.abs(pos - prev).max() < tol:
+                break
+            prev = pos
+            if self.element is None:
+                break
+        # the equilibrium loads stay applied: Exudyn computes the initial accelerations with
+        # the loads present before the first pre-step (zero loads would start a transient)
+        self.static_iterations = it + 1
+
     def _relax_to(self, q: np.ndarray) -> None:
         """Static state of the nonlinear structure under the linear load f = K Phi q.
 
@@ -400,25 +450,12 @@ class Simulation:
         j = lie.ode2_index[:, None] + np.arange(6)[None, :]
         forces = f[j[:, :3]]
         moments = np.einsum("nij,nj->ni", lie.node_frames, f[j[:, 3:]])
-        for k in range(st.n_stations):
-            mbs.SetLoadParameter(self._force_loads[k], "loadVector", list(forces[k]))
-            mbs.SetLoadParameter(self._torque_loads[k], "loadVector", list(moments[k]))
-        ss = exu.SimulationSettings()
-        ss.staticSolver.newton.relativeTolerance = 1e-8
-        ss.staticSolver.newton.absoluteTolerance = 1e-9
-        ss.staticSolver.numberOfLoadSteps = 2
-        ss.staticSolver.verboseMode = 0
-        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-        ss.solution.file.write = False
-        ss.show.computationTime = False
-        ss.show.statistics = False
+        self._set_node_loads(forces, moments)
         try:
-            mbs.SolveStatic(ss)
+            mbs.SolveStatic(self._static_settings())
         except Exception as exc:  # noqa: BLE001
             raise InputError(f"initial state: static solve for the initial shape failed ({exc})") from exc
-        for k in range(st.n_stations):
-            mbs.SetLoadParameter(self._force_loads[k], "loadVector", [0.0, 0.0, 0.0])
-            mbs.SetLoadParameter(self._torque_loads[k], "loadVector", [0.0, 0.0, 0.0])
+        self._set_node_loads(np.zeros_like(forces), np.zeros_like(moments))
 
     def static_solution(self) -> np.ndarray:
         """Linear static aeroelastic solution q [reduced coordinates] at the run's speed and alpha.
@@ -561,8 +598,6 @@ class Simulation:
                 return False
 
         warm = s.initial.warmup_steps
-        if s.initial.kind == "static" and self.element is not None:
-            warm = max(warm, self.element.uvlm.settings.wake_rows + 5)
         if warm and self.element is not None:
             # march the wake with the structure held at its initial state (no rates)
             c0 = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))

@@ -258,3 +258,13 @@ def test_stiff_wing_static_aeroelastic_deflection():
         assert abs(got / ref[k] - 1.0) < 0.02, (k, got, ref[k])
     # lift and root bending moment have the sign of the load (upward lift bends the root up)
     assert h["lift_N"][late].mean() > 0 and h["root_bending_moment_Nm"][late].mean() > 0
+    # the static initial state (nonlinear fixed point: steady wake <-> nonlinear statics) is the
+    # same equilibrium (+0.08 % against the linear solution, like the settled run) and stays
+    # there: measured drift 1e-7 relative, the Newton tolerance level; 1e-5 allows for that
+    sim = Simulation(card, RunSettings(speed=speed, duration=0.3, alpha=alpha, initial=InitialState("static")),
+                     model=model)
+    h = sim.run().histories
+    for k in range(card.n_components):
+        dz = h[f"tip{k + 1}_dz_m"]
+        assert abs(dz[0] / ref[k] - 1.0) < 0.02
+        assert np.abs(dz / dz[0] - 1.0).max() < 1e-5
