@@ -30,6 +30,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-evaluations", type=int, default=120, metavar="N",
                         help="objective evaluations of the Nelder-Mead search (default 120; 0: evaluate only)")
     parser.add_argument("--step", type=float, default=0.15, help="initial simplex step in log-variables (default 0.15)")
+    parser.add_argument("--identical", action="store_true",
+                        help="keep the components identical (no outboard GJ factor or cg offset of its own)")
 
 
 def target_table(result, targets) -> list[dict]:
@@ -93,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
         bar.update()
     else:
         result = calibrate(card, targets, max_evaluations=args.max_evaluations, initial_step=args.step,
-                           callback=callback)
+                           identical=args.identical, callback=callback)
     bar.close()
     rows = target_table(result, targets)
     out = Path(args.out)

@@ -274,23 +274,38 @@ def _bounded_penalty(d: Design) -> float:
 
 
 def calibrate(card: Card, targets: Targets | None = None, *, start: Design | None = None,
-              max_evaluations: int = 120, initial_step: float = 0.15, callback=None) -> CalibrationResult:
+              max_evaluations: int = 120, initial_step: float = 0.15, identical: bool = False,
+              callback=None) -> CalibrationResult:
     """Nelder-Mead on J over the design variables from `start` (default: the card's own design).
 
     Deterministic: fixed initial simplex (each coordinate moved by `initial_step`; cg by a
-    third of it), no random restarts. `callback(n, J, terms)` is called after each evaluation.
+    third of it), no random restarts. `identical=True` keeps the components identical
+    (GJ_out / GJ_root = 1, cg_out = cg_root; five variables). `callback(n, J, terms)` is
+    called after each evaluation.
     """
     from scipy.optimize import minimize
 
     t = targets or Targets()
     d0 = start or design_of(card)
-    x0 = d0.as_vector()
-    steps = np.full(x0.size, initial_step)
-    steps[5:] = initial_step / 3.0
+    if identical:
+        d0 = dataclasses.replace(d0, gj_outboard_ratio=1.0, cg_outboard=d0.cg_root)
+    free = [0, 1, 2, 3, 5] if identical else list(range(len(DESIGN_NAMES)))
+    full0 = d0.as_vector()
+
+    def expand(y):
+        x = full0.copy()
+        x[free] = y
+        if identical:
+            x[6] = x[5]
+        return x
+
+    x0 = full0[free]
+    steps = np.array([initial_step if i < 5 else initial_step / 3.0 for i in free])
     simplex = np.vstack([x0] + [x0 + np.eye(x0.size)[i] * steps[i] for i in range(x0.size)])
     history: list[tuple[np.ndarray, float, dict]] = []
 
-    def J(x):
+    def J(y):
+        x = expand(y)
         d = Design.from_vector(x, d0.ei_in_ratio)
         pen = _bounded_penalty(d)
         if pen:
