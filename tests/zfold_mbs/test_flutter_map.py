@@ -190,3 +190,14 @@ def test_branch_speeds_change_consistently_with_their_tangents(point, fmap):
                     v.append(q.neutral_vstar[lab[name]])
                 slopes.append(abs(v[1] - v[0]) / 0.5)
             assert abs(vb - va) <= 3.0 * 5.0 * max(slopes) + 0.02, (name, a.fold_deg, b.fold_deg)
+
+
+@pytest.mark.parametrize("extra, key", [(["--offsets", "a:b:c"], "--offsets"), (["--folds", "0:10:-5"], "folds"),
+                                        (["--workers", "0"], "--workers"), (["--switch-tol", "0"], "--switch-tol")])
+def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys, extra, key):
+    from zfold_mbs.cli import main
+
+    assert main(["flutter-map", str(CARD), "--out", str(tmp_path), "--quiet"] + extra) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and key in err[0]
+    assert not any(tmp_path.iterdir())  # nothing written on bad input
