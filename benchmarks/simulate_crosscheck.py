@@ -55,20 +55,22 @@ def main() -> None:
 
     fig, ax = plt.subplots(len(checks), 1, figsize=(7.5, 2.8 * len(checks)), sharex=True)
     for a, c in zip(np.atleast_1d(ax), checks):
-        t = c.histories["t"]
-        y = c.histories["tip3_dz_m"]
-        a.plot(t, 1e3 * y, lw=1.0, label="Exudyn + UVLM, tip 3 dz")
-        m = t >= 1.0
-        tm, ym = t[m], y[m]
-        period = 2 * np.pi / c.reference.imag
-        a0 = np.abs(ym[tm < tm[0] + period]).max()
-        env = 1e3 * a0 * np.exp(c.reference.real * (tm - tm[0]))
-        a.plot(tm, env, "k--", lw=0.8, label=f"descriptor envelope exp({c.reference.real:+.3f} t)")
-        a.plot(tm, -env, "k--", lw=0.8)
-        a.set_ylabel("dz [mm]")
-        a.set_title(f"U = {c.ratio:.1f} V_f = {c.speed:.2f} m/s: sigma {c.fitted.real:+.3f} vs {c.reference.real:+.3f} 1/s, "
-                    f"f {c.fitted.imag / 6.2832:.3f} vs {c.reference.imag / 6.2832:.3f} Hz", fontsize=8)
-        a.legend(fontsize=7)
+        # the channel carrying the controlling component most strongly; its fitted component
+        # Re(c exp(s (t - t0))) against the same start with the descriptor exponent
+        fit, t = c.fit, c.histories["t"]
+        j = int(np.argmin(np.abs(fit.exponents - c.fitted)))
+        k = int(np.argmax(np.abs(fit.coefficients[j])))
+        name = c.channels[k]
+        coef = fit.coefficients[j, k]
+        tm = t[t >= fit.t0]
+        a.plot(t, c.histories[name], color="0.7", lw=0.8, label=f"simulated {name}")
+        a.plot(tm, 2 * np.real(coef * np.exp(c.fitted * (tm - fit.t0))), lw=1.2,
+               label=f"fitted component, s = {c.fitted.real:+.3f} {c.fitted.imag:+.3f}i")
+        a.plot(tm, 2 * np.real(coef * np.exp(c.reference * (tm - fit.t0))), "k--", lw=1.0,
+               label=f"descriptor eigenvalue {c.reference.real:+.3f} {c.reference.imag:+.3f}i")
+        a.set_ylabel(name)
+        a.set_title(f"U = {c.ratio:.1f} V_f = {c.speed:.2f} m/s", fontsize=9)
+        a.legend(fontsize=7, loc="upper left")
         a.grid(alpha=0.3)
     np.atleast_1d(ax)[-1].set_xlabel("t [s]")
     fig.tight_layout()

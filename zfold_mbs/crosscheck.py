@@ -102,6 +102,8 @@ class CrossCheck:
     fitted: complex
     histories: dict
     fit_residual: float
+    fit: object = None
+    channels: tuple = ()
 
     @property
     def frequency_error(self) -> float:
@@ -145,7 +147,8 @@ def free_response(card: Card, model, speed: float, lam: complex, v: np.ndarray, 
     channels = [c for c in h if c.endswith("_dz_m") or c.endswith("_twist_deg")]
     Y = np.column_stack([h[c][m] / (np.std(h[c][m]) or 1.0) for c in channels])
     fit = matrix_pencil(t[m], Y, order=12)
-    return res, fit
+    fit = dataclasses.replace(fit, coefficients=fit.coefficients * np.array([np.std(h[c][m]) or 1.0 for c in channels]))
+    return res, fit, tuple(channels)
 
 
 def run_crosscheck(card: Card, ratios=(0.8, 1.1), durations=(6.0, 6.0), progress: bool = False,
@@ -162,7 +165,7 @@ def run_crosscheck(card: Card, ratios=(0.8, 1.1), durations=(6.0, 6.0), progress
     for r, T in zip(ratios, durations):
         U = r * flutter.speed
         lam, v, _ = reference_eigenpair(model, U, flutter)
-        res, fit = free_response(card, model, U, lam, v, T, progress=progress)
+        res, fit, channels = free_response(card, model, U, lam, v, T, progress=progress)
         out.append(CrossCheck(speed=U, ratio=r, reference=lam, fitted=fit.nearest(lam.imag),
-                              histories=res.histories, fit_residual=fit.residual))
+                              histories=res.histories, fit_residual=fit.residual, fit=fit, channels=channels))
     return flutter, out

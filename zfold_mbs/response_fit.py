@@ -22,11 +22,14 @@ __all__ = ["ExponentialFit", "matrix_pencil"]
 
 @dataclass(frozen=True)
 class ExponentialFit:
-    """Fitted exponents (n,) complex [1/s], complex amplitudes (n,), relative residual."""
+    """Fitted exponents (n,) complex [1/s], amplitudes (n,) (norm over channels), relative residual,
+    complex coefficients (n, channels): y(t) = sum_j coefficients[j] exp(s_j (t - t0))."""
 
     exponents: np.ndarray
     amplitudes: np.ndarray
     residual: float
+    coefficients: np.ndarray | None = None
+    t0: float = 0.0
 
     def nearest(self, omega: float) -> complex:
         """Exponent (Im > 0) whose frequency is nearest ``omega`` [rad/s]."""
@@ -75,4 +78,4 @@ def matrix_pencil(t: np.ndarray, y: np.ndarray, order: int) -> ExponentialFit:
     coef, *_ = np.linalg.lstsq(Z, y, rcond=None)
     res = np.linalg.norm(Z @ coef - y) / np.linalg.norm(y)
     amp = np.linalg.norm(coef, axis=1)
-    return ExponentialFit(exponents=s, amplitudes=amp, residual=float(res))
+    return ExponentialFit(exponents=s, amplitudes=amp, residual=float(res), coefficients=coef, t0=float(t[0]))

@@ -37,7 +37,16 @@ resolved modes, amplification -> rho_inf for unresolved ones; the exact
 decay of a mode at omega dt is the spectral radius of the scheme's
 amplification matrix (``generalized_alpha_amplification``), used as the
 reference of the energy test. Newton: relative tolerance 1e-5, absolute
-1e-7 (1e-6 relative stalls), EigenSparse; no solution files are written.
+1e-5 (the residual's round-off is ~2e-7 with the card's near-rigid axial
+stiffness, so tighter absolute goals stall at these step sizes), modified
+Newton with one Jacobian update per step (fastest measured), EigenSparse, no
+adaptive step (a retried step would advance the UVLM twice); no solution files
+are written.
+
+Initial states: rest; a linear-mode *velocity* (``InitialState.qdot`` or
+``xdot``; a displacement start ``q`` is relaxed by a static solve first, see
+``_relax_to``); or the nonlinear static aeroelastic equilibrium
+(``_static_equilibrium``: steady wake <-> nonlinear statics fixed point).
 
 Folding. ``FoldSchedule`` (zfold_mbs.manoeuvre) either drives the hinges
 kinematically (``fold_drive="prescribed"``: each hinge joint locks all six

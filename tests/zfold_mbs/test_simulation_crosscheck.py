@@ -35,7 +35,7 @@ def test_free_response_matches_least_damped_aeroelastic_eigenvalue_short():
     osc = (lam.imag > 1.0) & (lam.real < -1e-3) & (lam.imag < 15.0)
     j = np.flatnonzero(osc)[np.argmax(lam[osc].real)]
     ref = complex(lam[j])
-    res, fit = free_response(card, model, U, ref, V[:, j], duration=4.0, skip=0.5)
+    res, fit, _ = free_response(card, model, U, ref, V[:, j], duration=4.0, skip=0.5)
     got = fit.nearest(ref.imag)
     assert abs(got.imag / ref.imag - 1.0) < 0.05
     assert np.sign(got.real) == np.sign(ref.real)
