@@ -375,6 +375,13 @@ class TargetedSolver:
             guesses = np.asarray(guesses)
             if guesses.shape != (p.n_q, targets.size):
                 raise AnalysisInputError(f"guesses have shape {guesses.shape}, expected {(p.n_q, targets.size)}")
+        if self.structured:
+            lam, ok = self._newton_many(targets, U, eff, tol, maxiter, guesses)
+            if not ok.all():
+                sigma = targets[np.flatnonzero(~ok)[0]]
+                raise AnalysisInputError(f"targeted eigen-solve did not converge from target {sigma} at U={U}")
+            self._check_distinct(lam, U)
+            return self._structured_pairs(lam, U, eff)
         lams = []
         for k, sigma in enumerate(targets):
             lam, ok = self._newton(sigma, U, eff, tol, maxiter, None if guesses is None else guesses[:, k])
@@ -382,16 +389,73 @@ class TargetedSolver:
                 raise AnalysisInputError(f"targeted eigen-solve did not converge from target {sigma} at U={U}")
             lams.append(lam)
         lam = np.array(lams)
-        sep = np.abs(lam[:, None] - lam[None, :]) + np.diag(np.full(lam.size, np.inf))
-        if lam.size > 1 and sep.min() <= 1e-8 * max(1.0, np.abs(lam).max()):
-            raise AnalysisInputError(f"two targets converged to the same eigenvalue at U={U}")
-        if self.structured:
-            return self._structured_pairs(lam, U, eff)
+        self._check_distinct(lam, U)
         V, W = map(np.array, zip(*[self._vectors(l, U, eff) for l in lam]))
         V, W = V.T, W.T
         pen = assemble(p, U)
         V, W = biorthonormalize(pen.E, lam, V, W)
         return EigenResult(lam, V, W, residuals(pen.E, pen.L, lam, V, W))
+
+    @staticmethod
+    def _check_distinct(lam, U):
+        sep = np.abs(lam[:, None] - lam[None, :]) + np.diag(np.full(lam.size, np.inf))
+        if lam.size > 1 and sep.min() <= 1e-8 * max(1.0, np.abs(lam).max()):
+            raise AnalysisInputError(f"two targets converged to the same eigenvalue at U={U}")
+
+    def _T_many(self, lam, U, eff):
+        # structured path: T(lam_j) for several lam (m,), stacked (m, n_q, n_q)
+        Me, Ce, Ke = eff
+        pen = self.pencil
+        l3 = lam[:, None, None]
+        T = l3**2 * Me + l3 * Ce + Ke
+        if U == 0.0:
+            return T, None
+        P, dP = self._proj.many(lam, U)
+        G = U * pen.Gq + l3 * pen.Gv                                 # (m, k_B, n_q)
+        return T - U**2 * (P @ G), (P, dP, G)
+
+    def _newton_many(self, sigma, U, eff, tol, maxiter, X0):
+        # the bordered Newton of _newton for all targets at once (structured path): the
+        # evaluations of T and T' x and the (n_q + 1) solves are stacked array operations
+        Me, Ce, _ = eff
+        lam = np.array(sigma, dtype=complex)
+        m, n = lam.size, self.prims.n_q
+        T, aux = self._T_many(lam, U, eff)
+        if X0 is None:
+            X = np.linalg.svd(T)[2][:, -1, :].conj()
+        else:
+            X = np.asarray(X0, dtype=complex).T.copy()
+            X /= np.linalg.norm(X, axis=1, keepdims=True)
+        C = X.copy()
+        ok = np.zeros(m, bool)
+        step_prev = np.full(m, np.inf)
+        idx = np.arange(m)
+        Gv = self.pencil.Gv
+        for it in range(maxiter):
+            if it:
+                T, aux = self._T_many(lam[idx], U, eff)
+            x, l = X[idx], lam[idx]
+            dTx = 2 * l[:, None] * (x @ Me.T) + x @ Ce.T
+            if aux is not None:
+                P, dP, G = aux
+                Gx = np.einsum("mkj,mj->mk", G, x)
+                dTx = dTx - U**2 * (np.einsum("mik,mk->mi", dP, Gx) + np.einsum("mik,mk->mi", P, x @ Gv.T))
+            J = np.zeros((idx.size, n + 1, n + 1), complex)
+            J[:, :n, :n], J[:, :n, n], J[:, n, :n] = T, dTx, C[idx].conj()
+            rhs = -np.concatenate([np.einsum("mij,mj->mi", T, x),
+                                   (np.sum(C[idx].conj() * x, axis=1) - 1.0)[:, None]], axis=1)
+            d = np.linalg.solve(J, rhs[..., None])[..., 0]
+            X[idx] += d[:, :n]
+            lam[idx] += d[:, n]
+            step = np.abs(d[:, n]) / np.maximum(1.0, np.abs(lam[idx]))
+            # converged, or stagnating at the rounding floor (as in _newton)
+            conv = (step <= tol) | ((step <= 1e-10) & (step >= 0.5 * step_prev[idx]))
+            ok[idx[conv]] = True
+            step_prev[idx] = step
+            idx = idx[~conv]
+            if not idx.size:
+                break
+        return lam, ok
 
     def _null_vectors(self, lam, U, eff):
         T, _ = self._T(lam, U, eff)
@@ -414,8 +478,8 @@ class TargetedSolver:
         # the same rebuild as _vectors, the wake parts of all pairs in one batched solve each
         pen = self.pencil
         Me, Ce, _ = eff
-        X, Y = map(np.array, zip(*[self._null_vectors(l, U, eff) for l in lam]))
-        X, Y = X.T, Y.T                                              # (n_q, k)
+        Uu, _, Vh = np.linalg.svd(self._T_many(lam, U, eff)[0])
+        X, Y = Vh[:, -1, :].conj().T, Uu[:, :, -1].T                 # null vectors, (n_q, k)
         if U == 0.0:
             Z = np.zeros((self.prims.n_w, lam.size), complex)
             Wz = Z.copy()

@@ -366,20 +366,22 @@ class ProjectedResolvent:
         scale = np.abs(M).reshape(M.shape[0], -1).max(axis=1)
         return M.reshape(M.shape[0], -1), M.shape[1:], scale
 
-    def _H(self, mu):
-        # X G Y and d/dmu for the stacked rows [X; R] and columns [L, L_B]; None if ill-conditioned
-        a = self.gen._nilpotent[0]
+    def _H_many(self, mu):
+        # X G Y and d/dmu (m, r + k, c) for the stacked rows [X; R] and columns [L, L_B] at
+        # several mu (m,), and where the moment sum would amplify round-off (m,) bool
         M, shape, scale = self._moments
         p = M.shape[0]
-        t = 1.0 / (mu - a)
-        w = np.cumprod(np.full(p, t))                     # t^(j+1)
-        dw = -np.arange(1, p + 1) * w * t                 # d t^(j+1) / dmu
-        Wt = np.stack([w.real, w.imag, dw.real, dw.imag])
-        HH = Wt @ M                                       # real moments, complex weights split
-        H = (HH[0] + 1j * HH[1]).reshape(shape)
-        if np.dot(np.abs(w), scale) > MOMENT_AMPLIFICATION_MAX * max(np.abs(H).max(), 1e-300):
-            return None
-        return H, (HH[2] + 1j * HH[3]).reshape(shape)
+        t = 1.0 / (mu - self.gen._nilpotent[0])
+        w = np.cumprod(np.broadcast_to(t[:, None], (mu.size, p)), axis=1)     # t^(j+1)
+        dw = -np.arange(1, p + 1) * w * t[:, None]                           # d t^(j+1) / dmu
+        H = (w.real @ M + 1j * (w.imag @ M)).reshape(mu.size, *shape)        # real moments
+        dH = (dw.real @ M + 1j * (dw.imag @ M)).reshape(mu.size, *shape)
+        bad = np.abs(w) @ scale > MOMENT_AMPLIFICATION_MAX * np.maximum(np.abs(H).max(axis=(1, 2)), 1e-300)
+        return H, dH, bad
+
+    def _H(self, mu):
+        H, dH, bad = self._H_many(np.array([complex(mu)]))
+        return None if bad[0] else (H[0], dH[0])
 
     def _blocks(self, lam, U):
         # Woodbury pieces at mu = lam/U (cached: a converged eigenvalue is evaluated again for its vectors)
@@ -431,6 +433,27 @@ class ProjectedResolvent:
             P, dP = XB, dXB
         return P / U, dP / U**2
 
+    def many(self, lam, U: float) -> tuple[np.ndarray, np.ndarray]:
+        """(P, dP/dlam) for several lam (m,) at one speed U > 0, each (m, r, k_B).
+
+        The same values as calling the object per lam; the moment sums and the k x k
+        Woodbury solves of all lam are done as stacked array operations.
+        """
+        lam = np.atleast_1d(np.asarray(lam, dtype=complex))
+        U = float(U)
+        r, k, g = self._r, self._k, self.gen
+        if self._moments is None or not (k and g._input_is_left):
+            out = [self(l, U) for l in lam]
+            return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+        H, dH, bad = self._H_many(lam / U)
+        # L_B = L: P = XL C^-1, dP = (dXL + P dRL) C^-1 with C = I - RL (as in __call__)
+        Ct = np.swapaxes(np.eye(k) - H[:, r:], 1, 2)
+        P = np.swapaxes(np.linalg.solve(Ct, np.swapaxes(H[:, :r], 1, 2)), 1, 2)
+        dP = np.swapaxes(np.linalg.solve(Ct, np.swapaxes(dH[:, :r] + P @ dH[:, r:], 1, 2)), 1, 2)
+        for j in np.flatnonzero(bad):
+            P[j], dP[j] = self(lam[j], U)
+        return P / U, dP / U**2
+
     def _resolvent(self, lam, U):
         if self._last is None or self._last.lam != lam or self._last.U != U:
             self._last = ShiftedResolvent(self.gen, lam, U)
@@ -456,21 +479,21 @@ class ProjectedResolvent:
             base = None
         t = np.zeros((k, lam.size), complex)
         moment = np.zeros(lam.size, bool)
-        for j, l in enumerate(lam):
-            b = self._blocks(l, U)
-            if b is None:
-                continue
-            moment[j] = True
-            XL, RL, _, RB, *_ = b
+        if self._moments is not None:
+            r = self._r
+            H, _, bad = self._H_many(lam / U)
+            moment = ~bad
             if k:
-                C = np.eye(k) - RL
+                C = np.eye(k) - H[:, r:, :k]                                  # (m, k, k)
+                sc = s.T[..., None]
                 if herm:
-                    t[:, j] = np.linalg.solve(C.conj().T, XL.conj().T @ s[:, j])
+                    rhs = np.conj(np.swapaxes(H[:, :r, :k], 1, 2)) @ sc       # H_XL^H c
+                    t = np.linalg.solve(np.conj(np.swapaxes(C, 1, 2)), rhs)[..., 0].T
                 elif g._input_is_left:
                     # L_B = L: L s + L C^-1 RL s = L C^-1 s, without the cancelling sum
-                    t[:, j] = np.linalg.solve(C, s[:, j])
+                    t = np.linalg.solve(C, sc)[..., 0].T
                 else:
-                    t[:, j] = np.linalg.solve(C, RB @ s[:, j])
+                    t = np.linalg.solve(C, H[:, r:, k:] @ sc)[..., 0].T
         out = np.empty((g.n, lam.size), complex)
         ok = np.flatnonzero(moment)
         if ok.size:
