@@ -175,6 +175,11 @@ def test_targeted_pairs_equal_dense_eig_of_the_assembled_pencil(variant):
             v, w = _aligned((t.right[:, j], t.left[:, j]), (d.right[:, k], d.left[:, k]))
             assert np.linalg.norm(v - d.right[:, k]) <= 1e-9 * np.linalg.norm(d.right[:, k])
             assert np.linalg.norm(w - d.left[:, k]) <= 1e-9 * np.linalg.norm(d.left[:, k])
+        # without displacement guesses (start vectors from the SVD of T(target)), from the dense
+        # eigenvalues moved 0.1 % off: Newton must return the same eigenvalues
+        near = d.eigenvalues[[np.argmin(np.abs(d.eigenvalues - lam)) for lam in t.eigenvalues]]
+        t2 = ts.solve(U, near * (1 + 1e-3j))
+        assert np.max(np.abs(t2.eigenvalues - near) / np.abs(near)) <= 1e-9
         # backward errors of converged pairs: round-off, O(eps)
         assert t.residuals.right <= 1e-14 and t.residuals.left <= 1e-14 and t.residuals.biorth <= 1e-12
         # the structured residuals have the definition of the assembled ones: on perturbed
