@@ -19,12 +19,15 @@ switches of the controlling branch (default the paper's 6.25, 12.5 and
   L-controlled fold angle, else the middle one): the q-part of the branch's
   right eigenvector at the first (lowest) sweep speed, V* ~ 0.4, rotated by one
   phase factor so that its largest coordinate is real and positive; the real
-  part is the displayed shape. Station motion is du_dq q and dtheta_dq q
-  (``zfold_mbs.basis``), the aerodynamic surface follows the attachment map
-  (``AttachedLattice.J_corners``). Each component is drawn as a flat
-  rectangular beam (0.3 c wide, along the deformed section chord) and the
-  lattice as a light wireframe; the amplification is set per panel (max
-  displacement 12 % of the span).
+  part is the displayed shape, without its in-plane (IP) coordinates (their
+  chordwise motion, metres per unit q outboard, would hide bending and twist
+  at a common amplification; their energy stays in the colours). Station
+  motion is du_dq q and dtheta_dq q (``zfold_mbs.basis``), the aerodynamic
+  surface follows the attachment map (``AttachedLattice.J_corners``). Each
+  component is drawn as a flat rectangular beam (0.3 c wide, along the
+  deformed section chord) and the lattice as a light wireframe; the
+  amplification is set per panel: surface motion at most 12 % of the span and
+  section rotations at most 0.35 rad.
 
 Strain-energy density (Fig. 12). Per beam element between stations a, b of a
 component (length h): the section curvature vector kappa = R0_a^T (theta_b -
@@ -70,7 +73,8 @@ DEFAULT_OFFSET = -0.25
 DEFAULT_FOLDS_DEG = (6.25, 12.5, 13.125)  # paper Sec. IV B: H, L, H
 GROUPS = ("B1", "B2", "B3", "J12", "J23", "wake")
 BEAM_WIDTH = 0.3        # drawn beam width [chords]
-DISPLAY_FRACTION = 0.12  # max displayed displacement / span
+DISPLAY_FRACTION = 0.12  # max displayed out-of-plane displacement / span
+DISPLAY_ROTATION = 0.35  # max displayed section rotation [rad] (the drawing is linear in q)
 
 
 # ----------------------------------------------------------------------------
@@ -212,7 +216,8 @@ class AncestorShape:
 
     q : (n_q,) complex, phase-fixed (largest |q_i| real positive), unit max modulus
     vstar : speed of the eigenvector [-]; frequency_ratio : Im lam / omega0 there
-    displacement, rotation : (n_st, 3) real station motion of Re q [m], [rad] per unit amplitude
+    drawn : (n_q,) real, the drawn coordinates: Re q with the in-plane (IP) entries zeroed
+    displacement, rotation : (n_st, 3) station motion of ``drawn`` [m], [rad] per unit amplitude
     density : (n_el,) element energy density of q [J/m]; elements : (component, a, b)
     element_energy : {B1..} sum of density * h per component [J]; block_energy : 1/2 q^H K_Bi q [J]
     """
@@ -221,6 +226,7 @@ class AncestorShape:
     q: np.ndarray
     vstar: float
     frequency_ratio: float
+    drawn: np.ndarray
     displacement: np.ndarray
     rotation: np.ndarray
     density: np.ndarray
@@ -235,7 +241,10 @@ def ancestor_shape(study, label: str) -> AncestorShape:
     b = study.branch(label)
     lam, v, _ = study.result.tracked.pair(b.branch, 0)
     q = fix_phase(v[: sm.n_q])
-    qr = q.real
+    # in-plane vectors move the whole outboard wing chordwise (metres per unit q, against
+    # centimetres of bending and twist); drawn at a common amplification they would hide both,
+    # so the geometry omits them. Their strain energy stays in the colours (EI_in term).
+    qr = np.where([lab.startswith("IP") for lab in sm.labels], 0.0, q.real)
     dens, els = element_energy_density(sm, q)
     geo = sm.stations
     el_e: dict[str, float] = {}
@@ -243,7 +252,7 @@ def ancestor_shape(study, label: str) -> AncestorShape:
         el_e[f"B{k + 1}"] = el_e.get(f"B{k + 1}", 0.0) + d * float(np.linalg.norm(geo.r0[bb] - geo.r0[a]))
     blk = {g: 0.5 * float(np.real(np.vdot(q, K @ q))) for g, K in sm.block_stiffness.items()}
     return AncestorShape(label=label, q=q, vstar=float(study.vstar(study.speeds[0])),
-                         frequency_ratio=abs(lam.imag) / study.coupled.omega0,
+                         frequency_ratio=abs(lam.imag) / study.coupled.omega0, drawn=qr,
                          displacement=np.einsum("nik,k->ni", sm.du_dq, qr),
                          rotation=np.einsum("nik,k->ni", sm.dtheta_dq, qr),
                          density=dens, elements=els, element_energy=el_e, block_energy=blk)
@@ -251,7 +260,7 @@ def ancestor_shape(study, label: str) -> AncestorShape:
 
 def _surface(study, shape: AncestorShape, amp: float) -> list[np.ndarray]:
     att = study.coupled.attached
-    return [np.asarray(c) + amp * np.einsum("uvik,k->uvi", J, shape.q.real)
+    return [np.asarray(c) + amp * np.einsum("uvik,k->uvi", J, shape.drawn)
             for c, J in zip(att.lattice.corners, att.J_corners)]
 
 
@@ -399,39 +408,57 @@ def fig_ancestors(study, shapes: Sequence[AncestorShape]):
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     span = study.card.total_length
-    fig = plt.figure(figsize=(11.0, 4.2 * len(shapes)))
+    fig = plt.figure(figsize=(14.0, 4.2 * len(shapes)))
+    grid = fig.add_gridspec(len(shapes), 2, width_ratios=(3.2, 1.0))
     norm = colors.Normalize(0.0, 1.0)
     cmap = cm.viridis
     for i, sh in enumerate(shapes):
-        ax = fig.add_subplot(len(shapes), 1, i + 1, projection="3d")
-        amp = DISPLAY_FRACTION * span / max(np.abs(sh.displacement).max(), 1e-300)
+        moved = np.concatenate([(c - np.asarray(c0)).reshape(-1, 3) for c, c0 in
+                                zip(_surface(study, sh, 1.0), study.coupled.attached.lattice.corners)])
+        amp = min(DISPLAY_FRACTION * span / max(np.abs(moved).max(), 1e-300),
+                  DISPLAY_ROTATION / max(np.abs(sh.rotation).max(), 1e-300))
         dens = sh.density / sh.density.max()  # colour scale shared along the row (this ancestor)
-        ax.add_collection3d(Poly3DCollection(_beam_quads(study, sh, amp), facecolors=cmap(norm(dens)),
-                                             edgecolors="k", linewidths=0.2))
         surf = _surface(study, sh, amp)
+        pts = np.concatenate([c.reshape(-1, 3) for c in surf])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        pad = 0.05 * (hi - lo).max()
+        lo, hi = lo - pad, hi + pad
+        ax = fig.add_subplot(grid[i, 0], projection="3d")  # from behind and above
+        quads = _beam_quads(study, sh, amp)
+        ax.add_collection3d(Poly3DCollection(quads, facecolors=cmap(norm(dens)), edgecolors="k", linewidths=0.2))
         for c in surf:
             for j in range(c.shape[1]):
                 ax.plot(c[:, j, 0], c[:, j, 1], c[:, j, 2], color="0.55", lw=0.3)
             for j in range(c.shape[0]):
                 ax.plot(c[j, :, 0], c[j, :, 1], c[j, :, 2], color="0.55", lw=0.3)
-        pts = np.concatenate([c.reshape(-1, 3) for c in surf])
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        pad = 0.05 * (hi - lo).max()
-        lo, hi = lo - pad, hi + pad
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
         ax.set_zlim(lo[2], hi[2])
-        ax.set_box_aspect(hi - lo, zoom=1.35)  # equal scaling on all axes: twist and bending undistorted
-        ax.view_init(elev=24, azim=-28)  # from behind and above: the span runs across the panel
+        ax.set_box_aspect(hi - lo, zoom=1.35)  # equal scaling: twist and bending undistorted
+        ax.view_init(elev=24, azim=-28)
         ax.set_xlabel("x [m]", fontsize=7)
         ax.set_ylabel("y [m]", fontsize=7)
         ax.set_zlabel("z [m]", fontsize=7)
         ax.tick_params(labelsize=6)
         top = max(sh.element_energy, key=sh.element_energy.get)
         ax.set_title(f"{sh.label} ancestor: f* = {sh.frequency_ratio:.4f} at V* = {sh.vstar:.2f}; "
-                     f"largest strain energy in {top}; display x{amp:.3g}", fontsize=9)
+                     f"largest strain energy in {top}; display x{amp:.3g} (IP not drawn)", fontsize=9)
+        # view along the span: every section's chord line (surface) and beam element (colour);
+        # twist shows as a fan of chord lines
+        ax2 = fig.add_subplot(grid[i, 1])
+        for c in surf:
+            for j in range(c.shape[1]):
+                ax2.plot(c[:, j, 0], c[:, j, 2], color="0.6", lw=0.5)
+        for quad, d in zip(quads, dens):
+            ax2.plot([quad[0][0], quad[3][0]], [quad[0][2], quad[3][2]], color=cmap(norm(d)), lw=2.0)
+        ax2.set_aspect("equal", adjustable="datalim")
+        ax2.set_xlabel("x [m]", fontsize=7)
+        ax2.set_ylabel("z [m]", fontsize=7)
+        ax2.tick_params(labelsize=6)
+        ax2.set_title("view along the span (chord lines)", fontsize=8)
+        ax2.grid(alpha=0.3)
     sm = cm.ScalarMappable(norm=norm, cmap=cmap)
-    fig.subplots_adjust(left=0.0, right=1.0, top=0.93, bottom=0.1, hspace=0.05)
+    fig.subplots_adjust(left=0.0, right=0.97, top=0.93, bottom=0.12, hspace=0.15, wspace=0.05)
     cax = fig.add_axes([0.3, 0.05, 0.4, 0.015])
     fig.colorbar(sm, cax=cax, orientation="horizontal", label="strain-energy density / panel max [-]")
     c = study.card.configuration
