@@ -87,14 +87,16 @@ def test_design_round_trip_and_polar_inertia():
     for f in dataclasses.fields(Design):
         assert getattr(back, f.name) == pytest.approx(getattr(d, f.name), rel=1e-12, abs=1e-15)
     x = d.as_vector()
-    assert Design.from_vector(x, 150.0).as_vector() == pytest.approx(x, rel=1e-14)
+    assert Design.from_vector(x).as_vector() == pytest.approx(x, rel=1e-14)
+    with pytest.raises(InputError):
+        Design.from_vector(x[:-1])
 
 
 def test_design_bounds():
-    ok = Design(1.0, 0.25, 3.0, 2.0, 1.0, 0.0, 0.0)
+    ok = Design(1.0, 0.25, 3.0, 2.0, 1.0, 0.0, 0.0, 100.0)
     assert ok.violations() == []
-    bad = dataclasses.replace(ok, mass_per_length=10.0, cg_outboard=0.3, gj_outboard_ratio=5.0)
-    assert set(bad.violations()) == {"mass_per_length", "cg_outboard", "gj_outboard_ratio"}
+    bad = dataclasses.replace(ok, mass_per_length=10.0, cg_outboard=0.3, gj_outboard_ratio=5.0, ei_in_ratio=5.0)
+    assert set(bad.violations()) == {"mass_per_length", "cg_outboard", "gj_outboard_ratio", "ei_in_ratio"}
 
 
 def test_replace_components_keeps_the_rest_of_the_card():

@@ -23,12 +23,12 @@ Design variables x (all dimensionless, log-scaled where a property is
 positive; every component shares the root values unless an outboard factor
 applies to components 2..n):
 
-    log m, log (r_g / c), log EI_out, log GJ_root, log (GJ_out / GJ_root), cg_root, cg_out
+    log m, log (r_g / c), log EI_out, log GJ_root, log (GJ_out / GJ_root), cg_root, cg_out,
+    log (EI_in / EI_out)
 
 with I_p = m (r_g^2 + (cg c)^2) (polar inertia about the structural axis,
-radius of gyration r_g about the mass centre) and EI_in a fixed multiple of
-EI_out (``Design.ei_in_ratio``, 100 in the shipped card as in the Goland
-benchmark; it places the first in-plane family IP1 next to the first torsion
+radius of gyration r_g about the mass centre) and EI_in a multiple of
+EI_out (``Design.ei_in_ratio``, ~100 as in the Goland benchmark; it places the first in-plane family IP1 next to the first torsion
 T1, and the fold couples the two through the outboard inertia, which keeps the
 H branch's frequency and speed nearly flat over the valley; with
 EI_in / EI_out >= 250 the in-plane family leaves the range and H follows T1
@@ -57,7 +57,7 @@ __all__ = ["BOUNDS", "DESIGN_NAMES", "Design", "SliceEvaluation", "Targets", "ap
            "design_of", "evaluate_slice", "objective_terms", "sequence_penalty"]
 
 DESIGN_NAMES = ("log_mass", "log_gyration", "log_ei_out", "log_gj_root", "log_gj_outboard_ratio",
-                "cg_root", "cg_outboard")
+                "cg_root", "cg_outboard", "log_ei_in_ratio")
 
 # plausible ranges for a 0.18 m chord, 0.75 m component (wind-tunnel strip with a spar and ballast)
 BOUNDS = {
@@ -67,6 +67,7 @@ BOUNDS = {
     "gj": (0.3, 30.0),                    # N m^2
     "gj_outboard_ratio": (0.3, 3.0),
     "cg": (-0.15, 0.15),                  # chord fraction aft of the axis
+    "ei_in_ratio": (10.0, 1000.0),        # EI_in / EI_out (box spar ~10, plate (c/t)^2 ~ 1000)
 }
 
 
@@ -81,26 +82,27 @@ class Design:
     gj_outboard_ratio: float
     cg_root: float
     cg_outboard: float
-    ei_in_ratio: float = 1000.0
+    ei_in_ratio: float = 100.0
 
     def as_vector(self) -> np.ndarray:
         return np.array([math.log(self.mass_per_length), math.log(self.gyration), math.log(self.ei_out),
                          math.log(self.gj_root), math.log(self.gj_outboard_ratio), self.cg_root,
-                         self.cg_outboard])
+                         self.cg_outboard, math.log(self.ei_in_ratio)])
 
     @classmethod
-    def from_vector(cls, x: Sequence[float], ei_in_ratio: float = 1000.0) -> "Design":
+    def from_vector(cls, x: Sequence[float]) -> "Design":
         x = np.asarray(x, dtype=float)
         if x.shape != (len(DESIGN_NAMES),):
             raise InputError(f"design vector: expected {len(DESIGN_NAMES)} values ({', '.join(DESIGN_NAMES)})")
         return cls(mass_per_length=math.exp(x[0]), gyration=math.exp(x[1]), ei_out=math.exp(x[2]),
                    gj_root=math.exp(x[3]), gj_outboard_ratio=math.exp(x[4]), cg_root=float(x[5]),
-                   cg_outboard=float(x[6]), ei_in_ratio=ei_in_ratio)
+                   cg_outboard=float(x[6]), ei_in_ratio=math.exp(x[7]))
 
     def violations(self) -> list[str]:
         """Names of properties outside :data:`BOUNDS` (empty when plausible)."""
         checks = {"mass_per_length": self.mass_per_length, "gyration": self.gyration, "ei_out": self.ei_out,
-                  "gj": self.gj_root, "gj_outboard_ratio": self.gj_outboard_ratio}
+                  "gj": self.gj_root, "gj_outboard_ratio": self.gj_outboard_ratio,
+                  "ei_in_ratio": self.ei_in_ratio}
         out = [k for k, v in checks.items() if not BOUNDS[k][0] <= v <= BOUNDS[k][1]]
         gj_out = self.gj_root * self.gj_outboard_ratio
         if not BOUNDS["gj"][0] <= gj_out <= BOUNDS["gj"][1]:
@@ -289,7 +291,7 @@ def calibrate(card: Card, targets: Targets | None = None, *, start: Design | Non
     d0 = start or design_of(card)
     if identical:
         d0 = dataclasses.replace(d0, gj_outboard_ratio=1.0, cg_outboard=d0.cg_root)
-    free = [0, 1, 2, 3, 5] if identical else list(range(len(DESIGN_NAMES)))
+    free = [0, 1, 2, 3, 5, 7] if identical else list(range(len(DESIGN_NAMES)))
     full0 = d0.as_vector()
 
     def expand(y):
@@ -300,13 +302,13 @@ def calibrate(card: Card, targets: Targets | None = None, *, start: Design | Non
         return x
 
     x0 = full0[free]
-    steps = np.array([initial_step if i < 5 else initial_step / 3.0 for i in free])
+    steps = np.array([initial_step / 3.0 if i in (5, 6) else initial_step for i in free])
     simplex = np.vstack([x0] + [x0 + np.eye(x0.size)[i] * steps[i] for i in range(x0.size)])
     history: list[tuple[np.ndarray, float, dict]] = []
 
     def J(y):
         x = expand(y)
-        d = Design.from_vector(x, d0.ei_in_ratio)
+        d = Design.from_vector(x)
         pen = _bounded_penalty(d)
         if pen:
             terms = {"total": 1e3 + pen}
@@ -323,7 +325,7 @@ def calibrate(card: Card, targets: Targets | None = None, *, start: Design | Non
     minimize(J, x0, method="Nelder-Mead",
              options={"initial_simplex": simplex, "maxfev": max_evaluations, "xatol": 1e-3, "fatol": 1e-6})
     best = min(range(len(history)), key=lambda i: history[i][1])
-    d = Design.from_vector(history[best][0], d0.ei_in_ratio)
+    d = Design.from_vector(history[best][0])
     out = apply_design(card, d)
     ev = evaluate_slice(out, t)
     return CalibrationResult(design=d, card=out, terms=objective_terms(ev, t), slice=ev,
