@@ -121,7 +121,7 @@ def test_folds_around_switches():
     sw = [{"offset": -0.25, "fold_deg": 12.8, "from": "L", "to": "H"},
           {"offset": -0.25, "fold_deg": 9.0, "from": "H", "to": "L"},
           {"offset": -0.30, "fold_deg": 20.0, "from": "H", "to": "L"}]
-    assert folds_around_switches(sw, -0.25) == pytest.approx((7.1, 10.9, 14.7), abs=1e-12)
+    assert folds_around_switches(sw, -0.25) == pytest.approx((8.05, 10.9, 13.75), abs=1e-12)
     assert folds_around_switches(sw, -0.30) == pytest.approx((19.5, 20.5), abs=1e-12)
     with pytest.raises(InputError, match="offset -0.2 slice"):
         folds_around_switches(sw, -0.2)

@@ -85,7 +85,8 @@ def folds_around_switches(switches: Sequence[Mapping], offset: float, *, tol: fl
 
     `switches` are the ``switches`` records of ``flutter_map.json`` ({"offset", "fold_deg",
     "from", "to"}). With two or more switches s1 < s2 on the slice: (s1 - d, (s1 + s2) / 2,
-    s2 + d), d = max((s2 - s1) / 2, 0.25 deg); with one: (s1 - 0.5, s1 + 0.5) deg.
+    s2 + d), d = max((s2 - s1) / 4, 0.25 deg) (a quarter of the interval outside each switch);
+    with one: (s1 - 0.5, s1 + 0.5) deg.
     """
     s = sorted(float(w["fold_deg"]) for w in switches if abs(float(w["offset"]) - offset) <= tol)
     if not s:
@@ -93,7 +94,7 @@ def folds_around_switches(switches: Sequence[Mapping], offset: float, *, tol: fl
     if len(s) == 1:
         folds = (s[0] - 0.5, s[0] + 0.5)
     else:
-        d = max(0.5 * (s[1] - s[0]), 0.25)
+        d = max(0.25 * (s[1] - s[0]), 0.25)
         folds = (s[0] - d, 0.5 * (s[0] + s[1]), s[1] + d)
     return tuple(min(max(f, 0.0), 89.9) for f in folds)
 
