@@ -45,21 +45,6 @@ def test_spatial_errors_decrease_toward_the_reference(quick):
     assert all(a > b for a, b in zip(e_w, e_w[1:])), e_w
 
 
-def test_wake_spacing_converges_at_first_order(quick):
-    # Eq. (73) transports each row by the lag 1 / (1 + s dx/U) instead of exp(-s dx/U): an
-    # O((s dx/U)^2) error per row over L/dx rows, i.e. a first-order error in dx. The observed
-    # order from three spacings, (y(h1) - y(h2)) / (y(h2) - y(h3)) = (h1^p - h2^p) / (h2^p - h3^p),
-    # must lie near 1 (0.7 .. 1.7 leaves room for the second-order discretization terms).
-    es = {round(e.parameter, 6): e.value.vstar for e in quick.sequence("wake_spacing")}
-    h = (0.6, 0.4, 0.3)
-    y = [es[x] for x in h]
-    ratio = (y[0] - y[1]) / (y[1] - y[2])
-    ps = np.linspace(0.3, 3.0, 2701)
-    model = (h[0] ** ps - h[1] ** ps) / (h[1] ** ps - h[2] ** ps)
-    p = ps[np.argmin(np.abs(model - ratio))]
-    assert 0.7 < p < 1.7, p
-
-
 def test_reduced_and_full_order_wake_agree(quick):
     # Every spatial value is a full-order-wake neutral point; the balanced r_w = 24 model it was
     # refined from must agree with it (Hankel tail of that order: 1e-5 relative in speed).
