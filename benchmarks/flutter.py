@@ -1,17 +1,25 @@
-"""Wall time of whole flutter cases: card -> flutter speed.
+"""Wall and CPU time of whole flutter cases: card -> flutter speed (``zfold flutter``).
 
-Prints, with the stage split (linearization = structure + attachment + linear UVLM
-+ balanced wake; sweep = tracking + neutral refinement + shares):
+Each case is what ``zfold flutter CARD [--full-order]`` does after loading the
+card: linearization (structure + attachment + linear UVLM, plus the balanced
+wake for the reduced study) and ``zfold_mbs.flutter_study.flutter_study``
+(tracking + neutral refinement + static divergence + Eq. 33-34 shares).
+Printed, best of ``--repeat`` runs, each from the card (the in-process cache of
+component modes is cleared; wall time on the shared machine is noisy, the CPU
+time of this process is printed beside it):
 
-* Goland (models/goland.toml), reduced wake r_w = 8, and its full-order neutral
-  point (all 2560 wake states, sparse-plus-low-rank Newton from the reduced one);
-* with ``--full-sweep`` also the full-order sweep tracked by the targeted solver
-  (several minutes; where its time goes is printed by ``--profile``);
-* one Z-fold configuration (models/zfold_baseline.toml at fold 30 deg, baseline grid).
+* Goland (models/goland.toml): reduced wake r_w = 8, the full-order check of
+  its neutral point (``full_order_neutral``), and the full-order study (all
+  2560 wake states, targeted solver with the structured wake generator);
+* one Z-fold configuration (models/zfold_baseline.toml at fold 30 deg,
+  baseline grid): reduced wake r_w = 4 and full order.
 
-    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/flutter.py [--full-sweep] [--profile]
+``--profile`` prints where the Goland full-order study spends its time.
 
-Targets (issue 4): Goland 2 s or less, one Z-fold configuration 1 s or less.
+    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/flutter.py [--repeat 3] [--profile]
+
+Targets (issue 4): the whole Goland case 2 s or less (SHARPy ~20 s), one Z-fold
+configuration 1 s or less.
 """
 import argparse
 import sys
@@ -24,51 +32,83 @@ MODELS = HERE.parent / "models"
 sys.path = [p for p in sys.path if Path(p or ".").resolve() != HERE]
 
 
-def _case(name, card, **kw):
+def _timed(f):
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = f()
+    return out, time.perf_counter() - t0, time.process_time() - c0
+
+
+def _case(card, full_order, repeat):
+    """Best of `repeat` runs of linearize + study; returns (study, (wall, cpu) linearize, (wall, cpu) study)."""
+    from zfold_mbs.basis import component_modes
     from zfold_mbs.coupled import coupled_model
     from zfold_mbs.flutter_study import flutter_study
 
-    t0 = time.perf_counter()
-    cm = coupled_model(card, reduce=not kw.get("full_order", False))
-    t1 = time.perf_counter()
-    st = flutter_study(card, coupled=cm, **kw)
-    t2 = time.perf_counter()
-    print(f"{name:<44} {t2 - t0:7.2f} s  (linearize {t1 - t0:5.2f} s, sweep {t2 - t1:6.2f} s)  "
-          f"U_f = {st.flutter_speed:.4f} m/s, omega_f = {st.flutter_frequency:.4f} rad/s, "
-          f"{st.result.tracked.speeds.size} speeds, max Eq.22 residual {st.residuals['max']:.1e}")
-    return st, t2 - t0
+    best = None
+    for _ in range(repeat):
+        component_modes.cache_clear()   # every run from the card, as one ``zfold flutter`` process
+        cm, wl, cl = _timed(lambda: coupled_model(card, reduce=not full_order))
+        st, ws, cs = _timed(lambda: flutter_study(card, coupled=cm, full_order=full_order))
+        if best is None or wl + ws < best[1][0] + best[2][0]:
+            best = (st, (wl, cl), (ws, cs))
+    return best
+
+
+def _line(name, wall, cpu, extra=""):
+    print(f"{name:<44} wall {wall:6.2f} s  cpu {cpu:6.2f} s{extra}")
+
+
+def _result(st):
+    uf = "none" if st.flutter_speed is None else f"{st.flutter_speed:.4f} m/s"
+    wf = "" if st.flutter_frequency is None else f", omega_f = {st.flutter_frequency:.4f} rad/s"
+    return (f"  U_f = {uf}{wf}, {st.result.tracked.speeds.size} speeds, "
+            f"max Eq.22 residual {st.residuals['max']:.1e}")
+
+
+def _report(name, case):
+    st, (wl, cl), (ws, cs) = case
+    order = "full order" if st.full_order else f"r_w = {st.primitives.n_w}"
+    _line(f"{name}, {order} (n_w = {st.primitives.n_w})", wl + ws, cl + cs, _result(st))
+    print(f"{'':<6}linearize wall {wl:5.2f} s cpu {cl:5.2f} s, study wall {ws:5.2f} s cpu {cs:5.2f} s")
+    return wl + ws, cl + cs
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--full-sweep", action="store_true", help="also track the Goland full-order wake (minutes)")
-    ap.add_argument("--profile", action="store_true", help="cProfile the full-order sweep (with --full-sweep)")
+    ap.add_argument("--repeat", type=int, default=3, help="best of this many runs per case")
+    ap.add_argument("--profile", action="store_true", help="cProfile one Goland full-order study")
     args = ap.parse_args()
     t0 = time.perf_counter()
     from zfold_mbs.card import load_card
-    from zfold_mbs.flutter_study import full_order_neutral
+    from zfold_mbs.coupled import coupled_model
+    from zfold_mbs.flutter_study import flutter_study, full_order_neutral
 
     print(f"imports {time.perf_counter() - t0:.2f} s")
     goland = load_card(MODELS / "goland.toml")
-    st, t_red = _case("Goland, reduced wake r_w = 8", goland)
-    t0 = time.perf_counter()
-    U, w = full_order_neutral(st)
-    t_fo = time.perf_counter() - t0
-    print(f"{'Goland, full-order neutral point (2560 states)':<44} {t_fo:7.2f} s  U_f = {U:.4f} m/s, "
-          f"omega_f = {w:.4f} rad/s  -> whole Goland case {t_red + t_fo:.2f} s")
-    if args.full_sweep:
-        if args.profile:
-            import cProfile
-            import pstats
+    red = _case(goland, False, args.repeat)
+    w_red, c_red = _report("Goland", red)
+    runs = [_timed(lambda: full_order_neutral(red[0])) for _ in range(args.repeat)]
+    (U, w), w_fo, c_fo = min(runs, key=lambda r: r[1])
+    _line("Goland, full-order neutral point from it", w_fo, c_fo, f"  U_f = {U:.4f} m/s, omega_f = {w:.4f} rad/s")
+    _line("-> Goland, reduced study + full-order check", w_red + w_fo, c_red + c_fo)
+    full = _case(goland, True, args.repeat)
+    w_full, c_full = _report("Goland", full)
+    _line("-> Goland, reduced and full-order studies", w_red + w_full, c_red + c_full)
 
-            pr = cProfile.Profile()
-            pr.enable()
-        _case("Goland, full-order sweep (targeted)", goland, full_order=True)
-        if args.profile:
-            pr.disable()
-            pstats.Stats(pr).sort_stats("cumulative").print_stats(18)
     zfold = load_card(MODELS / "zfold_baseline.toml").with_configuration(fold_deg=30.0)
-    _case("Z-fold baseline, fold 30 deg, r_w = 4", zfold)
+    _report("Z-fold baseline, fold 30 deg", _case(zfold, False, args.repeat))
+    _report("Z-fold baseline, fold 30 deg", _case(zfold, True, args.repeat))
+
+    if args.profile:
+        import cProfile
+        import pstats
+
+        cm = coupled_model(goland, reduce=False)
+        pr = cProfile.Profile()
+        pr.enable()
+        flutter_study(goland, coupled=cm, full_order=True)
+        pr.disable()
+        pstats.Stats(pr).sort_stats("cumulative").print_stats(18)
 
 
 if __name__ == "__main__":

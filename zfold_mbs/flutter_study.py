@@ -31,6 +31,18 @@ Which sign changes count as crossings (docs/flutter.md, "Branch rules")
   aerodynamic model. It is reported (status 'unresolved') but excluded from
   the envelope.
 
+Full-order wake
+---------------
+With ``full_order=True`` every transported-wake state is kept and the wake is
+never formed densely: the branches are tracked by the targeted solver on the
+structural Schur complement with the structured generator A1 = S1 + L R,
+B1 = L_in R_in (``CoupledModel.wake_generator``; ``analyses.structured``,
+Eq. 72b-73), and the Eq. (22) residuals, the Eq. (33) participation (sparse
+E), d lam/dU (Eq. 37) and the static divergence speeds are all applied
+blockwise through ``analyses.structured_pencil``. No n x n pencil is
+assembled, except for ``tangents=True``, whose primitive derivatives of the
+full-order wake (Eq. 37 with dP/d mu) still use the assembled pencil.
+
 Parameter tangents (equation after Eq. 31) use d lam/d mu of Eq. (37) with
 primitive derivatives dP/d mu from central differences of primitive sets
 rebuilt at mu +/- h; the reduced model projects both with the wake basis of
@@ -51,10 +63,11 @@ from typing import Mapping
 import numpy as np
 
 from analyses.descriptor import Primitives, assemble, project_wake
+from analyses.eigen import TargetedSolver
 from analyses.eigen import residuals as pair_residuals
 from analyses.flutter import FlutterResult, NeutralPoint, label_low_high, refine_neutral
 from analyses.participation import energy_shares, participation, state_groups
-from analyses.sensitivity import branch_tangent, dlambda_dprimitive, dlambda_dspeed
+from analyses.sensitivity import branch_tangent, dlambda_dprimitive
 from analyses.tracking import Stepper, TrackedBranches, track_branches
 from zfold_mbs.card import Card
 from zfold_mbs.coupled import CoupledModel, coupled_model
@@ -238,14 +251,15 @@ def _label_low_high(neutral: Mapping[int, NeutralPoint], tracked: TrackedBranche
     return {"L": a, "H": b} if abs(neutral[a].frequency) <= fb else {"L": b, "H": a}
 
 
-def _divergence(prims: Primitives, grid: np.ndarray) -> dict:
+def _divergence(prims: Primitives, grid: np.ndarray, generator=None) -> dict:
     """{'divergence_speed': lowest static divergence speed in the sweep or None} when
-    ``analyses.flutter`` provides it (lam = 0 of Eq. 21; never part of the flutter envelope)."""
+    ``analyses.flutter`` provides it (lam = 0 of Eq. 21; never part of the flutter envelope).
+    With the structured wake `generator` A1^-1 B1 is a sparse solve, not a dense one."""
     import analyses.flutter as af
 
     if not hasattr(af, "divergence_speeds") or "divergence_speed" not in FlutterResult.__dataclass_fields__:
         return {}
-    div = af.divergence_speeds(prims)
+    div = af.divergence_speeds(prims, generator)
     div = div[(div >= grid[0]) & (div <= grid[-1])]
     return {"divergence_speed": float(div[0]) if div.size else None}
 
@@ -259,16 +273,27 @@ def _resolved(card: Card, speed: float, omega: float) -> bool:
 # ----------------------------------------------------------------------------
 # shares
 # ----------------------------------------------------------------------------
-def _shares(prims: Primitives, coupled: CoupledModel, U: float, v: np.ndarray, w: np.ndarray):
-    pen = assemble(prims, U)
-    groups = state_groups(pen.blocks, prims.partitions, wake=prims.n_w > 0)
-    part = participation(pen.E, v, w, groups).as_dict()
-    q = v[pen.blocks.slice("q")]
+def _shares(stepper: Stepper, coupled: CoupledModel, v: np.ndarray, w: np.ndarray):
+    """Eq. (33) participation with the stepper's speed-independent E (sparse on the structured
+    path) and Eq. (34) energy shares of the displacement part of v."""
+    prims = stepper.prims
+    groups = state_groups(prims.blocks, prims.partitions, wake=prims.n_w > 0)
+    part = participation(stepper.E, v, w, groups).as_dict()
+    q = v[prims.blocks.slice("q")]
     stiff = {name: coupled.structure.block_stiffness[name] for name in prims.partitions}
     if prims.n_q != coupled.structure.n_q:
         raise InputError("structure: primitives and structural model have different coordinates")
     energy = energy_shares(q, stiff).as_dict()
     return part, energy
+
+
+def _neutral_residuals(stepper: Stepper, p: NeutralPoint):
+    """Eq. (22) residuals of a neutral pair, without an n x n array on the structured path."""
+    lam, V, W = np.array([p.eigenvalue]), p.right[:, None], p.left[:, None]
+    if stepper.targeted is not None:
+        return stepper.targeted.pair_residuals(p.speed, lam, V, W)
+    pen = assemble(stepper.prims, p.speed)
+    return pair_residuals(pen.E, pen.L, lam, V, W)
 
 
 def _ancestor(coupled: CoupledModel, v: np.ndarray, n_q: int) -> str:
@@ -351,7 +376,8 @@ def flutter_study(card: Card, *, full_order: bool = False, speeds=None, coupled:
         Configuration, grids, orders and ``[flutter]`` speed range from the card.
     full_order : bool
         Analyse the full-order wake (tracked by the targeted Schur-complement
-        solver) instead of the balanced reduced wake (dense eigen-solves).
+        solver with the structured wake generator, module docstring) instead of
+        the balanced reduced wake (dense eigen-solves).
     speeds : (k,) array, optional
         Sweep speeds [m/s]; default ``linspace(speed_min, speed_max, speed_count)``.
     coupled : CoupledModel, optional
@@ -375,7 +401,8 @@ def flutter_study(card: Card, *, full_order: bool = False, speeds=None, coupled:
         raise InputError("reduction.wake_order: the reduced study needs a wake order (card or coupled model)")
     prims = coupled.primitives(full_order=full_order)
     method = "targeted" if full_order else "dense"
-    stepper = Stepper(prims, method)
+    generator = coupled.wake_generator if full_order and prims.n_w else None
+    stepper = Stepper(prims, method, generator=generator)
     tracked = track_branches(prims, grid, method=method, solver=stepper.targeted)
 
     neutral: dict[int, NeutralPoint] = {}
@@ -401,7 +428,7 @@ def flutter_study(card: Card, *, full_order: bool = False, speeds=None, coupled:
     labels = _label_low_high(neutral, tracked, {j for j, st in status.items() if st == 'inert'})
     result = FlutterResult(tracked=tracked, crossings=tuple(sorted(neutral.values(), key=lambda p: p.speed)),
                            neutral=neutral, flutter_speed=Vf, flutter_frequency=wf, controlling_branch=jf,
-                           labels=labels, **_divergence(prims, grid))
+                           labels=labels, **_divergence(prims, grid, generator))
 
     dP = {}
     if tangents and neutral:
@@ -420,16 +447,15 @@ def flutter_study(card: Card, *, full_order: bool = False, speeds=None, coupled:
         if j in neutral:
             p = neutral[j]
             U, v, w = p.speed, p.right, p.left
-            pen = assemble(prims, U)
-            neutral_res.append(pair_residuals(pen.E, pen.L, np.array([p.eigenvalue]), v[:, None], w[:, None]))
+            neutral_res.append(_neutral_residuals(stepper, p))
         else:
             k = int(np.nanargmax(_damping_ratio(tracked, j)))
             U = float(tracked.speeds[k])
             _, v, w = tracked.pair(j, k)
-        part, energy = _shares(prims, coupled, U, v, w)
+        part, energy = _shares(stepper, coupled, v, w)
         tan = {}
-        if j in neutral:
-            dl_dU = dlambda_dspeed(prims, U, p.eigenvalue, v, w)
+        if j in neutral and dP:
+            dl_dU = stepper.dlambda_dspeed(U, p.eigenvalue, v, w)
             for name, d in dP.items():
                 dl = dlambda_dprimitive(prims, U, p.eigenvalue, v, w, d)
                 tan[name] = float(branch_tangent(dl, dl_dU)[0])
@@ -457,26 +483,11 @@ def _full_schur(coupled: CoupledModel):
 
         T(lam) = lam^2 M_e + lam C_e + K_e - U^2 C1 (lam I - U A1)^-1 B1 (U Nq1 + lam Nv)
 
-    with the resolvent applied through the sparse-plus-rank-S form of A1
-    (row transport + shed-row feedback, Eq. 72b-73; Sherman-Morrison-Woodbury),
-    so no dense n_w x n_w factorization is needed."""
-    from aero.gramians import SparsePlusLowRank
-    from analyses.descriptor import effective_structure
-
-    p = coupled.full
-    a1 = SparsePlusLowRank(*coupled.aero.wake_generator_factors())
-    Bq, Bv = p.B1 @ p.Nq1, p.B1 @ p.Nv
-
-    def T(lam, U):
-        Me, Ce, Ke = effective_structure(p, U)
-        solve = a1.shifted_solver(-lam / U)      # (A1 - lam/U I)^-1 = -U (lam I - U A1)^-1
-        F = U * Bq + lam * Bv
-        Y1 = -solve(F) / U                      # (lam I - U A1)^-1 F
-        Y2 = -solve(Bv - Y1) / U                # d/dlam [(lam I - U A1)^-1 F]
-        return (lam**2 * Me + lam * Ce + Ke - U**2 * (p.C1 @ Y1),
-                2 * lam * Me + Ce - U**2 * (p.C1 @ Y2))
-
-    return T
+    from ``analyses.eigen.TargetedSolver`` with the structured wake generator
+    (A1 = S1 + L R, row transport + shed-row feedback, Eq. 72b-73), so no
+    dense n_w x n_w array is formed or factored."""
+    solver = TargetedSolver(coupled.full, coupled.wake_generator)
+    return solver.matrices
 
 
 def full_order_neutral(study: FlutterStudy, label: str | None = None, *, tol: float = 1e-12,

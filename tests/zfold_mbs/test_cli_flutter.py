@@ -86,3 +86,25 @@ def test_no_crossing_is_reported_with_exit_0(tmp_path, capsys):
     assert all(br["neutral_speed_m_s"] is None for br in doc["branches"])
     assert main(["flutter", path, "--fold", "30"]) == 0
     assert f"no flutter crossing in [1, {hi:g}] m/s" in capsys.readouterr().out
+
+
+def test_full_order_json_on_goland(capsys):
+    # --full-order tracks all 2560 wake states (structured wake generator, a few seconds). Reference:
+    # the full-order Newton from the reduced neutral point (zfold_mbs.flutter_study.full_order_neutral),
+    # an independent solve of the same Eq. (21): 1e-8 allows for the neutral-refinement tolerances.
+    # The reduced study differs by 2e-5 relative (r_w = 8), so this also shows the flag took effect;
+    # SHARPy's 166 m/s / 69.3 rad/s (REFERENCE-VALUES Sec. 4) within the 3 % of tests/zfold_mbs/test_goland.py
+    from zfold_mbs.flutter_study import flutter_study, full_order_neutral
+
+    assert main(["flutter", str(GOLAND), "--full-order", "--json"]) == 0
+    cap = capsys.readouterr()
+    doc = json.loads(cap.out)
+    U, w = full_order_neutral(flutter_study(load_card(GOLAND)))
+    assert doc["flutter_speed_m_s"] == pytest.approx(U, rel=1e-8)
+    assert doc["flutter_frequency_rad_s"] == pytest.approx(w, rel=1e-8)
+    assert doc["flutter_speed_m_s"] == pytest.approx(166.0, rel=0.03)
+    assert doc["flutter_frequency_rad_s"] == pytest.approx(69.3, rel=0.03)
+    assert doc["residuals"]["max"] < 1e-10
+    for br in doc["branches"]:
+        assert sum(br["participation"].values()) == pytest.approx(1.0, abs=1e-12)
+    assert cap.err == ""

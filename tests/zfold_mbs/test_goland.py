@@ -14,6 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from analyses.descriptor import assemble
+from analyses.eigen import residuals
+from analyses.participation import participation, state_groups
 from zfold_mbs.card import load_card
 from zfold_mbs.flutter_study import flutter_study, full_order_neutral
 
@@ -68,15 +71,40 @@ def test_in_plane_vectors_are_aerodynamically_inert(study):
         assert np.max(np.abs(lam.real) / np.abs(lam)) < 1e-12
 
 
-@pytest.mark.slow
-def test_full_order_goland_tracking():
-    # the whole sweep in full order (targeted Schur-complement tracking, several minutes):
-    # same neutral point as the sparse full-order Newton to 1e-8 (both solve the same
-    # full-order Eq. 21 to round-off; 1e-8 allows for the neutral-refinement tolerances)
-    card = load_card(MODELS / "goland.toml")
-    full = flutter_study(card, full_order=True)
+def test_full_order_goland_tracking(study):
+    # the whole sweep in full order (all 2560 wake states, targeted Schur-complement tracking with
+    # the structured wake generator, a few seconds): same SHARPy band as the reduced study, within
+    # 0.1 % of it (the r_w = 8 wake error at the crossing, 0.002 % measured), and the same neutral
+    # point as the full-order Newton from the reduced one to 1e-8 (both solve the same full-order
+    # Eq. 21 to round-off; 1e-8 allows for the neutral-refinement tolerances)
+    full = flutter_study(load_card(MODELS / "goland.toml"), full_order=True)
+    assert full.full_order and full.primitives.n_w == 2560
     assert full.flutter_speed == pytest.approx(SHARPY_SPEED, rel=SPEED_TOL)
     assert full.flutter_frequency == pytest.approx(SHARPY_FREQUENCY, rel=FREQ_TOL)
-    U, w = full_order_neutral(flutter_study(card))
+    assert full.flutter_speed == pytest.approx(study.flutter_speed, rel=1e-3)
+    assert full.flutter_frequency == pytest.approx(study.flutter_frequency, rel=1e-3)
+    U, w = full_order_neutral(study)
     assert full.flutter_speed == pytest.approx(U, rel=1e-8)
     assert full.flutter_frequency == pytest.approx(w, rel=1e-8)
+    # Eq. (22) residuals (structured products, no assembled pencil) at round-off, as for the dense path
+    assert full.residuals["max"] < 1e-10
+    crit = full.branch(full.controlling_label)
+    assert crit.ancestor == "T1.1" and crit.label == study.controlling_label
+    # Eq. (33) participation at the neutral point (sparse E, no assembled pencil): the wake share of
+    # the controlling pair is 0.045 in both orders, 7e-5 apart (measured; the reduced wake
+    # coordinates are a Petrov-Galerkin projection of the full ones, Eq. 35, so the contraction
+    # u_wake^H v_wake carries the reduction error); 5e-4 is ~1 % of the share
+    red = study.branch(study.controlling_label)
+    assert set(crit.participation) == set(red.participation) == {"B1", "wake"}
+    assert crit.participation["wake"] == pytest.approx(red.participation["wake"], abs=5e-4)
+    assert sum(crit.participation.values()) == pytest.approx(1.0, abs=1e-12)
+    # independent check of the structured shares and residuals: one assembled dense pencil at the
+    # neutral speed gives the same Eq. (33) shares (same contraction, summation order only: 1e-12)
+    # and Eq. (22) backward errors of the neutral pair at round-off
+    p = full.result.neutral[crit.branch]
+    pen = assemble(full.primitives, p.speed)
+    groups = state_groups(pen.blocks, full.primitives.partitions)
+    dense = participation(pen.E, p.right, p.left, groups).as_dict()
+    for g, share in dense.items():
+        assert crit.participation[g] == pytest.approx(share, abs=1e-12)
+    assert residuals(pen.E, pen.L, np.array([p.eigenvalue]), p.right[:, None], p.left[:, None]).max() < 1e-10

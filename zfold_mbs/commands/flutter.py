@@ -16,12 +16,13 @@ reference frequency). No crossing in [speed_min, speed_max] is a result, not
 an error: flutter_speed_m_s is null and the exit code 0. ``--out DIR``
 writes vg.png, vf.png, root_locus.png, flutter.json (the document above)
 and sweep.csv (speed and each branch's Re/Im lam), each atomically.
+``--full-order`` keeps every wake state (targeted solver with the structured
+wake generator; Goland's 2560 states take a few seconds, docs/flutter.md).
 """
 from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 from zfold_mbs.card import load_card
@@ -118,9 +119,6 @@ def run(args: argparse.Namespace) -> int:
     from zfold_mbs.flutter_study import check_card, flutter_study  # Exudyn import only when needed
 
     check_card(card, full_order=args.full_order)
-    if args.full_order and not args.json:
-        print("zfold flutter: full-order wake, tracking with the targeted solver (this can take minutes)",
-              file=sys.stderr)
     study = flutter_study(card, full_order=args.full_order)
     if args.out is not None:
         write_outputs(study, args.out)
