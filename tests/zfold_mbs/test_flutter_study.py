@@ -3,7 +3,8 @@
 The baseline structure is a first guess (issue 5 calibrates it), so these tests
 assert properties that hold for any card: Eq. (22) residuals, invariance of the
 neutral speeds under step halving, Eq. (37) and branch tangents against central
-differences, share sums, and hinge dominance of a soft-hinge mode.
+differences, share sums, hinge dominance of a soft-hinge mode, and the full-order
+(structured-wake) study against the dense Schur-form reference.
 """
 import dataclasses
 from pathlib import Path
@@ -159,3 +160,34 @@ def test_fold_without_hinges_is_rejected():
     bad = dataclasses.replace(card, configuration=dataclasses.replace(card.configuration, fold_deg=10.0))
     with pytest.raises(InputError, match="fold_deg"):
         flutter_study(bad, full_order=True)
+
+
+def test_full_order_study_matches_the_dense_schur_path(card):
+    # Full-order wake (576 states at the baseline grid) on the structured path (no assembled pencil)
+    # against an independent computation: the same sweep with the dense Schur form of A1
+    # (analyses.flutter.flutter_analysis, method 'targeted' without generator) and the Eq. (33)
+    # shares of its neutral pairs from the assembled E. Both solve the same Eq. (21) to round-off
+    # and refine the neutral speeds to 1e-13 U, so 1e-9 relative is safe (2e-15 measured); the
+    # shares are normalized contractions of the same pairs: 1e-9 absolute (3e-15 measured).
+    from analyses.flutter import flutter_analysis
+    from analyses.participation import participation, state_groups
+
+    # a short sweep over the two crossings (5.0 and 5.3 m/s at 30 deg, full order) keeps the dense
+    # reference cheap; both paths seed from the same undamped modes, so branch indices agree
+    cm = coupled_model(card, reduce=False)
+    speeds = np.linspace(4.0, 6.5, 11)
+    full = flutter_study(card, coupled=cm, full_order=True, speeds=speeds)
+    assert full.residuals["max"] < 1e-10
+    ref = flutter_analysis(cm.full, speeds, method="targeted")
+    crossing = [b for b in full.branches if b.status == "crossing"]
+    assert len(crossing) >= 2
+    for b in crossing:
+        p = ref.neutral[b.branch]
+        assert b.neutral_speed == pytest.approx(p.speed, rel=1e-9)
+        assert b.neutral_frequency == pytest.approx(abs(p.frequency), rel=1e-9)
+        pen = assemble(cm.full, p.speed)
+        dense = participation(pen.E, p.right, p.left, state_groups(pen.blocks, cm.full.partitions)).as_dict()
+        assert dense.keys() == b.participation.keys()
+        for g, share in dense.items():
+            assert b.participation[g] == pytest.approx(share, abs=1e-9)
+    assert full.flutter_speed == pytest.approx(ref.flutter_speed, rel=1e-9)
