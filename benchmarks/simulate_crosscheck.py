@@ -32,12 +32,15 @@ def main() -> None:
     ap.add_argument("--fold", type=float, default=0.0, help="fold [deg]")
     ap.add_argument("--duration", type=float, default=6.0)
     ap.add_argument("--figure", default="docs/simulation-crosscheck.png")
+    ap.add_argument("--wake-refinement", type=int, default=1,
+                    help="wake rows x r at row length / r for both models (default 1: the card's grid)")
     args = ap.parse_args()
     t0 = time.perf_counter()
-    card = crosscheck_card(load_card(args.card), fold_deg=args.fold)
+    card = crosscheck_card(load_card(args.card), fold_deg=args.fold, wake_refinement=args.wake_refinement)
     model = coupled_model(card, reduce=False)
     fl = flutter_reference(model)
-    print(f"{card.model.name}, fold {args.fold:g} deg, offset {card.configuration.offset:g}: V_f = {fl.speed:.4f} m/s, "
+    print(f"{card.model.name}, fold {args.fold:g} deg, offset {card.configuration.offset:g}, wake "
+          f"{card.grid.wake_rows} rows x {card.grid.wake_spacing:g} c: V_f = {fl.speed:.4f} m/s, "
           f"f_f = {fl.frequency / (2 * np.pi):.4f} Hz ({time.perf_counter() - t0:.1f} s)")
     fl, checks = run_crosscheck(card, durations=(args.duration, args.duration), flutter=fl, model=model)
     print()

@@ -17,10 +17,12 @@ At a fixed fold and offset:
    reference frequency is compared with the eigenvalue.
 
 The structural basis of the linear model must represent the full-order
-Exudyn structure near the flutter frequency: the card's one vector per family
-puts the second chain bending mode 15 % high (zfold_mbs.basis), so the cross
-check uses ``vectors_per_family = 2`` with every vector kept (the lowest five
-modes within 0.9 %). ``crosscheck_card`` makes that copy.
+Exudyn structure near the flutter frequency, because the growth rate near
+V_f is very sensitive to it (about 0.5 1/s per m/s here). Measured on the
+baseline card at fold 0, the controlling eigenvalue at 1.1 V_f with 1, 2, 3, 4
+vectors per family: 0.522+7.015i, 0.589+6.912i, 0.595+6.900i, 0.595+6.899i
+1/s. The cross-check therefore uses ``vectors_per_family = 3`` with every
+vector kept (converged to 0.1 %); ``crosscheck_card`` makes that copy.
 """
 from __future__ import annotations
 
@@ -40,11 +42,18 @@ from zfold_mbs.simulation import RunSettings, Simulation
 __all__ = ["CrossCheck", "FlutterReference", "crosscheck_card", "reference_eigenpair", "run_crosscheck", "flutter_reference", "pencil_eigenvalues", "free_response"]
 
 
-def crosscheck_card(card: Card, fold_deg: float | None = None, vectors_per_family: int = 2) -> Card:
-    """Copy of ``card`` with the structural basis of the cross-check (module docstring)."""
+def crosscheck_card(card: Card, fold_deg: float | None = None, vectors_per_family: int = 3,
+                    wake_refinement: int = 1) -> Card:
+    """Copy of ``card`` with the structural basis of the cross-check (module docstring).
+
+    wake_refinement : int   divide the wake row length by it and multiply the rows by it
+                            (same wake length; the simulation's dt_aero follows the row length)
+    """
     red = dataclasses.replace(card.reduction, vectors_per_family=vectors_per_family, structural_order=None,
                               wake_order=None)
-    out = dataclasses.replace(card, reduction=red)
+    r = int(wake_refinement)
+    grid = dataclasses.replace(card.grid, wake_spacing=card.grid.wake_spacing / r, wake_rows=card.grid.wake_rows * r)
+    out = dataclasses.replace(card, reduction=red, grid=grid)
     return out if fold_deg is None else out.with_configuration(fold_deg=fold_deg)
 
 
@@ -128,7 +137,7 @@ def reference_eigenpair(model, speed: float, flutter: FlutterReference):
 
 
 def free_response(card: Card, model, speed: float, lam: complex, v: np.ndarray, duration: float,
-                  amplitude: float = 0.005, skip: float = 1.0, progress: bool = False):
+                  amplitude: float = 0.001, skip: float = 1.0, progress: bool = False):
     """Simulate the free response started along eigenvector ``v`` and fit it (module docstring).
 
     amplitude : float   peak reduced-coordinate amplitude of the started mode (~ m of tip motion)

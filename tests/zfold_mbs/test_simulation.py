@@ -43,12 +43,17 @@ def _tangent_state(sim, res):
 
 
 def _full_order_mode(model, f_min):
-    """First full-order mode above f_min [Hz]: frequency [Hz] and mass-normalized tangent vector."""
+    """First full-order mode above f_min [Hz] that moves out of plane (seen by the recorded
+    tip dz and twist histories; in-plane modes are not): frequency [Hz], tangent vector."""
     fo = model.full
     lam, Y = sla.eigh(fo.N.T @ fo.K @ fo.N, fo.N.T @ fo.M @ fo.N)
     f = np.sqrt(np.abs(lam)) / (2 * np.pi)
-    j = int(np.flatnonzero(f > f_min)[0])
-    return f[j], fo.N @ Y[:, j]
+    idx = model.structure.ode2_index
+    for j in np.flatnonzero(f > f_min):
+        x = fo.N @ Y[:, j]
+        if np.abs(x[idx + 2]).max() > 0.3 * np.abs(x[idx[:, None] + np.arange(3)]).max():
+            return f[j], x
+    raise AssertionError("no out-of-plane mode found")
 
 
 @pytest.mark.parametrize("f_min", [1.0, 4.0])
@@ -59,7 +64,8 @@ def test_free_vibration_without_air_frequency_and_energy(f_min):
     model = structural_model(card)
     f, x = _full_order_mode(model, f_min)
     omega = 2 * np.pi * f
-    scale = 1e-3 / np.abs(x[model.structure.ode2_index + 2]).max()  # 1 mm peak vertical motion
+    j = model.structure.ode2_index[:, None] + np.arange(3)[None, :]
+    scale = 1e-3 / np.abs(x[j]).max()  # 1 mm peak station displacement
     xdot = scale * omega * x
     dt, rho_inf = 1.0 / (32 * f), 0.8
     sim = Simulation(card, RunSettings(speed=0.0, duration=4.0 / f, dt=dt, rho_inf=rho_inf,
@@ -101,7 +107,8 @@ def test_numerical_dissipation_equals_generalized_alpha_amplification():
     model = structural_model(card)
     f, x = _full_order_mode(model, 1.0)
     omega = 2 * np.pi * f
-    xdot = 1e-3 / np.abs(x[model.structure.ode2_index + 2]).max() * omega * x
+    j = model.structure.ode2_index[:, None] + np.arange(3)[None, :]
+    xdot = 1e-3 / np.abs(x[j]).max() * omega * x
     dt, rho_inf = 1.0 / (8 * f), 0.3
     sim = Simulation(card, RunSettings(speed=0.0, duration=4.0 / f, dt=dt, rho_inf=rho_inf,
                                        initial=InitialState("mode", q=np.zeros(model.n_q), xdot=xdot)),
@@ -268,3 +275,52 @@ def test_stiff_wing_static_aeroelastic_deflection():
         dz = h[f"tip{k + 1}_dz_m"]
         assert abs(dz[0] / ref[k] - 1.0) < 0.02
         assert np.abs(dz / dz[0] - 1.0).max() < 1e-5
+
+
+@pytest.mark.parametrize("tau_steps, phase", [(1.0, 0.0), (0.0, -2 * np.pi / 40)])
+def test_prestep_loads_act_at_the_end_of_the_step(tau_steps, phase):
+    # The coupling writes loads in the pre-step; Exudyn's generalized-alpha satisfies the
+    # equations at t_{n+1}. Forced mass-spring-damper, load F(t_n + tau) held over the step:
+    # with tau = dt the steady response has the exact phase (error O((omega dt)^2) ~ 1e-3 rad
+    # at omega dt = 0.157), with tau = 0 it lags by omega dt. This is why the simulation
+    # predicts the state to t_n + dt before the aerodynamic step.
+    import exudyn as exu
+    import exudyn.itemInterface as eii
+
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    k, m = 100.0, 1.0
+    w0 = math.sqrt(k / m)
+    w, d = 0.6 * w0, 2 * 0.05 * w0 * m
+    ground = mbs.AddObject(eii.ObjectGround())
+    node = mbs.AddNode(eii.NodePoint(referenceCoordinates=[0, 0, 0]))
+    mbs.AddObject(eii.MassPoint(mass=m, nodeNumber=node))
+    mg = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground))
+    mn = mbs.AddMarker(eii.MarkerNodePosition(nodeNumber=node))
+    mbs.AddObject(eii.CartesianSpringDamper(markerNumbers=[mg, mn], stiffness=[k] * 3, damping=[d] * 3))
+    load = mbs.AddLoad(eii.LoadForceVector(markerNumber=mn, loadVector=[0, 0, 0]))
+    dt = 2 * np.pi / w / 40
+    rec = []
+
+    def pre(mbs_, t_end):
+        t = t_end - dt
+        rec.append((t, mbs_.systemData.GetODE2Coordinates()[0]))
+        mbs_.SetLoadParameter(load, "loadVector", [math.sin(w * (t + tau_steps * dt)), 0, 0])
+        return True
+
+    mbs.SetPreStepUserFunction(pre)
+    mbs.Assemble()
+    ss = exu.SimulationSettings()
+    n = 40 * 40
+    ss.timeIntegration.numberOfSteps = n
+    ss.timeIntegration.endTime = n * dt
+    ss.timeIntegration.generalizedAlpha.spectralRadius = 0.8
+    ss.solution.file.write = False
+    ss.timeIntegration.verboseMode = 0
+    ss.show.computationTime = False
+    mbs.SolveDynamic(ss)
+    t, x = np.array(rec).T
+    late = t > n * dt / 2
+    a, b = np.linalg.lstsq(np.column_stack([np.sin(w * t[late]), np.cos(w * t[late])]), x[late], rcond=None)[0]
+    got = np.angle((a + 1j * b) * (k - m * w**2 + 1j * w * d))
+    assert abs(got - phase) < 2e-3

@@ -1,7 +1,7 @@
 """Exudyn + UVLM free response against the descriptor eigenvalue (issue 7 "Must show").
 
 Reference: the eigenvalue of the linear descriptor pencil (Eq. 21) of the same
-card and grid (full-order wake, two structural vectors per family so that the
+card and grid (full-order wake, three structural vectors per family so that the
 basis represents the full-order structure; structural damping removed because
 the Exudyn model has none; zfold_mbs.crosscheck). The simulated response is
 fitted by the matrix pencil (zfold_mbs.response_fit).
@@ -23,19 +23,26 @@ CARD = "models/zfold_baseline.toml"
 
 
 def test_free_response_matches_least_damped_aeroelastic_eigenvalue_short():
-    # short default-run variant: one speed (5 m/s), no flutter sweep; the reference is the
-    # least-damped eigenvalue among the aerodynamically damped oscillatory roots (modes that
-    # the air does not touch, e.g. in-plane bending, have Re = 0 without structural damping)
-    # below 15 rad/s, where the two-vector basis is within 1 % of the full-order structure
-    # (the lowest five modes; the sixth is 7 % high)
+    # short default-run variant: one speed (5 m/s), no flutter sweep. The reference is the
+    # least-damped aerodynamically damped root (modes the air does not touch, e.g. in-plane
+    # bending, have Re = 0 without structural damping) below 15 rad/s, where the basis is
+    # within 0.1 % of the full-order structure, among the roots that a 4.5 s record can
+    # separate from their neighbours (nearest other structural root >= 25 % away in frequency;
+    # wake roots, damping ratio > 0.3, are not structural branches)
     card = crosscheck_card(load_card(CARD), fold_deg=0.0)
     model = coupled_model(card, reduce=False)
     U = 5.0
     lam, V = pencil_eigenvalues(model.full, U, damped=False)
-    osc = (lam.imag > 1.0) & (lam.real < -1e-3) & (lam.imag < 15.0)
-    j = np.flatnonzero(osc)[np.argmax(lam[osc].real)]
+    osc = np.flatnonzero((lam.imag > 0.5) & (-lam.real < 0.3 * np.abs(lam)))  # structural branches
+    cand = []
+    for j in osc:
+        if lam[j].real < -1e-3 and lam[j].imag < 15.0:
+            others = lam[osc[osc != j]].imag
+            if np.min(np.abs(others / lam[j].imag - 1.0)) >= 0.25:
+                cand.append(j)
+    j = max(cand, key=lambda i: lam[i].real)
     ref = complex(lam[j])
-    res, fit, _ = free_response(card, model, U, ref, V[:, j], duration=4.0, skip=0.5)
+    res, fit, _ = free_response(card, model, U, ref, V[:, j], duration=4.5, skip=0.5)
     got = fit.nearest(ref.imag)
     assert abs(got.imag / ref.imag - 1.0) < 0.05
     assert np.sign(got.real) == np.sign(ref.real)
@@ -44,7 +51,11 @@ def test_free_response_matches_least_damped_aeroelastic_eigenvalue_short():
 
 @pytest.mark.slow
 def test_free_response_matches_descriptor_eigenvalue_at_08_and_11_vf():
-    card = crosscheck_card(load_card(CARD), fold_deg=0.0)
+    # wake rows halved in length (48 rows of 0.15 c, same wake length) for both models: the
+    # time-marching UVLM is first-order accurate in dt (aero.unsteady: the shed vorticity
+    # sits half a row off), and near V_f the growth rate is a small difference of large
+    # terms. Measured at 1.1 V_f: +24 % on the card's grid (0.3 c), +15 % at 0.15 c.
+    card = crosscheck_card(load_card(CARD), fold_deg=0.0, wake_refinement=2)
     flutter, checks = run_crosscheck(card)
     for c in checks:
         assert abs(c.frequency_error) < 0.05, (c.ratio, c.reference, c.fitted)
