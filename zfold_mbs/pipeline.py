@@ -4,13 +4,15 @@ A study is a sequence of `Stage`s. Each stage is a pure function of the
 model card (and the results of earlier stages) returning a JSON-able dict
 and a Markdown fragment for the report. Results are cached under
 ``OUT/.cache/<stage>-<key>.json`` where the key hashes the card text, the
-stage name, the package version and the stage's own source text, so a
-rerun after an unrelated change is fast and a changed stage recomputes.
+stage name, the package version and a digest of every source file of the
+three packages (``aero``, ``analyses``, ``zfold_mbs``), so a rerun with the
+same card and code is fast and any code change recomputes.
 Every file is written atomically: an interrupted run leaves complete files
 from earlier stages and nothing half-written.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import inspect
 import json
@@ -60,13 +62,25 @@ class StudyResult:
     cached: dict[str, bool] = field(default_factory=dict)
 
 
+@functools.lru_cache(maxsize=1)
+def code_digest() -> str:
+    """sha256 over the source of the packages aero, analyses and zfold_mbs (the code version)."""
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for pkg in ("aero", "analyses", "zfold_mbs"):
+        for f in sorted((root / pkg).rglob("*.py")):
+            h.update(str(f.relative_to(root)).encode())
+            h.update(f.read_bytes())
+    return h.hexdigest()
+
+
 def _stage_key(stage: Stage, card_text: str) -> str:
     try:
         src = inspect.getsource(stage.run)
     except (OSError, TypeError):
         src = stage.run.__qualname__
     h = hashlib.sha256()
-    for part in (card_text, stage.name, __version__, src):
+    for part in (card_text, stage.name, __version__, code_digest(), src):
         h.update(part.encode())
         h.update(b"\0")
     return h.hexdigest()[:16]
