@@ -175,6 +175,6 @@ def run_crosscheck(card: Card, ratios=(0.8, 1.1), durations=(6.0, 6.0), progress
         U = r * flutter.speed
         lam, v, _ = reference_eigenpair(model, U, flutter)
         res, fit, channels = free_response(card, model, U, lam, v, T, progress=progress)
-        out.append(CrossCheck(speed=U, ratio=r, reference=lam, fitted=fit.nearest(lam.imag),
+        out.append(CrossCheck(speed=U, ratio=r, reference=lam, fitted=fit.nearest(lam),
                               histories=res.histories, fit_residual=fit.residual, fit=fit, channels=channels))
     return flutter, out

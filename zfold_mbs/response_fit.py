@@ -31,12 +31,23 @@ class ExponentialFit:
     coefficients: np.ndarray | None = None
     t0: float = 0.0
 
-    def nearest(self, omega: float) -> complex:
-        """Exponent (Im > 0) whose frequency is nearest ``omega`` [rad/s]."""
-        up = self.exponents[self.exponents.imag > 0]
-        if up.size == 0:
+    def nearest(self, target: complex | float, significance: float = 0.05) -> complex:
+        """Significant exponent (Im > 0) nearest ``target`` in the complex plane [1/s].
+
+        A float target is a frequency [rad/s]. Components whose amplitude is below
+        ``significance`` times the largest oscillating amplitude are ignored (a
+        high-order fit also returns tiny spurious exponents).
+        """
+        m = self.exponents.imag > 0
+        if not np.any(m):
             raise InputError("fit: no oscillating component found")
-        return complex(up[np.argmin(np.abs(up.imag - omega))])
+        amp = self.amplitudes[m]
+        keep = amp >= significance * amp.max()
+        cand = self.exponents[m][keep]
+        target = complex(0.0, target) if isinstance(target, (int, float)) else complex(target)
+        if target.real == 0.0:
+            return complex(cand[np.argmin(np.abs(cand.imag - target.imag))])
+        return complex(cand[np.argmin(np.abs(cand - target))])
 
     def dominant(self) -> complex:
         """Oscillating exponent (Im > 0) with the largest amplitude."""

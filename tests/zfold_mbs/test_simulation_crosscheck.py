@@ -43,7 +43,7 @@ def test_free_response_matches_least_damped_aeroelastic_eigenvalue_short():
     j = max(cand, key=lambda i: lam[i].real)
     ref = complex(lam[j])
     res, fit, _ = free_response(card, model, U, ref, V[:, j], duration=4.5, skip=0.5)
-    got = fit.nearest(ref.imag)
+    got = fit.nearest(ref)
     assert abs(got.imag / ref.imag - 1.0) < 0.05
     assert np.sign(got.real) == np.sign(ref.real)
     assert abs(got.real / ref.real - 1.0) < 0.2

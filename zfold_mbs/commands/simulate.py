@@ -9,7 +9,8 @@ the velocity of a linear mode: MODE is a reduced mode number (1 = lowest,
 scaled so its largest reduced coordinate is 1 (1 m tip motion for IP/B, 1 rad
 for T and hinge coordinates) and the initial rate is AMPLITUDE * omega times
 it, so the response amplitude is about AMPLITUDE. ``--static`` starts from the
-linear static aeroelastic equilibrium instead.
+nonlinear static aeroelastic equilibrium instead (steady wake and nonlinear
+statics iterated to a fixed point).
 
 Writes DIR/histories.csv (``t`` [s], tip twist per component [deg],
 ``theta12_deg``, ``theta23_deg`` (total hinge angles), tip dz per component
@@ -44,7 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="hinge drive: kinematic constraint (default) or hinge-spring offset")
     parser.add_argument("--perturb", nargs=2, default=None, metavar=("MODE", "AMPLITUDE"),
                         help="initial velocity along a linear mode (number or coordinate label)")
-    parser.add_argument("--static", action="store_true", help="start from the linear static aeroelastic equilibrium")
+    parser.add_argument("--static", action="store_true", help="start from the nonlinear static aeroelastic equilibrium")
     parser.add_argument("--alpha-deg", type=float, default=0.0, metavar="A", help="angle of attack [deg]")
     parser.add_argument("--gravity", action="store_true", help="add gravity (-z)")
     parser.add_argument("--geometry", choices=("auto", "linear", "exact"), default="auto",
