@@ -6,6 +6,14 @@ stderr and exit code 2; nothing prints a bare traceback for bad input.
 """
 from __future__ import annotations
 
+import os
+
+# The matrices here are small (tens to a few thousand states) and the studies parallelize over
+# processes; multi-threaded BLAS on 2 cores only oversubscribes them (measured: the 78-point map
+# 10x slower). Set before numpy is imported; an explicit OMP_NUM_THREADS etc. still wins.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 import argparse
 import importlib
 import pkgutil
