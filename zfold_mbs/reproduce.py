@@ -44,8 +44,86 @@ def stage_structure(card_path: Path, out_dir: Path, previous: dict) -> StageOutp
     return StageOutput(res, md)
 
 
+SHARPY_GOLAND = (166.0, 69.3)  # REFERENCE-VALUES Sec. 4: SHARPy linear UVLM, 16 x 16 per side, 10-chord wake
+
+
+def stage_goland(card_path: Path, out_dir: Path, previous: dict) -> StageOutput:
+    """Goland wing flutter (the classical benchmark), reduced and full-order wake, vs SHARPy."""
+    from zfold_mbs.coupled import coupled_model
+    from zfold_mbs.flutter_study import flutter_study
+
+    card = load_card(REPO_MODELS / "goland.toml")
+    cm = coupled_model(card)
+    rows, res = [], {}
+    for name, full in (("reduced", False), ("full_order", True)):
+        st = flutter_study(card, full_order=full, coupled=cm)
+        res[name] = {"flutter_speed_m_s": st.flutter_speed, "flutter_frequency_rad_s": st.flutter_frequency}
+        rows.append(f"| {name.replace('_', ' ')} ({cm.primitives(full).n_w} wake states) | "
+                    f"{st.flutter_speed:.2f} | {100 * (st.flutter_speed / SHARPY_GOLAND[0] - 1):+.2f} | "
+                    f"{st.flutter_frequency:.2f} | {100 * (st.flutter_frequency / SHARPY_GOLAND[1] - 1):+.2f} |")
+    md = ("`models/goland.toml` (REFERENCE-VALUES Sec. 4: 16 x 16 panels per side, mirrored, wake 10 chords "
+          "at panel-length spacing). SHARPy's linear UVLM gives 166 m/s and about 69.3 rad/s; strip theory "
+          "137 m/s.\n\n| model | V_f [m/s] | vs SHARPy [%] | omega_f [rad/s] | vs SHARPy [%] |\n|---|---|---|---|---|\n"
+          + "\n".join(rows))
+    return StageOutput(res, md)
+
+
+PAPER_VALLEY = {"vstar": 1.943, "f_L": 0.147218, "f_H": (0.295277, 0.293424), "hinge_share_max": 0.013,
+                "switches_deg": (6.25, 12.5, 13.125)}
+
+
+def stage_flutter_map(card_path: Path, out_dir: Path, previous: dict) -> StageOutput:
+    """The 78-point flutter map (Sec. IV A, Figs. 8, G1, G2) and the calibration targets (i)-(iii)."""
+    from zfold_mbs import io
+    from zfold_mbs.studies.flutter_map import MapGrid, flutter_map
+    from zfold_mbs.studies.map_figures import write_figures
+
+    card = load_card(card_path)
+    fmap = flutter_map(card, MapGrid.paper(), workers=2, progress=False)
+    sub = out_dir / "flutter_map"
+    doc = fmap.to_dict()
+    io.write_json(sub / "flutter_map.json", doc)
+    io.write_text(sub / "flutter_map.csv", fmap.to_csv())
+    figs = [f"flutter_map/{p.name}" for p in write_figures(fmap, sub, card.model.name)]
+    pts = fmap.points
+    finite = sum(p.flutter_speed_vstar is not None for p in pts)
+    sl = fmap.slice(-0.25)
+    seq = " ".join(f"{p.fold_deg:g}:{p.controlling_branch}" for p in sl)
+    sw = [s for s in fmap.switches if abs(s.offset + 0.25) < 1e-9]
+    valley = [p for p in sl if p.controlling_branch == "L" and p.fold_deg <= 30]
+    hinge = max((p.hinge_share for p in pts if p.hinge_share is not None), default=float("nan"))
+    lines = [f"- (i) finite flutter speed at **{finite} of {len(pts)}** map points (paper: 78 of 78).",
+             f"- (ii) controlling branch on the -0.25 slice: {seq}.",
+             "  Switches: " + (", ".join(f"{s.from_}->{s.to} at {s.fold_deg:.2f} deg" for s in sw) or "none")
+             + " (paper: H at 6.25, L at 12.5, H at 13.125 deg)."]
+    if valley:
+        v = valley[0]
+        lines.append(f"- (iii) valley point {v.fold_deg:g} deg: V_f* = {v.flutter_speed_vstar:.3f} (paper 1.943, "
+                     f"{100 * (v.flutter_speed_vstar / 1.943 - 1):+.1f} %), f_L = {v.flutter_frequency_ratio:.3f} "
+                     f"omega_0 (paper 0.147).")
+    hs = [p.flutter_frequency_ratio for p in sl if p.controlling_branch == "H" and p.fold_deg <= 20]
+    if hs:
+        lines.append(f"- H-controlled frequencies on the slice up to 20 deg: {min(hs):.3f}-{max(hs):.3f} omega_0 "
+                     "(paper 0.295, 0.293).")
+    lines.append(f"- largest hinge energy share of a controlling root over the map: {100 * hinge:.2f} % "
+                 "(paper <= 1.3 %).")
+    md = ("Baseline grid, reduced model (r_s = 9, r_w from the card), L/H continued by ancestor overlap "
+          "(docs/flutter-map.md). Data: `flutter_map/flutter_map.json`, `flutter_map/flutter_map.csv`.\n\n"
+          + "\n".join(lines) + "\n\n" + "\n".join(f"![{Path(f).stem}]({f})" for f in figs) + "\n")
+    return StageOutput(doc, md, tuple(figs))
+
+
 def stages() -> list[Stage]:
     """The stages of `zfold reproduce`, in order."""
+    from zfold_mbs.studies.branch_figures import stage_branches
+    from zfold_mbs.studies.verification_report import stage_verification
+
     return [
         Stage("structure", "Structure: natural frequencies (Sec. III A)", stage_structure),
+        Stage("goland", "Goland wing flutter vs SHARPy (REFERENCE-VALUES Sec. 4)", stage_goland),
+        Stage("flutter_map", "Flutter map and calibration targets (Sec. IV A, Figs. 8, G1, G2)", stage_flutter_map),
+        Stage("branches", "High-low-high sequence: root loci, V-g/V-f, shares, ancestors (Sec. IV B-C, Figs. 9-12)",
+              stage_branches),
+        Stage("verification", "Spatial and reduced-order verification (Sec. III, Table 3, Figs. 3-7)",
+              stage_verification),
     ]
