@@ -80,7 +80,7 @@ def write_animation(snapshots: list, path: str | os.PathLike, max_frames: int = 
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".gif", dir=path.parent)
     os.close(fd)
     try:
-        with writer.saving(fig, tmp, dpi=70):
+        with writer.saving(fig, tmp, dpi=60):
             for f in frames:
                 ax.cla()
                 for c in f["surfaces"]:

@@ -52,7 +52,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="aerodynamic geometry update (auto: exact when folding)")
     parser.add_argument("--dt", type=float, default=None, help="aerodynamic time step [s] (default wake_spacing*chord/U)")
     parser.add_argument("--substeps", type=int, default=1, help="structural steps per aerodynamic step")
-    parser.add_argument("--frames", type=int, default=50, help="animation frames (default 50; 0: no animation)")
+    parser.add_argument("--frames", type=int, default=30, help="animation frames (default 30; 0: no animation)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
