@@ -7,7 +7,8 @@ surface (:func:`aero.lattice.lattice_from_stations`) and gives the surface
 velocity ``V`` at the control points and force points; then
 
 1. **Wake transport** (prescribed wake): every wake vertex moves by
-   ``U_inf dt`` and the current trailing-edge ring row becomes vertex row 0
+   ``U_inf dt`` and the current wake start (the trailing-edge ring row, or
+   ``TE + |U| dt / 4``, see *Wake placement*) becomes vertex row 0
    (:mod:`aero.wake`). The row spacing is therefore ``dx_w = |U_inf| dt``;
    the linear model's row spacing ``dx_w`` corresponds to ``dt = dx_w / U``.
    A free wake (``free_wake=True``) adds ``u_ind dt`` at every vertex
@@ -29,16 +30,36 @@ velocity ``V`` at the control points and force points; then
      shift by one ring per step, exactly, where Eq. (73) transports them to
      first order; the two differ by ``O((omega dt)^2)`` per row.
 
-   Both are first-order accurate in ``dt``, but not equally: the newest
-   shed vortex sits on the last ring segment, a quarter panel behind the
-   trailing edge, i.e. ``dc/4`` (lagged) or ``dc/4 + dx`` (implicit) behind
-   the trailing edge for vorticity shed over the last row's time. With rows
-   of one panel length the lagged scheme is Katz & Plotkin's recommended
-   0.25 ``U dt``; the implicit one puts it 1.25 rows back. Measured at the
-   mid-span of an AR 40 wing, 8 chordwise panels, ``dx = dc``: heave lift at
-   k = 0.5 is within 2.0 % / 1.3 deg of Theodorsen with ``"lagged"`` and
-   +27 % / +12 deg with ``"implicit"`` (k = 0.1: 0.1 % / 0.6 deg against
-   3 % / 5 deg). Use ``"lagged"`` unless the linear model is to be matched.
+   Both are first-order accurate in ``dt``, but not equally: with the wake
+   starting at the last ring vertex row (``wake_start="ring"``) the newest
+   shed vortex sits a quarter panel behind the trailing edge, i.e. ``dc/4``
+   (lagged) or ``dc/4 + dx`` (implicit) behind the trailing edge for
+   vorticity shed over the last row's time. With rows of one panel length
+   the lagged scheme is Katz & Plotkin's recommended 0.25 ``U dt``; the
+   implicit one puts it 1.25 rows back. Measured at the mid-span of an AR 40
+   wing, 8 chordwise panels, ``dx = dc``: heave lift at k = 0.5 is within
+   2.0 % / 1.3 deg of Theodorsen with ``"lagged"`` and +27 % / +12 deg with
+   ``"implicit"`` (k = 0.1: 0.1 % / 0.6 deg against 3 % / 5 deg). Use
+   ``"lagged"`` (with its default quarter-row wake, below).
+
+   **Wake placement** (``wake_start``). For ``dx != dc`` the ring-row start
+   puts the newest vortex ``dc/4`` instead of ``dx/4`` behind the trailing
+   edge. ``"quarter_row"`` (the default with ``"lagged"``) places it as
+   :mod:`aero.linear` does for any ``dx/dc``: the transported wake starts
+   at ``TE + (|U| dt / 4) e_U`` (trailing-edge corners, freestream
+   direction ``e_U``) and a shed row, one ring per strip from the last ring
+   vertex row to there (``(dx - dc)/4`` long, reversed for ``dx < dc``),
+   carries the *current* trailing-edge circulation, so its influence joins
+   the bound matrix (``K_Gamma = K1 + K2 E_TE`` of :mod:`aero.linear`);
+   ring row ``m`` behind it carries ``Gamma_TE(t_{n-1-m})``. For ``dx = dc``
+   on a flat wing along ``U_inf`` it is the ring-row start exactly (the
+   shed row has zero length). Measured with rows of 0.3 c and 6 panels (the
+   baseline grid's ratio), mirrored AR 40 wing, heave lift at mid-span
+   against Theodorsen: k = 0.2 -0.3 % / +0.7 deg (ring-row start: -5.1 % /
+   -3.1 deg), k = 0.5 +1.7 % / +2.6 deg (-10 % / -0.7 deg); the gap to
+   :mod:`aero.linear` on an AR 20 wing at k = 0.1 is 0.7 % (4.9 %).
+   ``"quarter_row"`` is not offered with ``"implicit"``, whose newest ring
+   row already carries the current circulation.
 3. **Pressure** (Eq. 15) from the unsteady Bernoulli equation with the
    circulation-rate and tangential-transport terms (Katz & Plotkin
    Eq. 13.168 in this lattice's orientation, where
@@ -149,6 +170,16 @@ class UnsteadySettings:
     free_wake : bool
         Convect wake vertices with ``U_inf + u_ind`` (needs ``rigid=False``
         and ``wake_influence="exact"``).
+    wake_start : {"ring", "quarter_row"} or None
+        Where the shed wake starts (module docstring, *Wake placement*):
+        ``"ring"`` at the last ring vertex row (``dc/4`` behind the trailing
+        edge); ``"quarter_row"`` (``kutta="lagged"`` only) a quarter row,
+        ``|U| dt / 4``, behind the trailing-edge corners along ``U_inf``, with
+        a shed row carrying the current trailing-edge circulation across the
+        gap, the discrete counterpart of :mod:`aero.linear` for any
+        ``dx / dc``. Identical to ``"ring"`` for ``|U| dt = dc`` on a flat
+        surface aligned with ``U_inf``. None (default): ``"quarter_row"``
+        with ``kutta="lagged"``, else ``"ring"`` (:attr:`wake_placement`).
     """
 
     freestream: tuple
@@ -164,6 +195,7 @@ class UnsteadySettings:
     rate_weighting: Literal["lumped", "ring"] = "lumped"
     pressure_wake_velocity: bool = False
     free_wake: bool = False
+    wake_start: Literal["ring", "quarter_row"] | None = None
 
     def __post_init__(self):
         u = np.asarray(self.freestream, dtype=float)
@@ -179,13 +211,23 @@ class UnsteadySettings:
             if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 1:
                 raise AeroInputError(f"{key} must be an integer >= 1, got {val!r}")
         for key, allowed in (("kutta", ("lagged", "implicit")), ("wake_influence", ("exact", "frozen")),
-                             ("rate", ("bdf2", "bdf1")), ("rate_weighting", ("lumped", "ring"))):
+                             ("rate", ("bdf2", "bdf1")), ("rate_weighting", ("lumped", "ring")),
+                             ("wake_start", (None, "ring", "quarter_row"))):
             if getattr(self, key) not in allowed:
                 raise AeroInputError(f"{key} must be one of {allowed}, got {getattr(self, key)!r}")
         if not (np.isfinite(self.refactor_tolerance) and self.refactor_tolerance >= 0.0):
             raise AeroInputError(f"refactor_tolerance must be >= 0, got {self.refactor_tolerance!r}")
         if self.free_wake and (self.rigid or self.wake_influence != "exact"):
             raise AeroInputError("free_wake needs rigid=False and wake_influence='exact'")
+        if self.wake_start == "quarter_row" and self.kutta != "lagged":
+            raise AeroInputError(f"wake_start='quarter_row' needs kutta='lagged', got kutta={self.kutta!r}")
+
+    @property
+    def wake_placement(self) -> str:
+        """Resolved ``wake_start``: ``"quarter_row"`` or ``"ring"``."""
+        if self.wake_start is not None:
+            return self.wake_start
+        return "quarter_row" if self.kutta == "lagged" else "ring"
 
     @property
     def row_length(self) -> float:
@@ -303,11 +345,30 @@ class UnsteadyUVLM:
         self.n_factorizations = 0
         self._h_min = min(min(np.min(np.linalg.norm(np.diff(c, axis=a), axis=-1)) for a in (0, 1))
                           for c in lattice.corners)
+        self._dir = self._u / np.linalg.norm(self._u)
+        self._quarter = settings.wake_placement == "quarter_row"
+        self._shed_wash = None
         if settings.rigid or settings.wake_influence == "frozen":
-            d = self._u / np.linalg.norm(self._u)
-            grids = wake_grids(lattice, settings.wake_rows, settings.row_length, direction=d)
+            if self._quarter:
+                steps = (np.arange(settings.wake_rows + 1) * settings.row_length)[:, None, None] * self._dir
+                grids = tuple(start[None] + steps for start in self._wake_starts(lattice))
+            else:
+                grids = wake_grids(lattice, settings.wake_rows, settings.row_length, direction=self._dir)
             self._slots = wake_influence(lattice, grids)  # (P, wake_rows, S)
             self._slots2d = self._slots.reshape(lattice.n_panels, -1)
+        if settings.rigid and self._quarter:
+            self._shed_wash = wake_influence(lattice, self._shed_grids(lattice))[:, 0]
+
+    def _wake_starts(self, lat: Lattice) -> list:
+        """Per surface, the (nv+1, 3) vertex row where the transported wake starts."""
+        if not self._quarter:
+            return [lat.trailing_edge_vertices(s) for s in range(lat.n_surfaces)]
+        return [lat.corners[s][-1] + 0.25 * self.settings.row_length * self._dir for s in range(lat.n_surfaces)]
+
+    def _shed_grids(self, lat: Lattice) -> tuple:
+        """``"quarter_row"``: (2, nv+1, 3) shed-row grids, last ring vertex row to the wake start."""
+        return tuple(np.stack([lat.trailing_edge_vertices(s), start])
+                     for s, start in enumerate(self._wake_starts(lat)))
 
     @property
     def time(self) -> float:
@@ -321,7 +382,12 @@ class UnsteadyUVLM:
 
     def wake_snapshot(self) -> WakeSnapshot:
         """Copy of the present wake (real side), for animation."""
-        return self.wake.snapshot(self._wake_gamma)
+        snap = self.wake.snapshot(self._wake_gamma)
+        if not self._quarter:
+            return snap
+        grids = tuple(np.concatenate([g[:1], w]) for g, w in zip(self._shed_grids(self._lattice), snap.grids))
+        gamma = np.vstack([self.gamma[self._te][None], snap.gamma])
+        return WakeSnapshot(grids=grids, gamma=gamma)
 
     def induced_velocity(self, points: np.ndarray) -> np.ndarray:
         """Velocity [m/s] induced by the bound rings and the wake at ``points`` (N, 3).
@@ -342,9 +408,14 @@ class UnsteadyUVLM:
 
     def _wake_velocity(self, points: np.ndarray) -> np.ndarray:
         vel = np.zeros((len(points), 3))
+        so = self._lattice.strip_offsets
+        if self._quarter:
+            g_te = self.gamma[self._te]
+            for s, g in enumerate(self._shed_grids(self._lattice)):
+                vel += np.einsum("nijk,ij->nk", _velocity_influence(points, g, self._lattice.mirror),
+                                 g_te[None, so[s]:so[s + 1]])
         if self.wake.n_rows == 0:
             return vel
-        so = self._lattice.strip_offsets
         for s, g in enumerate(self.wake.grids()):
             vel += np.einsum("nijk,ij->nk", _velocity_influence(points, g, self._lattice.mirror),
                              self._wake_gamma[:, so[s]:so[s + 1]])
@@ -400,6 +471,12 @@ class UnsteadyUVLM:
         if implicit_row:
             w0 = w_near[:, 0] if near > 0 else self._slots[:, 0]
         return w0, wash
+
+    def _shed_influence(self, lat: Lattice) -> np.ndarray:
+        """``"quarter_row"``: (P, S) normal wash of the shed row, unit circulation per strip."""
+        if self._shed_wash is not None:
+            return self._shed_wash
+        return wake_influence(lat, self._shed_grids(lat))[:, 0]
 
     def _factor(self, lat: Lattice, w0: np.ndarray | None):
         st = self.settings
@@ -465,7 +542,7 @@ class UnsteadyUVLM:
             disp = st.dt * (self._u + self.induced_velocity(verts))
         else:
             disp = st.dt * self._u
-        self.wake.advance([lat.trailing_edge_vertices(s) for s in range(lat.n_surfaces)], disp)
+        self.wake.advance(self._wake_starts(lat), disp)
         self._lattice = lat
         n_rows = self.wake.n_rows
         implicit_row = st.kutta == "implicit" and n_rows >= 1
@@ -476,6 +553,8 @@ class UnsteadyUVLM:
         ring_gamma = np.zeros((n_rows, lat.n_strips))
         ring_gamma[1 if implicit_row else 0:] = known
         w0, wash = self._wake_wash(lat, n_rows, ring_gamma, implicit_row)
+        if self._quarter:  # the shed row carries the current Gamma_TE: it joins the matrix
+            w0 = self._shed_influence(lat)
         if inflow_normal is None:
             b = -np.einsum("pk,pk->p", lat.normals, self._u - v_cp)
         else:

@@ -1,10 +1,13 @@
 """Shed-wake storage and convection for the time-marching UVLM (Eq. 14b, 73).
 
-Each surface sheds a sheet of vortex rings from the last row of its ring
-vertices (a quarter panel behind the trailing edge). The sheet is stored as
-a vertex grid ``(rows+1, nv+1, 3)`` per surface, newest row first: vertex row
-0 is always the current trailing-edge ring row, vertex row ``m`` is the
-trailing-edge row of ``m`` steps ago convected ``m`` times. Ring ``(m, j)``
+Each surface sheds a sheet of vortex rings from a wake-start vertex row
+given by the solver: the last row of its ring vertices (a quarter panel
+behind the trailing edge) or a quarter wake row behind the trailing edge
+(:mod:`aero.unsteady`, *Wake placement*; the shed row bridging the gap is
+the solver's). The sheet is stored as a vertex grid ``(rows+1, nv+1, 3)``
+per surface, newest row first: vertex row 0 is always the current wake
+start, vertex row ``m`` is the wake start of ``m`` steps ago convected
+``m`` times. Ring ``(m, j)``
 lies between vertex rows ``m`` and ``m+1`` and uses the lattice traversal
 rule (:mod:`aero.lattice`), so a wake ring carrying the trailing-edge ring's
 circulation cancels the shared trailing segment exactly.
@@ -95,7 +98,7 @@ class WakeSheet:
         Parameters
         ----------
         trailing_edges : sequence of (nv+1, 3) arrays [m]
-            Current last ring-vertex row of every surface.
+            Current wake-start vertex row of every surface.
         displacement : (3,) array or (n, 3) array [m]
             Displacement of every present vertex over the step, either
             uniform (prescribed wake, ``U_inf dt``) or per vertex in the order

@@ -10,10 +10,12 @@ strips at 0.53 c give the same section lift to 1e-4); the mid-span section
 of the full wing is the root strip of the half wing. U =
 20 m/s, rho = 1.225 kg/m^3 (dimensional on purpose: a missing speed or
 density factor shows). Wake rows are U dt long and, for the lagged Kutta
-scheme, dt is chosen so that U dt equals the chordwise panel length (the
-last ring's trailing segment then sits a quarter row behind the trailing
-edge, Katz & Plotkin's recommended 0.2-0.3 U dt; shorter rows with the same
-panels are *less* accurate for the same reason).
+scheme, dt is mostly chosen so that U dt equals the chordwise panel length
+(the last ring's trailing segment then sits a quarter row behind the
+trailing edge, Katz & Plotkin's recommended 0.2-0.3 U dt, and both wake
+placements coincide); rows of 0.3 c on 6 panels (the baseline grid's ratio)
+check the quarter-row wake, which keeps the newest vortex at U dt / 4 for any
+row length.
 """
 from dataclasses import replace
 
@@ -251,6 +253,81 @@ def test_linear_model_difference_is_transport_discretization():
     assert diffs[1] < 0.75 * diffs[0]
 
 
+def _linear_case_long_rows(wake_start, nc=6, spacing=0.3, wake_chords=15.0):
+    # the baseline Z-fold grid's ratio: rows dx = 0.3 c, panels dc = c/6 (dx = 1.8 dc)
+    lat = build_lattice([Surface(stretched_chart(10.0 * CHORD, growth=0.0), nc, 8)], mirror=True)
+    dx = spacing * CHORD
+    rows = int(round(wake_chords / spacing))
+    lin = build_linear(lat, WakeSettings(rows, dx), density=RHO, rate_weighting="lumped")
+    st = UnsteadySettings(freestream=(SPEED, 0.0, 0.0), dt=dx / SPEED, rho=RHO, wake_rows=rows, rigid=True,
+                          kutta="lagged", rate_weighting="lumped", wake_start=wake_start)
+    return lat, lin, st
+
+
+@pytest.mark.parametrize("k", [0.05, 0.1])
+def test_linear_model_equals_time_marching_with_rows_longer_than_panels(k):
+    # dx = 0.3 c, dc = c/6: the quarter-row wake (default of the lagged scheme) is the discrete
+    # counterpart of aero.linear for any dx/dc (shed row from the last ring vertex row to
+    # TE + dx/4 with the current Gamma_TE, transported rows from there), so the gap is again
+    # only Eq. (73)'s first-order transport against the exact shift and BDF2, O((omega dt)^2)
+    # per row with omega dt = 0.06 and 0.12 here. Measured total-force gap 0.22 % and 0.69 %
+    # (largest panel 0.18 %, 0.56 %); asked for: 1 %. The former placement (wake from the
+    # last ring vertex row, newest vorticity dc/4 instead of dx/4 behind the TE) is 2.6 %
+    # and 4.9 % off: asserted > 2 % so that the test sees the placement, not only the scheme.
+    omega = k * SPEED / B
+    gaps = {}
+    for start in ("quarter_row", "ring"):
+        lat, lin, st = _linear_case_long_rows(start)
+        u_hat = np.full(lat.n_panels, 0.05 + 0.0j)
+        f_lin = lin.frequency_response([omega], SPEED)[0] @ u_hat
+        f_tm = _marched_response(lat, st, u_hat, omega)
+        gaps[start] = abs(f_tm.sum() / f_lin.sum() - 1.0)
+        if start == "quarter_row":
+            assert np.max(np.abs(f_tm - f_lin)) < 0.01 * np.max(np.abs(f_lin))
+    assert gaps["quarter_row"] < 0.01
+    assert gaps["ring"] > 0.02
+
+
+def test_quarter_row_wake_equals_ring_wake_for_rows_of_one_panel():
+    # dx = dc on a flat wing along U_inf: the shed row has zero length (its rings' leading and
+    # trailing segments coincide and cancel) and the transported rows start at the last ring
+    # vertex row, so both placements give the same lattice problem: loads equal to round-off.
+    lat, _, st = _linear_case(4, wake_chords=3.0)
+    u_n = np.random.default_rng(5).normal(size=lat.n_panels)
+    a = UnsteadyUVLM(replace(st, wake_start="ring"), lat)
+    b = UnsteadyUVLM(replace(st, wake_start="quarter_row"), lat)
+    for i in range(30):
+        ra, rb = a.step(inflow_normal=u_n * np.sin(0.3 * i)), b.step(inflow_normal=u_n * np.sin(0.3 * i))
+    assert np.max(np.abs(ra.delta_p - rb.delta_p)) < 1e-12 * np.max(np.abs(ra.delta_p))
+
+
+@pytest.mark.parametrize("k", [0.1, 0.2])
+def test_heave_lift_with_rows_longer_than_panels_matches_theodorsen(k):
+    # Rigid small-disturbance heave, 6 panels, rows 0.3 c (the baseline grid's ratio), wake
+    # 20 c, default lagged scheme with the quarter-row wake: measured -0.4 % / +0.2 deg
+    # (k = 0.1) and -0.3 % / +0.7 deg (k = 0.2), like aero.linear on that grid (-1.2 % /
+    # +1.6 deg at k = 0.2). Tolerance 2 % / 2 deg: the O(k dx / b) shedding error at
+    # k dx / b = 0.12 (the former ring-row start gives -2.3 % / -2.3 deg and -5.1 % / -3.1 deg).
+    lat, _ = wing(6)
+    dx = 0.3 * CHORD
+    dt = dx / SPEED
+    omega = k * SPEED / B
+    period = 2.0 * np.pi / omega
+    rows = int(round(20.0 / 0.3))
+    n = int(np.ceil((rows * dt + 2.0 * period) / dt))
+    sol = UnsteadyUVLM(UnsteadySettings(freestream=(SPEED, 0.0, 0.0), dt=dt, rho=RHO, wake_rows=rows, rigid=True),
+                       lat)
+    amp = 0.01
+    t = np.arange(n) * dt
+    lift = np.array([strip_loads(lat, sol.step(velocities=np.tile(
+        [0.0, 0.0, amp * B * omega * np.cos(omega * ti)], (lat.n_panels, 1))).panel_forces)[0, 2] for ti in t])
+    got = harmonic_fit(t, lift, omega, 1, period)
+    ref, _ = theodorsen_section_loads(k, speed=SPEED, semichord=B, rho=RHO, pitch_axis=-0.5, heave=-1j * amp * B)
+    ref = complex(ref)
+    assert abs(abs(got) / abs(ref) - 1.0) < 0.02
+    assert abs(np.degrees(np.angle(got / ref))) < 2.0
+
+
 @pytest.mark.parametrize("kutta, weighting", [("lagged", "lumped"), ("implicit", "ring")])
 @pytest.mark.parametrize("k", [0.1, 1.0])
 def test_marching_equals_its_exact_discrete_frequency_response(k, kutta, weighting):
@@ -309,12 +386,14 @@ def test_constant_inflow_converges_to_linear_static_gain(kutta):
 
 def test_steady_state_equals_steady_solve_with_same_wake():
     # A rigid wing started at alpha relaxes to the steady lattice solution with the same
-    # closed wake (rows along the freestream): circulation and normal force to 1e-9.
+    # closed wake (rows along the freestream from the last ring vertex row, hence
+    # wake_start="ring": the quarter-row wake kinks by alpha at TE + dx/4, which the steady
+    # solve cannot represent): circulation and normal force to 1e-9.
     alpha = np.deg2rad(3.0)
     lat, _ = wing(4, ns=8, aspect_ratio=8.0, growth=0.0)
     dt = CHORD / 4 / SPEED
     u_inf = SPEED * np.array([np.cos(alpha), 0.0, np.sin(alpha)])
-    st = UnsteadySettings(freestream=tuple(u_inf), dt=dt, rho=RHO, wake_rows=12, rigid=True)
+    st = UnsteadySettings(freestream=tuple(u_inf), dt=dt, rho=RHO, wake_rows=12, rigid=True, wake_start="ring")
     sol = UnsteadyUVLM(st, lat)
     for _ in range(600):
         res = sol.step()
@@ -421,6 +500,8 @@ def test_mirror_equals_full_span_lattice():
     ({"rho": 0.0}, "rho"),
     ({"kutta": "both"}, "kutta"),
     ({"free_wake": True, "rigid": True}, "free_wake"),
+    ({"wake_start": "te"}, "wake_start"),
+    ({"wake_start": "quarter_row", "kutta": "implicit"}, "wake_start"),
 ])
 def test_bad_settings_raise(kw, match):
     base = dict(freestream=(SPEED, 0.0, 0.0), dt=1e-3, rho=RHO, wake_rows=4)
