@@ -77,14 +77,17 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 
-from zfold_mbs.card import Card, Component
+from zfold_mbs.card import STRUCTURAL_BASES, Card, Component
 from zfold_mbs.errors import InputError
 from zfold_mbs.linearize import FullOrderSystem, linearize, set_tangent_state
 from zfold_mbs.structure import ReferenceGeometry, Structure, build_structure
 
-__all__ = ["FAMILIES", "StructuralModel", "component_modes", "structural_model"]
+__all__ = ["BASES", "FAMILIES", "FULL_FAMILIES", "StructuralModel", "component_modes", "component_modes_all",
+           "structural_model"]
 
 FAMILIES = ("IP", "B", "T")
+FULL_FAMILIES = ("IP", "B", "T", "A")
+BASES = STRUCTURAL_BASES  # "family" (Eq. 23, 27) or "full" (every structural degree of freedom)
 
 
 # ----------------------------------------------------------------------------
@@ -125,26 +128,22 @@ def _chain_card(components: tuple[Component, ...], n_elements: int) -> Card:
     )
 
 
-@functools.lru_cache(maxsize=32)
-def component_modes(
-    components: tuple[Component, ...], n_elements: int, per_family: int, loaded: bool = True
-) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Component-local vectors of ``components[0]``, clamped at its root, in its own frame.
+# primary coordinate of each family (scaling and sign): u_x, u_z, twist, u_y
+_PRIMARY = {"IP": 0, "B": 2, "T": 3, "axial": 1}
 
-    With ``loaded`` (the default) the outboard components ``components[1:]`` are
-    attached to its tip as one rigid body in the straight (fold 0) arrangement:
-    they add their inertia to the tip but are not strained, so the vectors
-    still strain only ``components[0]``. Without it the component is clamped-free
-    (zero tip moment and shear), which misses the curvature the outboard
-    inertia imposes at the joint (measured: +12 % on the first bending
-    frequency of the straight baseline wing; tests/zfold_mbs/test_basis.py).
+
+@functools.lru_cache(maxsize=32)
+def _component_eigenvectors(
+    components: tuple[Component, ...], n_elements: int, loaded: bool
+) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """Every eigenvector of ``components[0]`` clamped at its root (``component_modes``),
+    ascending, with its dominant strain-energy family and the scaling of the module docstring.
 
     Returns
     -------
-    vectors : dict family -> (per_family, n_elements + 1, 6) station values
-        [u_x, u_y, u_z] in the component frame [m] and node-local rotations [rad]
-        (node axes: beam, forward, normal), scaled as in the module docstring.
-    frequencies : dict family -> (per_family,) frequencies of these vectors [Hz]
+    families : (6 n_elements,) family of each vector: 'IP', 'B', 'T' or 'axial'
+    vectors : (6 n_elements, n_elements + 1, 6) station values (component frame, node-local)
+    frequencies : (6 n_elements,) [Hz]
     """
     chain = components if loaded else components[:1]
     st = build_structure(_chain_card(chain, n_elements), flavour="lie")
@@ -168,20 +167,52 @@ def component_modes(
         T[j + 3 : j + 6, jt + 3 : jt + 6] = F_p.T @ F_tip
     M, K = T.T @ fo.M @ T, T.T @ fo.K @ T
     lam, Y = sla.eigh(0.5 * (K + K.T), 0.5 * (M + M.T))
-    vectors = {f: [] for f in FAMILIES}
-    freqs = {f: [] for f in FAMILIES}
-    primary = {"IP": 0, "B": 2, "T": 3}
+    families, vectors = [], []
     for j in range(Y.shape[1]):
         shares = _family_shares(Y[:, j], K)
         fam = max(shares, key=shares.get)
-        if fam == "axial" or len(vectors[fam]) >= per_family:
-            continue
         v = np.zeros((own.size, 6))
         v[1:] = Y[:, j].reshape(-1, 6)
-        p = v[:, primary[fam]]
+        p = v[:, _PRIMARY[fam]]
         ref = p[-1] if abs(p[-1]) > 1e-6 * np.abs(p).max() else p[np.argmax(np.abs(p))]
-        vectors[fam].append(v / (np.abs(p).max() * np.sign(ref)))
-        freqs[fam].append(np.sqrt(max(lam[j], 0.0)) / (2 * np.pi))
+        families.append(fam)
+        vectors.append(v / (np.abs(p).max() * np.sign(ref)))
+    vectors = np.array(vectors)
+    freqs = np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi)
+    for a in (vectors, freqs):
+        a.flags.writeable = False
+    return tuple(families), vectors, freqs
+
+
+@functools.lru_cache(maxsize=32)
+def component_modes(
+    components: tuple[Component, ...], n_elements: int, per_family: int, loaded: bool = True
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Component-local vectors of ``components[0]``, clamped at its root, in its own frame.
+
+    With ``loaded`` (the default) the outboard components ``components[1:]`` are
+    attached to its tip as one rigid body in the straight (fold 0) arrangement:
+    they add their inertia to the tip but are not strained, so the vectors
+    still strain only ``components[0]``. Without it the component is clamped-free
+    (zero tip moment and shear), which misses the curvature the outboard
+    inertia imposes at the joint (measured: +12 % on the first bending
+    frequency of the straight baseline wing; tests/zfold_mbs/test_basis.py).
+
+    Returns
+    -------
+    vectors : dict family -> (per_family, n_elements + 1, 6) station values
+        [u_x, u_y, u_z] in the component frame [m] and node-local rotations [rad]
+        (node axes: beam, forward, normal), scaled as in the module docstring.
+    frequencies : dict family -> (per_family,) frequencies of these vectors [Hz]
+    """
+    families, vecs, fr = _component_eigenvectors(components, n_elements, loaded)
+    vectors = {f: [] for f in FAMILIES}
+    freqs = {f: [] for f in FAMILIES}
+    for fam, v, f in zip(families, vecs, fr):
+        if fam == "axial" or len(vectors[fam]) >= per_family:
+            continue
+        vectors[fam].append(v)
+        freqs[fam].append(f)
         if all(len(vectors[f]) == per_family for f in FAMILIES):
             break
     for f in FAMILIES:
@@ -192,6 +223,47 @@ def component_modes(
     for a in (*out_v.values(), *out_f.values()):
         a.flags.writeable = False
     return out_v, out_f
+
+
+def component_modes_all(
+    components: tuple[Component, ...], n_elements: int, loaded: bool = True
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Every clamped-component vector of ``components[0]`` (the full basis), grouped by family.
+
+    As ``component_modes`` with all 6 ``n_elements`` eigenvectors: families
+    ``FULL_FAMILIES`` = (IP, B, T, A), A the axial/extensional rest (dominant
+    u_y strain energy). The first p of IP, B, T are exactly the vectors of
+    ``component_modes(..., per_family=p)``.
+
+    Returns
+    -------
+    vectors : dict family -> (n_family, n_elements + 1, 6), ascending frequency
+    frequencies : dict family -> (n_family,) [Hz]
+    """
+    families, vecs, fr = _component_eigenvectors(components, n_elements, loaded)
+    fam = np.array(["A" if f == "axial" else f for f in families])
+    return ({f: vecs[fam == f] for f in FULL_FAMILIES}, {f: fr[fam == f] for f in FULL_FAMILIES})
+
+
+def _flexibility_eigh(K: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenpairs of K x = lam M x (ascending, X^T M X = I) from the flexibility form
+    M x = mu K x, mu = 1 / lam, on the stiffness-diagonal-scaled pencil.
+
+    For the full basis lam spans ~13 decades (effectively rigid EA, GA); the
+    stiffness form loses ~eps lam_max absolutely (measured 1e-4 relative on the
+    first mode of the baseline card), the flexibility form eps mu_max, i.e. the
+    low modes keep their relative accuracy and the stiff ones lose theirs.
+    K must be positive definite (the clamped chain is)."""
+    d = 1.0 / np.sqrt(np.diag(K))
+    Ks, Ms = d[:, None] * K * d, d[:, None] * M * d
+    mu, Y = sla.eigh(0.5 * (Ms + Ms.T), 0.5 * (Ks + Ks.T))  # Y^T Ks Y = I, Y^T Ms Y = diag(mu)
+    mu, Y = mu[::-1], Y[:, ::-1]
+    X = d[:, None] * Y / np.sqrt(mu)
+    # the stiff vectors are M-orthogonal only to ~eps mu_max / mu: restore X^T M X = I by
+    # Gram-Schmidt in ascending order (a triangular factor), which leaves the low modes as they are
+    L = np.linalg.cholesky(X.T @ M @ X)
+    X = sla.solve_triangular(L, X.T, lower=True).T
+    return 1.0 / mu, X
 
 
 def _hat(v: np.ndarray) -> np.ndarray:
@@ -275,7 +347,7 @@ class StructuralModel:
 
 
 def structural_model(
-    card: Card, n_elements: int | None = None, beta: float = 1.0, loaded: bool = True
+    card: Card, n_elements: int | None = None, beta: float = 1.0, loaded: bool = True, basis: str | None = None
 ) -> StructuralModel:
     """Build the Exudyn model of ``card``, linearize it and project onto the basis of Eq. (23, 27).
 
@@ -290,7 +362,16 @@ def structural_model(
     loaded : bool
         Component-local vectors with the outboard inertia attached rigidly to the
         component tip (default) or clamped-free (see ``component_modes``).
+    basis : "family" or "full", optional
+        Default ``card.reduction.structural_basis``. "family": the paper's basis
+        (Eq. 23, 27; ``vectors_per_family``, ``structural_order``). "full": every
+        clamped-component vector of every component plus the hinge coordinates,
+        which spans the whole constraint nullspace (module docstring, "Full basis");
+        ``vectors_per_family`` and ``structural_order`` are not used.
     """
+    basis = card.reduction.structural_basis if basis is None else basis
+    if basis not in BASES:
+        raise InputError(f"basis: must be one of {', '.join(BASES)}, got {basis!r}")
     ne = card.grid.beam_elements if n_elements is None else int(n_elements)
     st = build_structure(card, flavour="lie", beta=beta, n_elements=ne)
     fo = linearize(st)
@@ -302,13 +383,16 @@ def structural_model(
     # station-wise global (u, theta) of each basis vector: (n_vec, n_st, 6)
     cols, labels, owner = [], [], []
     for k, comp in enumerate(card.components):
-        vecs, _ = component_modes(tuple(card.components[k:]), ne, p, loaded)
+        if basis == "full":
+            vecs, _ = component_modes_all(tuple(card.components[k:]), ne, loaded)
+        else:
+            vecs, _ = component_modes(tuple(card.components[k:]), ne, p, loaded)
         own = geo.stations(k)
         Rk = geo.R0[own[0]]
         tip = own[-1]
         outboard = np.flatnonzero(geo.component > k)
-        for fam in FAMILIES:
-            for j in range(p):
+        for fam in vecs:
+            for j in range(len(vecs[fam])):
                 v = vecs[fam][j]
                 g = np.zeros((n_st, 6))
                 g[own, :3] = v[:, :3] @ Rk.T
@@ -317,10 +401,11 @@ def structural_model(
                 g[outboard, :3] = u_tip + np.cross(th_tip, geo.r0[outboard] - geo.r0[tip])
                 g[outboard, 3:] = th_tip
                 cols.append(g)
-                labels.append(f"{fam}{k + 1}" if p == 1 else f"{fam}{k + 1}.{j + 1}")
+                labels.append(f"{fam}{k + 1}" if p == 1 and basis == "family" else f"{fam}{k + 1}.{j + 1}")
                 owner.append(f"B{k + 1}")
-    r_s = card.structural_order
-    cols, labels, owner = cols[:r_s], labels[:r_s], owner[:r_s]
+    if basis == "family":
+        r_s = card.structural_order
+        cols, labels, owner = cols[:r_s], labels[:r_s], owner[:r_s]
     axis = np.array([1.0, 0.0, 0.0])  # every hinge axis is e_x (folds rotate about x)
     for h in range(len(card.hinges)):
         g = np.zeros((n_st, 6))
@@ -340,13 +425,21 @@ def structural_model(
         j = st.ode2_index[i]
         Phi[j : j + 3] = G[:, i, :3].T
         Phi[j + 3 : j + 6] = frames[i].T @ G[:, i, 3:].T
+    if basis == "full":
+        # equal strain energy per component (module docstring, "Full basis")
+        k_diag = np.einsum("ij,ij->j", Phi, fo.K @ Phi)
+        scale = np.ones(len(labels))
+        for k in range(card.n_components):
+            ix = [i for i, b in enumerate(owner) if b == f"B{k + 1}"]
+            scale[ix] = np.sqrt(k_diag[ix].min() / k_diag[ix])
+        G, Phi = G * scale[:, None, None], Phi * scale
     du_dq = np.transpose(G[:, :, :3], (1, 2, 0)).copy()
     dtheta_dq = np.transpose(G[:, :, 3:], (1, 2, 0)).copy()
 
     M_s = Phi.T @ fo.M @ Phi
     K_s = Phi.T @ fo.K @ Phi
     M_s, K_s = 0.5 * (M_s + M_s.T), 0.5 * (K_s + K_s.T)
-    lam, X = sla.eigh(K_s, M_s)  # X^T M_s X = I
+    lam, X = sla.eigh(K_s, M_s) if basis == "family" else _flexibility_eigh(K_s, M_s)  # X^T M_s X = I
     omega = np.sqrt(np.clip(lam, 0.0, None))
     zeta = card.damping.modal_ratio
     C_s = M_s @ X @ np.diag(2.0 * zeta * omega) @ X.T @ M_s

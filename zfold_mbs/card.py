@@ -45,6 +45,7 @@ __all__ = [
 ]
 
 _REQUIRED = object()  # sentinel: key has no default
+STRUCTURAL_BASES = ("family", "full")  # [reduction] structural_basis (zfold_mbs.basis)
 
 
 # ----------------------------------------------------------------------------
@@ -157,15 +158,18 @@ class Grid:
 
 @dataclass(frozen=True)
 class Reduction:
-    """[reduction]: retained structural order r_s, wake order r_w, vectors per family.
+    """[reduction]: retained structural order r_s, wake order r_w, vectors per family, structural basis.
 
     ``structural_order`` None keeps all 3 * vectors_per_family * n_components
     elastic vectors; ``wake_order`` None keeps the full explicit wake.
+    ``structural_basis`` "family" is the paper's basis (Eq. 23, 27); "full" keeps
+    every structural degree of freedom (``zfold_mbs.basis``), without r_s.
     """
 
     structural_order: int | None = None
     wake_order: int | None = None
     vectors_per_family: int = 1
+    structural_basis: str = "family"
 
 
 @dataclass(frozen=True)
@@ -199,7 +203,10 @@ class Card:
 
     @property
     def n_elastic(self) -> int:
-        """Number of elastic vectors available: 3 families x vectors_per_family x components."""
+        """Number of elastic vectors available: 3 families x vectors_per_family x components
+        (family basis), or 6 x beam_elements x components (full basis: every node coordinate)."""
+        if self.reduction.structural_basis == "full":
+            return 6 * self.grid.beam_elements * self.n_components
         return 3 * self.reduction.vectors_per_family * self.n_components
 
     @property
@@ -277,6 +284,7 @@ _SCHEMA: dict[str, dict[str, tuple[str, Any]]] = {
         "structural_order": (_INT, None),
         "wake_order": (_INT, None),
         "vectors_per_family": (_INT, 1),
+        "structural_basis": (_STR, "family"),
     },
     "flutter": {"speed_min": (_FLOAT, _REQUIRED), "speed_max": (_FLOAT, _REQUIRED), "speed_count": (_INT, 41)},
 }
@@ -428,6 +436,12 @@ def parse_card(data: dict[str, Any], source: str = "") -> Card:
 
     red = Reduction(**tables["reduction"])
     _positive("reduction.vectors_per_family", red.vectors_per_family)
+    if red.structural_basis not in STRUCTURAL_BASES:
+        raise InputError(f"reduction.structural_basis: must be one of {', '.join(map(repr, STRUCTURAL_BASES))}, "
+                         f"got {red.structural_basis!r}")
+    if red.structural_basis == "full" and red.structural_order is not None:
+        raise InputError(f"reduction.structural_order: not used with structural_basis = 'full' (it keeps every "
+                         f"structural degree of freedom); remove it, got {red.structural_order}")
     n_elastic = 3 * red.vectors_per_family * len(components)
     if red.structural_order is not None and not 1 <= red.structural_order <= n_elastic:
         raise InputError(

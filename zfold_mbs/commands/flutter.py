@@ -1,4 +1,4 @@
-"""`zfold flutter CARD [--offset E] [--fold DEG] [--full-order] [--json] [--out DIR]`.
+"""`zfold flutter CARD [--offset E] [--fold DEG] [--full-order] [--structure family|full] [--json] [--out DIR]`.
 
 Linear flutter analysis of one configuration (``zfold_mbs.flutter_study``):
 every oscillatory branch tracked over the card's ``[flutter]`` speed range,
@@ -18,10 +18,14 @@ writes vg.png, vf.png, root_locus.png, flutter.json (the document above)
 and sweep.csv (speed and each branch's Re/Im lam), each atomically.
 ``--full-order`` keeps every wake state (targeted solver with the structured
 wake generator; Goland's 2560 states take a few seconds, docs/flutter.md).
+``--structure full`` replaces the card's structural basis by the full basis
+(every structural degree of freedom, ``[reduction] structural_basis``,
+docs/structure-basis.md); ``family`` forces the paper's basis.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 from pathlib import Path
 
@@ -39,6 +43,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="structural-axis offset eps_A (default: card)")
     parser.add_argument("--fold", type=float, default=None, metavar="DEG", help="fold angle phi [deg] (default: card)")
     parser.add_argument("--full-order", action="store_true", help="full-order wake instead of the reduced wake")
+    parser.add_argument("--structure", choices=("family", "full"), default=None,
+                        help="structural basis: the paper's family basis or every structural DOF (default: card)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.add_argument("--out", default=None, metavar="DIR", help="write figures (PNG), JSON and CSV here")
 
@@ -51,7 +57,8 @@ def _table(study) -> str:
     conf = study.card.configuration
     order = "full-order wake" if study.full_order else f"reduced wake r_w = {study.primitives.n_w}"
     lines = [f"{study.card.model.name}: offset {conf.offset:g}, fold {conf.fold_deg:g} deg, {order}, "
-             f"{study.primitives.n_q} structural coordinates, speeds {study.card.flutter.speed_min:g}.."
+             f"{study.primitives.n_q} structural coordinates ({study.card.reduction.structural_basis} basis), "
+             f"speeds {study.card.flutter.speed_min:g}.."
              f"{study.card.flutter.speed_max:g} m/s"]
     head = (f"{'branch':>8} {'ancestor':>8} {'status':>10} {'omega(U0)':>10} {'V0 [m/s]':>10} {'V*':>8} "
             f"{'omega_j0 [rad/s]':>14} {'f*':>7}  largest participation / energy")
@@ -116,6 +123,12 @@ def run(args: argparse.Namespace) -> int:
     if args.fold is not None and args.fold != 0.0 and not card.hinges:
         raise InputError(f"--fold: the card {card.model.name!r} has no hinges, so no fold angle {args.fold:g} deg")
     card = card.with_configuration(offset=args.offset, fold_deg=args.fold)
+    structure = getattr(args, "structure", None)
+    if structure is not None and structure != card.reduction.structural_basis:
+        # the full basis has no r_s (card.py rejects structural_order with it)
+        red = dataclasses.replace(card.reduction, structural_basis=structure,
+                                  structural_order=None if structure == "full" else card.reduction.structural_order)
+        card = dataclasses.replace(card, reduction=red)
     from zfold_mbs.flutter_study import check_card, flutter_study  # Exudyn import only when needed
 
     check_card(card, full_order=args.full_order)
