@@ -34,6 +34,35 @@ B1..Bn (all vectors of component i, paper notation q_Bi) and J12, J23, ...
 (one hinge each) about the unloaded reference; ``block_stiffness`` holds
 these blocks (they sum to K_s up to ``block_residual``, Eq. 34 energy shares).
 
+Full basis (``structural_basis = "full"``)
+-----------------------------------------
+The same construction with *every* clamped-component eigenvector of each
+component (6 N_e per component: families IP, B, T and A, the axial rest,
+each ascending; labels IP1.1 .. IP1.n, B1.1 .., T1.1 .., A1.1 ..) plus the
+hinge coordinates. The vectors of component k are independent on its own
+free nodes and every outboard node follows its tip rigidly, so the set is
+block-triangular over the nodes: 6 N_e n_c + n_h vectors (146 for 3 x 8
+elements) in the constraint nullspace of the clamp and hinge joints, whose
+dimension is exactly that, so they span it and the full basis reproduces
+the full-order Exudyn model (test_full_basis.py). ``vectors_per_family`` and
+``structural_order`` are not used. The family basis with p vectors per
+family is a subset of its columns (same labels IP1.1 ..; the p = 1 family
+labels IP1, B1, ... are IP1.1, B1.1, ...), so its frequencies are
+Rayleigh-Ritz upper bounds of these.
+
+Kept from the family basis: the component-local block structure (K_s is
+block-diagonal over B1..Bn, J12..; within a block the vectors are
+K-orthogonal), so Eq. (33-34) shares keep their meaning. Changed, for
+numerical range only: the effectively rigid EA, GA put the axial and shear
+vectors at ~1e5 Hz (lam_max / lam_min ~ 1e13). Each vector of component k is
+scaled to the strain energy of the component's softest vector at the family
+scaling (which keeps unit amplitude), i.e. stiffer vectors are scaled down
+by sqrt(K_min / K_jj): the stiffness entries of M_s, K_s stay O(1) and the
+dense descriptor eigen-solve keeps full accuracy (with the family scaling
+its residuals were 3e-5 and spurious unstable roots appeared). The reduced
+eigenpairs come from the flexibility form M x = mu K x (``_flexibility_eigh``),
+accurate for the low modes (the stiffness form lost 1e-4 on the first mode).
+
 The interface for the coupling (StructuralModel)
 ------------------------------------------------
 For station i (every beam node of every component, root to tip; the
@@ -62,6 +91,10 @@ Usage::
 
     model = structural_model(load_card("models/zfold_baseline.toml").with_configuration(fold_deg=30))
     model.M_s, model.K_s, model.C_s, model.labels, model.du_dq, model.poses(q)
+
+Usage of the full basis: ``structural_model(card, basis="full")``, the card
+key ``[reduction] structural_basis = "full"`` (then ``coupled_model`` and
+``flutter_study`` use it) or ``zfold flutter CARD --structure full``.
 
 Accuracy (baseline card, measured in tests/zfold_mbs/test_basis.py): the
 11-coordinate basis reproduces the first mode of each family within 0.5 %,
