@@ -159,3 +159,30 @@ def test_goland_flutter_speed_full_vs_family_basis():
     assert full.flutter_frequency == pytest.approx(family.flutter_frequency, rel=0.01)
     # and both within 1 % of SHARPy's 166 m/s... plus the 1 % of our wake (REFERENCE-VALUES Sec. 4)
     assert full.flutter_speed == pytest.approx(166.0, rel=0.02)
+
+
+def test_cli_structure_flag_reaches_the_study(monkeypatch):
+    import argparse
+
+    import zfold_mbs.flutter_study as fs
+    from zfold_mbs.commands import flutter as cmd
+
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def fake_study(card, **kw):
+        seen["card"] = card
+        raise Stop
+
+    monkeypatch.setattr(fs, "flutter_study", fake_study)
+    parser = argparse.ArgumentParser()
+    cmd.add_arguments(parser)
+    for flag, basis, n_elastic, r_s in (("full", "full", 144, 144), ("family", "family", 9, 9)):
+        with pytest.raises(Stop):
+            cmd.run(parser.parse_args([str(MODELS / "zfold_baseline.toml"), "--structure", flag]))
+        red = seen["card"].reduction
+        assert red.structural_basis == basis
+        # full: 6 x 8 node coordinates x 3 components, no r_s (the card's r_s = 9 is dropped)
+        assert (seen["card"].n_elastic, seen["card"].structural_order) == (n_elastic, r_s)
