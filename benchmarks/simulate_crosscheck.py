@@ -7,11 +7,10 @@ V_f from ``flutter_analysis`` over the card's speed range; free responses at
 of the tip signals after 1 s. Prints a Markdown table and writes the figure
 docs/simulation-crosscheck.png.
 
-``--marching quarter-row`` is an experiment: it swaps the force element's
-time-marching settings (implicit Kutta, ``"ring"`` rate weighting, N_w + 1
-rows; ``zfold_mbs.aero_element``) for ``aero.unsteady``'s lagged default
-with the quarter-row wake and ``"lumped"`` rate weighting over N_w rows, the
-discrete counterpart of ``aero.linear`` for any row/panel ratio.
+The force element marches ``aero.unsteady``'s lagged scheme with the
+quarter-row wake and ``"lumped"`` rate weighting over N_w rows, the discrete
+counterpart of ``aero.linear`` for any row/panel ratio
+(``zfold_mbs.aero_element``).
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/simulate_crosscheck.py
 """
@@ -32,19 +31,6 @@ from zfold_mbs.crosscheck import crosscheck_card, flutter_reference, run_crossch
 from zfold_mbs.io import save_figure  # noqa: E402
 
 
-def _use_quarter_row_wake() -> None:
-    """Make every force element build the linear model's discrete counterpart (see module docstring)."""
-    import zfold_mbs.aero_element as element
-    from aero.unsteady import UnsteadySettings
-
-    def settings(**kw):
-        kw.update(kutta="lagged", rate_weighting="lumped", wake_start="quarter_row",
-                  wake_rows=kw["wake_rows"] - 1)  # the shed row is separate: N_w transported rows
-        return UnsteadySettings(**kw)
-
-    element.UnsteadySettings = settings
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--card", default="models/zfold_baseline.toml")
@@ -53,18 +39,13 @@ def main() -> None:
     ap.add_argument("--figure", default="docs/simulation-crosscheck.png")
     ap.add_argument("--wake-refinement", type=int, default=1,
                     help="wake rows x r at row length / r for both models (default 1: the card's grid)")
-    ap.add_argument("--marching", choices=("element", "quarter-row"), default="element",
-                    help="time-marching UVLM: the force element's settings (default) or the lagged "
-                         "quarter-row wake with lumped rate (module docstring)")
     args = ap.parse_args()
-    if args.marching == "quarter-row":
-        _use_quarter_row_wake()
     t0 = time.perf_counter()
     card = crosscheck_card(load_card(args.card), fold_deg=args.fold, wake_refinement=args.wake_refinement)
     model = coupled_model(card, reduce=False)
     fl = flutter_reference(model)
     print(f"{card.model.name}, fold {args.fold:g} deg, offset {card.configuration.offset:g}, "
-          f"marching {args.marching}, wake "
+          f"wake "
           f"{card.grid.wake_rows} rows x {card.grid.wake_spacing:g} c: V_f = {fl.speed:.4f} m/s, "
           f"f_f = {fl.frequency / (2 * np.pi):.4f} Hz ({time.perf_counter() - t0:.1f} s)")
     fl, checks = run_crosscheck(card, durations=(args.duration, args.duration), flutter=fl, model=model)

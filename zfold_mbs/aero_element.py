@@ -46,9 +46,14 @@ placed stations at every step and the wing sees its whole prescribed wake
 moving trailing edge and convected with ``U_inf``. Cost: tens of ms per step
 (bound influence and its LU every step).
 
-Kutta scheme ``"implicit"`` and ``rate_weighting="ring"``: the discrete
-counterpart of :mod:`aero.linear` (the linear model's shed row plus its
-``N_w`` transported rows are the ``N_w + 1`` time-marching rows).
+Time marching: lagged Kutta with the quarter-row wake (``aero.unsteady``
+``wake_start="quarter_row"``: a shed row from the last ring vertex row to
+TE + U dt / 4 carrying the current trailing-edge circulation, then ``N_w``
+transported rows) and the ``"lumped"`` circulation-rate weighting: the
+discrete counterpart of :mod:`aero.linear` for any row/panel length ratio.
+On the card grid it brings the free response within 0.3 % of the descriptor
+eigenvalue at 1.1 V_f (the earlier implicit/"ring" scheme over N_w + 1 rows
+was +24 % in growth rate; docs/simulation.md).
 """
 from __future__ import annotations
 
@@ -244,7 +249,8 @@ class UVLMForceElement:
         self.n_surfaces = attached.lattice.n_surfaces
         self.freestream = np.asarray(freestream, dtype=float)
         settings = UnsteadySettings(freestream=tuple(self.freestream), dt=float(dt), rho=float(density),
-                                    wake_rows=int(wake_rows), kutta="implicit", rate_weighting="ring",
+                                    wake_rows=int(wake_rows), kutta="lagged", rate_weighting="lumped",
+                                    wake_start="quarter_row",
                                     rigid=geometry == "linear", wake_influence="exact")
         self.uvlm = UnsteadyUVLM(settings, attached.lattice)
         # force-point part of the merged map, in lattice panel order (surface by surface)

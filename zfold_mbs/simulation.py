@@ -27,7 +27,7 @@ and tau is the mid-time of the m load evaluations, ``dt (m + 1) / (2 m)``.
 Time-step rule. The UVLM sheds one wake row per aerodynamic step, so the
 wake row length is ``U dt_aero``; the default ``dt_aero = dx_w / U`` with
 ``dx_w = wake_spacing * chord`` of the card gives the wake of the linear
-model (``wake_rows + 1`` rows: its shed row plus ``N_w`` transported rows).
+model (``wake_rows`` transported rows behind the quarter-row shed row).
 ``dt_struct = dt_aero / substeps``. Without air (``speed = 0``) ``dt`` must
 be given.
 
@@ -142,7 +142,7 @@ class RunSettings:
                                   -c I_p omega (zeta = c / (2 omega)); applied with the loads
                                   (explicit, staggered), for settling runs
     hinge_damping : float [N m s/rad]
-    wake_rows : int or None      time-marching wake rows (default card wake_rows + 1)
+    wake_rows : int or None      time-marching wake rows (default card wake_rows)
     record_every : int           record histories every n structural steps
     snapshot_every : float [s] or None   wake/wing snapshots for the animation
     predictor : bool             second-order prediction of the load-time state (module docstring)
@@ -290,7 +290,7 @@ class Simulation:
         self.geometry = geometry
         self.element = None
         if self.air:
-            rows = s.wake_rows if s.wake_rows is not None else card.grid.wake_rows + 1
+            rows = s.wake_rows if s.wake_rows is not None else card.grid.wake_rows
             self.element = UVLMForceElement(self.attached, st.n_stations, self.freestream, self.dt_aero,
                                             card.air.density, rows, geometry=geometry)
         self._setup_exudyn()

@@ -54,7 +54,7 @@ def test_free_response_matches_descriptor_eigenvalue_at_08_and_11_vf():
     # wake rows halved in length (48 rows of 0.15 c, same wake length) for both models: the
     # time-marching UVLM is first-order accurate in dt (aero.unsteady: the shed vorticity
     # sits half a row off), and near V_f the growth rate is a small difference of large
-    # terms. Measured at 1.1 V_f: +24 % on the card's grid (0.3 c), +15 % at 0.15 c.
+    # terms. Refining both wakes must keep the agreement (issue 7 tolerances).
     card = crosscheck_card(load_card(CARD), fold_deg=0.0, wake_refinement=2)
     flutter, checks = run_crosscheck(card)
     for c in checks:
@@ -65,31 +65,21 @@ def test_free_response_matches_descriptor_eigenvalue_at_08_and_11_vf():
 
 
 @pytest.mark.slow
-def test_quarter_row_marching_matches_descriptor_eigenvalue_on_card_grid(monkeypatch):
-    # The card's own wake grid (24 rows of 0.3 c, 6 chordwise panels: rows 1.8 panels long),
-    # with the force element's time-marching UVLM swapped for aero.unsteady's discrete
-    # counterpart of aero.linear: lagged Kutta with the quarter-row wake (shed row from the
-    # last ring vertex row to TE + dx/4 carrying the current Gamma_TE, N_w transported rows
-    # from there) and the "lumped" rate weighting of the linear model. The two aerodynamic
-    # models then differ only by Eq. (73)'s first-order transport against the exact one-step
-    # shift and BDF2 (O((omega dt)^2), omega dt ~ 0.1), plus the coupling's O(dt^2) lag.
+def test_free_response_matches_descriptor_eigenvalue_on_card_grid():
+    # The card's own wake grid (24 rows of 0.3 c, 6 chordwise panels: rows 1.8 panels long).
+    # The force element marches aero.unsteady's discrete counterpart of aero.linear: lagged
+    # Kutta with the quarter-row wake and the "lumped" rate weighting, so the two aerodynamic
+    # models differ only by Eq. (73)'s first-order transport against the exact one-step shift
+    # and BDF2 (O((omega dt)^2), omega dt ~ 0.1), plus the coupling's O(dt^2) lag.
     # Measured: growth -0.1 % / +0.3 %, frequency -0.07 % / -0.31 % at 0.8 / 1.1 V_f (the
-    # element's implicit scheme over N_w + 1 rows: +3.5 % / +24.2 %, -0.78 % / +1.85 %).
+    # earlier implicit scheme over N_w + 1 rows: +3.5 % / +24.2 %, -0.78 % / +1.85 %).
     # Asserted: the issue's 20 % / 5 % and, tighter, 3 % / 1 % (ten times the measured gap
     # in growth, a margin for the fit of the record; the frequency is better determined).
-    import zfold_mbs.aero_element as element
-    from aero.unsteady import UnsteadySettings
-
-    def counterpart(**kw):
-        kw.update(kutta="lagged", rate_weighting="lumped", wake_start="quarter_row",
-                  wake_rows=kw["wake_rows"] - 1)  # the shed row is separate from the N_w rows
-        return UnsteadySettings(**kw)
-
-    monkeypatch.setattr(element, "UnsteadySettings", counterpart)
     card = crosscheck_card(load_card(CARD), fold_deg=0.0)
     flutter, checks = run_crosscheck(card)
     assert checks[0].reference.real < 0 < checks[1].reference.real  # below / above the flutter speed
     for c in checks:
         assert np.sign(c.fitted.real) == np.sign(c.reference.real), (c.ratio, c.reference, c.fitted)
+        assert abs(c.frequency_error) < 0.05 and abs(c.growth_error) < 0.2, (c.ratio, c.reference, c.fitted)
         assert abs(c.frequency_error) < 0.01, (c.ratio, c.reference, c.fitted)
         assert abs(c.growth_error) < 0.03, (c.ratio, c.reference, c.fitted)
