@@ -107,6 +107,10 @@ def stage_flutter_map(card_path: Path, out_dir: Path, previous: dict) -> StageOu
                      "(paper 0.295, 0.293).")
     lines.append(f"- largest hinge energy share of a controlling root over the map: {100 * hinge:.2f} % "
                  "(paper <= 1.3 %).")
+    lines.append("- model form: like the paper, the map uses the 11-coordinate family basis (Eq. 23, 27). With "
+                 "every structural degree of freedom kept (`zfold flutter CARD --structure full`) the L branch "
+                 "goes unstable 8-25 % earlier on this slice and the sequence at 5/10/15 deg becomes H-L-L "
+                 "(docs/structure-basis.md): the calibrated phenomena belong to the reduced model.")
     md = ("Baseline grid, reduced model (r_s = 9, r_w from the card), L/H continued by ancestor overlap "
           "(docs/flutter-map.md). Data: `flutter_map/flutter_map.json`, `flutter_map/flutter_map.csv`.\n\n"
           + "\n".join(lines) + "\n\n" + "\n".join(f"![{Path(f).stem}]({f})" for f in figs) + "\n")
