@@ -72,14 +72,6 @@ _KEYS = ("corners", "vertices", "collocation", "force_points")
 GEOMETRY_MODES = ("linear", "exact")
 
 
-def _hat(v: np.ndarray) -> np.ndarray:
-    z = np.zeros(v.shape[:-1])
-    return np.stack([
-        np.stack([z, -v[..., 2], v[..., 1]], -1),
-        np.stack([v[..., 2], z, -v[..., 0]], -1),
-        np.stack([-v[..., 1], v[..., 0], z], -1),
-    ], -2)
-
 
 def _log_so3(R: np.ndarray) -> np.ndarray:
     """Rotation vectors (n, 3) of rotation matrices (n, 3, 3) (angles < pi)."""

@@ -49,13 +49,13 @@ from scipy.spatial.transform import Rotation
 from aero.lattice import Lattice, StationPositions, Stations, lattice_from_stations, station_coordinates
 from zfold_mbs.errors import InputError
 
-__all__ = ["StationMap", "AttachedLattice", "attach", "place_stations", "station_map"]
+__all__ = ["StationMap", "AttachedLattice", "attach", "hat", "place_stations", "station_map"]
 
 E_X = np.array([1.0, 0.0, 0.0])
 _KEYS = ("corners", "vertices", "collocation", "force_points")
 
 
-def _hat(v: np.ndarray) -> np.ndarray:
+def hat(v: np.ndarray) -> np.ndarray:
     """Skew matrices of vectors (..., 3) -> (..., 3, 3), hat(a) b = a x b."""
     z = np.zeros(v.shape[:-1])
     return np.stack([
@@ -109,7 +109,7 @@ def _place(m: StationMap, positions: np.ndarray, frames: np.ndarray) -> np.ndarr
 def _jacobian(m: StationMap, r0_frames: np.ndarray, du_dq: np.ndarray, dth_dq: np.ndarray) -> np.ndarray:
     """Linear station Jacobian dX/dq, shape (n, 3, n_q) (module docstring)."""
     rho = m.xi[:, None] * r0_frames[m.a][:, :, 0]          # (n, 3) global lever arm
-    H = _hat(rho)                                          # dth x rho = -hat(rho) dth
+    H = hat(rho)                                          # dth x rho = -hat(rho) dth
     Ja = du_dq[m.a] - H @ dth_dq[m.a]
     Jb = du_dq[m.b] - H @ dth_dq[m.b]
     return (1.0 - m.alpha)[:, None, None] * Ja + m.alpha[:, None, None] * Jb
@@ -174,7 +174,7 @@ def _normal_flow_maps(corners: np.ndarray, Jc: np.ndarray, normals: np.ndarray, 
     a = np.cross(d1, d2)
     na = np.linalg.norm(a, axis=-1)
     n = a / na[..., None]
-    da = -_hat(d2) @ Jd1 + _hat(d1) @ Jd2                  # (nu, nv, 3, n_q)
+    da = -hat(d2) @ Jd1 + hat(d1) @ Jd2                  # (nu, nv, 3, n_q)
     proj = np.eye(3) - n[..., :, None] * n[..., None, :]
     dn = (proj @ da) / na[..., None, None]
     nq = Jc.shape[-1]
