@@ -50,7 +50,7 @@ import numpy as np
 
 from zfold_mbs.card import Card, Component
 from zfold_mbs.errors import InputError
-from zfold_mbs.studies.flutter_map import (PointAnalysis, _Continuer, analyse_point, controlling,
+from zfold_mbs.studies.flutter_map import (PointAnalysis, PointCache, _Continuer, controlling,
                                            name_reference)
 
 __all__ = ["BOUNDS", "DESIGN_NAMES", "Design", "SliceEvaluation", "Targets", "apply_design", "calibrate",
@@ -220,14 +220,7 @@ def objective_terms(ev: SliceEvaluation, t: Targets) -> dict[str, float]:
 def evaluate_slice(card: Card, t: Targets, *, n_branches: int = 6, overlap_min: float = 0.9,
                    max_depth: int = 3) -> SliceEvaluation:
     """L/H on the target slice, named at (card offset, first fold) and continued as in the map."""
-    table: dict[tuple[float, float], PointAnalysis] = {}
-
-    def evaluate(e: float, f: float) -> PointAnalysis:
-        key = (round(e, 9), round(f, 9))
-        if key not in table:
-            table[key] = analyse_point(card, e, f, n_branches)
-        return table[key]
-
+    evaluate = PointCache(card, n_branches)
     cont = _Continuer(evaluate, overlap_min, max_depth)
     f0 = t.folds_deg[0]
     ref = evaluate(card.configuration.offset, f0)

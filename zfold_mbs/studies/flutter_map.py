@@ -422,6 +422,34 @@ def locate_switch(evaluate: Evaluator, cont: _Continuer, a: PointAnalysis, la: M
                   speeds_lo=speeds(a, la), speeds_hi=speeds(b, lb))
 
 
+class PointCache:
+    """Memoized :func:`analyse_point` of one card: ``cache(offset, fold_deg)`` or ``cache[(offset, fold_deg)]``.
+
+    Keys are rounded to 1e-9 so that a configuration reached twice (grid point, halved
+    continuation step, switch probe) is analysed once; ``len`` counts analysed configurations.
+    """
+
+    def __init__(self, card: Card, n_branches: int, seed=()):
+        self.card, self.n_branches = card, n_branches
+        self._table = {self._key(p.offset, p.fold_deg): p for p in seed}
+
+    @staticmethod
+    def _key(e: float, f: float) -> tuple[float, float]:
+        return (round(e, 9), round(f, 9))
+
+    def __call__(self, e: float, f: float) -> PointAnalysis:
+        key = self._key(e, f)
+        if key not in self._table:
+            self._table[key] = analyse_point(self.card, e, f, self.n_branches)
+        return self._table[key]
+
+    def __getitem__(self, key: tuple[float, float]) -> PointAnalysis:
+        return self(*key)
+
+    def __len__(self) -> int:
+        return len(self._table)
+
+
 def _pool_eval(args):
     card, e, f, nb = args
     return analyse_point(card, e, f, nb)
@@ -430,16 +458,9 @@ def _pool_eval(args):
 def _pool_switch(args):
     """Locate one switch with a private configuration cache; returns (Switch or None, new points)."""
     card, nb, overlap_min, max_depth, tol, a, la, b, lb = args
-    table: dict[tuple[float, float], PointAnalysis] = {}
-
-    def evaluate(e: float, f: float) -> PointAnalysis:
-        key = (round(e, 9), round(f, 9))
-        if key not in table:
-            table[key] = analyse_point(card, e, f, nb)
-        return table[key]
-
+    evaluate = PointCache(card, nb)
     cont = _Continuer(evaluate, overlap_min, max_depth)
-    return locate_switch(evaluate, cont, a, la, b, lb, tol), len(table)
+    return locate_switch(evaluate, cont, a, la, b, lb, tol), len(evaluate)
 
 
 def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6, workers: int = 1,
@@ -479,14 +500,7 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
             results.append(r)
             bar.update()
         bar.close()
-        table = {(r.offset, r.fold_deg): r for r in results}
-
-        def evaluate(e: float, f: float) -> PointAnalysis:
-            key = (round(e, 9), round(f, 9))
-            if key not in table:
-                table[key] = analyse_point(card, e, f, n_branches)
-            return table[key]
-
+        table = evaluate = PointCache(card, n_branches, results)
         cont = _Continuer(evaluate, overlap_min, max_depth)
         e_ref = card.configuration.offset if reference_offset is None else reference_offset
         i_ref = int(np.argmin([abs(e - e_ref) for e in grid.offsets]))
