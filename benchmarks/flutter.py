@@ -2,7 +2,7 @@
 
 Each case is what ``zfold flutter CARD [--full-order]`` does after loading the
 card: linearization (structure + attachment + linear UVLM, plus the balanced
-wake for the reduced study) and ``zfold_mbs.flutter_study.flutter_study``
+wake for the reduced study) and ``zfold_mbs.flutter.study.flutter_study``
 (tracking + neutral refinement + static divergence + Eq. 33-34 shares).
 Printed, best of ``--repeat`` runs, each from the card (the in-process cache of
 component modes is cleared; wall time on the shared machine is noisy, the CPU
@@ -40,9 +40,9 @@ def _timed(f):
 
 def _case(card, full_order, repeat):
     """Best of `repeat` runs of linearize + study; returns (study, (wall, cpu) linearize, (wall, cpu) study)."""
-    from zfold_mbs.basis import component_modes
-    from zfold_mbs.coupled import coupled_model
-    from zfold_mbs.flutter_study import flutter_study
+    from zfold_mbs.structure.basis import component_modes
+    from zfold_mbs.coupling.primitives import coupled_model
+    from zfold_mbs.flutter.study import flutter_study
 
     best = None
     for _ in range(repeat):
@@ -80,8 +80,8 @@ def main() -> None:
     args = ap.parse_args()
     t0 = time.perf_counter()
     from zfold_mbs.card import load_card
-    from zfold_mbs.coupled import coupled_model
-    from zfold_mbs.flutter_study import flutter_study, full_order_neutral
+    from zfold_mbs.coupling.primitives import coupled_model
+    from zfold_mbs.flutter.study import flutter_study, full_order_neutral
 
     print(f"imports {time.perf_counter() - t0:.2f} s")
     goland = load_card(MODELS / "goland.toml")

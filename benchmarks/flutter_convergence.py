@@ -2,7 +2,7 @@
 
 Each row changes one setting of models/goland.toml and prints the reduced-wake
 flutter point (r_w = 8 unless the row changes it) and the full-order neutral
-point recomputed from it (``zfold_mbs.flutter_study.full_order_neutral``), with
+point recomputed from it (``zfold_mbs.flutter.study.full_order_neutral``), with
 the deviation from SHARPy's 166 m/s / 69.3 rad/s (REFERENCE-VALUES Sec. 4).
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/flutter_convergence.py [row ...]
@@ -40,7 +40,7 @@ ROWS = [
 
 def main(selected):
     from zfold_mbs.card import load_card
-    from zfold_mbs.flutter_study import flutter_study, full_order_neutral
+    from zfold_mbs.flutter.study import flutter_study, full_order_neutral
 
     base = load_card(HERE.parent / "models" / "goland.toml")
     print("| # | change from models/goland.toml | U_f reduced [m/s] | U_f full [m/s] | vs 166 | "

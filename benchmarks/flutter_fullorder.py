@@ -7,7 +7,7 @@ Printed, best of ``--repeat`` runs (wall time on a shared machine is noisy; CPU
 time of this process is printed beside it):
 
 * Goland (models/goland.toml): linearization with the balanced wake (r_w = 8),
-  the reduced study (``zfold_mbs.flutter_study.flutter_study``, dense
+  the reduced study (``zfold_mbs.flutter.study.flutter_study``, dense
   eigen-solves) and the full-order sweep (2560 wake states, structured): the
   whole card -> flutter speed case, both orders;
 * one Z-fold configuration (models/zfold_baseline.toml at fold 30 deg, baseline
@@ -73,8 +73,8 @@ def main() -> None:
     t0 = time.perf_counter()
     from analyses.flutter import flutter_analysis
     from zfold_mbs.card import load_card
-    from zfold_mbs.coupled import coupled_model
-    from zfold_mbs.flutter_study import flutter_study
+    from zfold_mbs.coupling.primitives import coupled_model
+    from zfold_mbs.flutter.study import flutter_study
 
     print(f"imports {time.perf_counter() - t0:.2f} s")
 

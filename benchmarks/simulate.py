@@ -5,7 +5,7 @@ Baseline card (models/zfold_baseline.toml): 3 components x 8 beam elements,
 rows (+ the shed row), fixed fold from the card, U = 5 m/s, dt = dx_w / U,
 small free response started along the first out-of-plane bending vector B1.
 Prints the real-time factor (simulated / wall time) and the aerodynamic cost
-per step for both geometry modes of the force element (zfold_mbs.aero_element):
+per step for both geometry modes of the force element (zfold_mbs.coupling.force_element):
 "linear" (reference influence, exact normals and velocities; the default for
 fixed-fold runs) and "exact" (re-lattice and full wake influence every step;
 the default for fold manoeuvres).
@@ -24,10 +24,10 @@ sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirna
 
 import numpy as np  # noqa: E402
 
-from zfold_mbs.basis import structural_model  # noqa: E402
+from zfold_mbs.structure.basis import structural_model  # noqa: E402
 from zfold_mbs.card import load_card  # noqa: E402
-from zfold_mbs.manoeuvre import InitialState  # noqa: E402
-from zfold_mbs.simulation import RunSettings, Simulation  # noqa: E402
+from zfold_mbs.simulation.manoeuvre import InitialState  # noqa: E402
+from zfold_mbs.simulation.run import RunSettings, Simulation  # noqa: E402
 
 
 def main() -> None:

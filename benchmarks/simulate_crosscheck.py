@@ -1,7 +1,7 @@
 """Cross-check of the Exudyn + UVLM free response against the descriptor eigenvalue (issue 7, item 4).
 
 Baseline card at fold 0 (its offset), linear model with two vectors per
-family (``zfold_mbs.crosscheck.crosscheck_card``) and the full-order wake;
+family (``zfold_mbs.simulation.crosscheck.crosscheck_card``) and the full-order wake;
 V_f from ``flutter_analysis`` over the card's speed range; free responses at
 0.8 and 1.1 V_f started along the controlling eigenvector; matrix-pencil fit
 of the tip signals after 1 s. Prints a Markdown table and writes the figure
@@ -10,7 +10,7 @@ docs/simulation-crosscheck.png.
 The force element marches ``aero.unsteady``'s lagged scheme with the
 quarter-row wake and ``"lumped"`` rate weighting over N_w rows, the discrete
 counterpart of ``aero.linear`` for any row/panel ratio
-(``zfold_mbs.aero_element``).
+(``zfold_mbs.coupling.force_element``).
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/simulate_crosscheck.py
 """
@@ -26,8 +26,8 @@ sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirna
 import numpy as np  # noqa: E402
 
 from zfold_mbs.card import load_card  # noqa: E402
-from zfold_mbs.coupled import coupled_model  # noqa: E402
-from zfold_mbs.crosscheck import crosscheck_card, flutter_reference, run_crosscheck  # noqa: E402
+from zfold_mbs.coupling.primitives import coupled_model  # noqa: E402
+from zfold_mbs.simulation.crosscheck import crosscheck_card, flutter_reference, run_crosscheck  # noqa: E402
 from zfold_mbs.io import save_figure  # noqa: E402
 
 

@@ -11,10 +11,10 @@ import statistics
 import time
 from pathlib import Path
 
-from zfold_mbs.basis import component_modes, structural_model
+from zfold_mbs.structure.basis import component_modes, structural_model
 from zfold_mbs.card import load_card
-from zfold_mbs.linearize import linearize
-from zfold_mbs.structure import build_structure
+from zfold_mbs.structure.linearize import linearize
+from zfold_mbs.structure.builder import build_structure
 
 CARD = Path(__file__).resolve().parents[1] / "models" / "zfold_baseline.toml"
 

@@ -45,7 +45,7 @@ __all__ = [
 ]
 
 _REQUIRED = object()  # sentinel: key has no default
-STRUCTURAL_BASES = ("family", "full")  # [reduction] structural_basis (zfold_mbs.basis)
+STRUCTURAL_BASES = ("family", "full")  # [reduction] structural_basis (zfold_mbs.structure.basis)
 
 
 # ----------------------------------------------------------------------------
@@ -163,7 +163,7 @@ class Reduction:
     ``structural_order`` None keeps all 3 * vectors_per_family * n_components
     elastic vectors; ``wake_order`` None keeps the full explicit wake.
     ``structural_basis`` "family" is the paper's basis (Eq. 23, 27); "full" keeps
-    every structural degree of freedom (``zfold_mbs.basis``), without r_s.
+    every structural degree of freedom (``zfold_mbs.structure.basis``), without r_s.
     """
 
     structural_order: int | None = None

@@ -290,11 +290,11 @@ def test_bad_input_raises(small):
 # --- the baseline Z-fold surface (Table 2) with the real linear UVLM (aero.linear) ---
 
 def baseline_lattice(fold_deg):
-    """Z-fold baseline surface of the card (zfold_mbs.geometry charts): 3 components
+    """Z-fold baseline surface of the card (zfold_mbs.coupling.geometry charts): 3 components
     0.75 m x 0.18 m, 8 span x 6 chord panels each, component k+1 turned about x at
     the joint by +phi then -phi relative (Z shape), mirrored about y = 0."""
     from zfold_mbs.card import load_card
-    from zfold_mbs.geometry import undeformed_lattice
+    from zfold_mbs.coupling.geometry import undeformed_lattice
 
     card = load_card(BASELINE_CARD)
     assert (card.grid.span_panels_per_component, card.grid.chord_panels, card.grid.wake_rows) == (8, 6, 24)

@@ -1,5 +1,9 @@
-"""Z-fold parameter studies built on one-configuration flutter analyses.
+"""Z-fold parameter studies built on one-configuration flutter analyses (paper Sec. III-IV).
 
-``flutter_map``   tracked L/H neutral speeds over (eps_A, phi) (paper Sec. IV A, Eq. 30-31)
-``calibration``   the calibrated baseline card: targets, objective, search (paper Sec. III-IV)
+``flutter_map``          tracked L/H neutral speeds over (eps_A, phi) (Sec. IV A, Eq. 30-31)
+``map_figures``          Figs. 8, G1, G2
+``branch_figures``       root loci, V-g/V-f, shares and shapes around the switches (Sec. IV B-C, Figs. 9-12)
+``calibration``          the calibrated baseline card: targets, objective, search (Sec. III-IV)
+``verification``         spatial and reduced-order convergence, Table 3 (Sec. III B-C)
+``verification_report``  its figures and table
 """

@@ -3,7 +3,7 @@
 At one structural-axis offset (default -0.25) and a few fold angles around the
 switches of the controlling branch (default the paper's 6.25, 12.5 and
 13.125 deg, the H -> L -> H sequence) each configuration gets a flutter study
-(``zfold_mbs.flutter_study``; reduced wake of the card). From it:
+(``zfold_mbs.flutter.study``; reduced wake of the card). From it:
 
 * Fig. 9 -- root loci: every tracked positive-imaginary branch over the
   speed sweep in the (Re lam, Im lam) / omega0 plane, L and H highlighted,
@@ -22,7 +22,7 @@ switches of the controlling branch (default the paper's 6.25, 12.5 and
   part is the displayed shape, without its in-plane (IP) coordinates (their
   chordwise motion, metres per unit q outboard, would hide bending and twist
   at a common amplification; their energy stays in the colours). Station
-  motion is du_dq q and dtheta_dq q (``zfold_mbs.basis``), the aerodynamic
+  motion is du_dq q and dtheta_dq q (``zfold_mbs.structure.basis``), the aerodynamic
   surface follows the attachment map (``AttachedLattice.J_corners``). Each
   component is drawn as a flat rectangular beam (0.3 c wide, along the
   deformed section chord) and the lattice as a light wireframe; the
@@ -105,7 +105,7 @@ def folds_around_switches(switches: Sequence[Mapping], offset: float, *, tol: fl
 def branch_cases(card: Card, offset: float = DEFAULT_OFFSET, folds_deg: Sequence[float] = DEFAULT_FOLDS_DEG,
                  speed_count: int | None = None) -> list:
     """One reduced-wake flutter study per fold angle (card speed range, `speed_count` points)."""
-    from zfold_mbs.flutter_study import flutter_study
+    from zfold_mbs.flutter.study import flutter_study
 
     if len(folds_deg) == 0:
         raise InputError("folds: give at least one fold angle")
@@ -177,7 +177,7 @@ def element_energy_density(structure, q: np.ndarray) -> tuple[np.ndarray, list[t
 
     Parameters
     ----------
-    structure : zfold_mbs.basis.StructuralModel
+    structure : zfold_mbs.structure.basis.StructuralModel
     q : (n_q,) real or complex displacement coordinates
 
     Returns
@@ -552,7 +552,7 @@ def stage_branches(card_path, out_dir, previous, *, offset: float = DEFAULT_OFFS
     the offset slice found by an earlier stage (any previous result with a ``switches`` list, i.e.
     ``flutter_map.json``), else the paper's angles; Markdown compares with Sec. IV B-C."""
     from zfold_mbs.card import load_card
-    from zfold_mbs.pipeline import StageOutput
+    from zfold_mbs.app.pipeline import StageOutput
 
     sw = _switches(previous)
     try:

@@ -1,7 +1,7 @@
 """Two-parameter flutter map with continued L and H branches (paper Sec. IV A, Eq. 30-31, Figs. 8, G1, G2).
 
 At every configuration mu = (eps_A, phi) of a grid the reduced coupled model
-(``zfold_mbs.coupled``) is swept over the card's speed range; each tracked
+(``zfold_mbs.coupling.primitives``) is swept over the card's speed range; each tracked
 oscillatory branch gets its first destabilizing *oscillatory* neutral speed
 V_j0 (Re lam_j = 0 with |Im lam_j| > 0; a real root through zero is static
 divergence and is not a flutter crossing). The envelope of Eq. (31) is taken
@@ -246,7 +246,7 @@ def analyse_point(card: Card, offset: float, fold_deg: float, n_branches: int = 
     """
     from analyses.flutter import flutter_analysis
     from analyses.participation import energy_shares
-    from zfold_mbs import coupled as _coupled
+    from zfold_mbs.coupling import primitives as _coupled
 
     conf = card.with_configuration(offset=offset, fold_deg=fold_deg)
     w0 = conf.model.omega0

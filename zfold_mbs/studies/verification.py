@@ -26,7 +26,7 @@ Full-order wakes. The reference wake has 3 x 16 x 64 = 3072 states. Each
 grid point is first tracked with a balanced reduced wake of order
 ``spatial_wake_order`` (default 32, Eq. 26), and the neutral point of every
 crossing branch is then recomputed with the *full-order* wake
-(``zfold_mbs.flutter_study.full_order_neutral``: Newton on the bordered
+(``zfold_mbs.flutter.study.full_order_neutral``: Newton on the bordered
 structural Schur complement with sparse resolvent solves, secant on U). The
 reported values and errors are the full-order ones; the reduced values are
 kept beside them (``reduced_vstar``), which shows at every point that the
@@ -241,7 +241,7 @@ def wake_factors(coupled):
 
 def reduced_coupled(coupled, order: int, factors=None):
     """The coupled model with its reduced wake replaced by the balanced basis of `order`
-    (the same structural ports as ``zfold_mbs.coupled``); `factors` from :func:`wake_factors`."""
+    (the same structural ports as ``zfold_mbs.coupling.primitives``); `factors` from :func:`wake_factors`."""
     a1, b_in, zc, zo = wake_factors(coupled) if factors is None else factors
     basis = balance_factors(a1, b_in, coupled.full.C1, zc, zo, int(order))
     # W^T V = I to < 1e-8 up to order 64 (measured on the reference grid); 1e-6 leaves room for
@@ -266,7 +266,7 @@ def _missing(wake_order: int) -> FlutterValue:
 
 
 def _study(card: Card, coupled, speed_count):
-    from zfold_mbs.flutter_study import flutter_study
+    from zfold_mbs.flutter.study import flutter_study
 
     st = flutter_study(card, coupled=coupled, speeds=_speeds(card, speed_count))
     if st.flutter_speed is None:
@@ -284,8 +284,8 @@ def flutter_value(card: Card, grid: SpatialGrid | None = None, *, wake_order: in
     re-solved with the full-order wake and the envelope (Eq. 31) taken over those.
     `structure` reuses a StructuralModel built for the same N_e and configuration.
     """
-    from zfold_mbs.coupled import coupled_model
-    from zfold_mbs.flutter_study import full_order_neutral
+    from zfold_mbs.coupling.primitives import coupled_model
+    from zfold_mbs.flutter.study import full_order_neutral
 
     card = grid.apply(card) if grid is not None else card
     cm = coupled_model(card, reduce=False, structure=structure)
@@ -362,8 +362,8 @@ def _frf_grid(coupled, speed: float):
 def rom_point(card: Card, name: str, offset: float, fold_deg: float, plan: VerificationPlan,
               progress: Callable[[str], None] | None = None) -> list[RomEntry]:
     """Structural and wake ROM sequences at one point of Eq. (28) on the card's grid."""
-    from zfold_mbs.basis import structural_model
-    from zfold_mbs.coupled import coupled_model
+    from zfold_mbs.structure.basis import structural_model
+    from zfold_mbs.coupling.primitives import coupled_model
 
     conf = card.with_configuration(offset=offset, fold_deg=fold_deg)
     rs_ref, rw_ref = plan.rom_reference
@@ -526,7 +526,7 @@ def run_verification(card: Card, plan: VerificationPlan | None = None,
 
     `progress(message)` is called before each model (for a progress bar).
     """
-    from zfold_mbs.basis import structural_model
+    from zfold_mbs.structure.basis import structural_model
 
     plan = VerificationPlan.paper() if plan is None else plan
     t0 = time.perf_counter()

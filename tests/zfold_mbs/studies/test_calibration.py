@@ -1,0 +1,114 @@
+"""Pieces of the calibration objective (zfold_mbs.studies.calibration, docs/calibration.md).
+
+The search itself is not run here (minutes); each term of J is checked against
+a hand computation of its written definition, and the design <-> card maps
+against the card quantities they define.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from zfold_mbs.card import load_card, parse_card
+from zfold_mbs.app.commands.calibrate import replace_components
+from zfold_mbs.errors import InputError
+from zfold_mbs.studies.calibration import (Design, SliceEvaluation, Targets, apply_design, design_of,
+                                           objective_terms, sequence_penalty, target_rows)
+
+CARD = Path(__file__).resolve().parents[3] / "models" / "zfold_baseline.toml"
+
+
+def test_sequence_penalty_hand_values():
+    # want H: satisfied with margin when V_L - V_H > margin V_ref
+    assert sequence_penalty(2.0, 1.9, "H", 0.02, 1.943) == 0.0
+    # want L with V_L above V_H by 0.1: (margin + 0.1 / V_ref)^2
+    assert sequence_penalty(2.0, 1.9, "L", 0.02, 1.943) == pytest.approx((0.02 + 0.1 / 1.943) ** 2, rel=1e-14)
+    # inside the margin: (0.02 - 0.01 / 1.943)^2
+    assert sequence_penalty(1.91, 1.90, "H", 0.02, 1.943) == pytest.approx((0.02 - 0.01 / 1.943) ** 2, rel=1e-14)
+    # the branch that should control has no crossing: 1; the other one missing: satisfied
+    assert sequence_penalty(1.0, math.nan, "H", 0.02, 1.943) == 1.0
+    assert sequence_penalty(math.nan, 1.0, "H", 0.02, 1.943) == 0.0
+    with pytest.raises(InputError):
+        sequence_penalty(1.0, 1.0, "X", 0.02, 1.943)
+
+
+def _slice(vL, vH, fL, fH, ctrl, hinge):
+    folds = (0.0, 5.0, 10.0, 15.0)
+    return SliceEvaluation(folds_deg=folds, vstar={"L": np.array(vL), "H": np.array(vH)},
+                           frequency={"L": np.array(fL), "H": np.array(fH)}, controlling=tuple(ctrl),
+                           hinge_share=np.array(hinge))
+
+
+def test_objective_terms_against_hand_sum():
+    t = Targets(folds_deg=(0.0, 5.0, 10.0, 15.0), sequence={5.0: "H", 10.0: "L", 15.0: "H"})
+    # fold 5 (want H): V_L - V_H = 0.01, inside the 2 % margin; fold 10 (want L): V_L above V_H
+    # by 0.1, so L does not control; fold 15 (want H): satisfied with room
+    ev = _slice(vL=[2.1, 1.96, 2.0, 2.05], vH=[1.8, 1.95, 1.9, 1.9], fL=[0.15, 0.15, 0.16, 0.15],
+                fH=[0.3, 0.28, 0.29, 0.31], ctrl=["H", "H", "H", "H"], hinge=[0.001, 0.002, 0.02, 0.003])
+    terms = objective_terms(ev, t)
+    seq = (0.02 - 0.01 / 1.943) ** 2 + (0.02 + 0.1 / 1.943) ** 2
+    assert terms["sequence"] == pytest.approx(10.0 * seq, rel=1e-12)
+    # valley speed: the controlling branch at 10 deg is H (1.9)
+    assert terms["speed"] == pytest.approx((1.9 / 1.943 - 1) ** 2, rel=1e-12)
+    freq = (0.16 / 0.147 - 1) ** 2 + 0.5 * ((0.28 / 0.294 - 1) ** 2 + (0.31 / 0.294 - 1) ** 2)
+    assert terms["frequency"] == pytest.approx(freq, rel=1e-12)
+    assert terms["hinge"] == pytest.approx((0.02 / 0.013 - 1) ** 2, rel=1e-12)
+    assert terms["missing"] == 0.0
+    assert terms["total"] == pytest.approx(sum(v for k, v in terms.items() if k != "total"), rel=1e-14)
+
+
+def test_objective_counts_points_without_flutter():
+    t = Targets(folds_deg=(0.0, 5.0, 10.0, 15.0), sequence={5.0: "H", 10.0: "L", 15.0: "H"})
+    nan = math.nan
+    ev = _slice(vL=[nan, 2.0, 1.9, 2.05], vH=[nan, 1.95, 2.0, 1.9], fL=[nan, 0.15, 0.147, 0.15],
+                fH=[nan, 0.294, 0.29, 0.294], ctrl=[None, "H", "L", "H"], hinge=[nan, 0.001, 0.001, 0.001])
+    assert objective_terms(ev, t)["missing"] == 5.0  # one point x w_missing
+    rows = {r["target"]: r for r in target_rows(ev, t)}
+    assert rows["controlling at 5, 10, 15 deg"]["achieved"] == "HLH"
+    assert rows["slice points without flutter (4)"]["achieved"] == 1.0
+
+
+def test_design_round_trip_and_polar_inertia():
+    card = load_card(CARD)
+    d = Design(mass_per_length=1.7, gyration=0.3, ei_out=4.2, gj_root=2.5, gj_outboard_ratio=0.8,
+               cg_root=0.02, cg_outboard=-0.03, ei_in_ratio=150.0)
+    c2 = apply_design(card, d)
+    chord = card.components[0].chord
+    # I_p about the axis = m (r_g^2 + cg^2) c^2 (parallel-axis theorem), per component
+    assert c2.components[0].polar_inertia == pytest.approx(1.7 * (0.3 ** 2 + 0.02 ** 2) * chord ** 2, rel=1e-14)
+    assert c2.components[2].polar_inertia == pytest.approx(1.7 * (0.3 ** 2 + 0.03 ** 2) * chord ** 2, rel=1e-14)
+    assert c2.components[1].gj == pytest.approx(2.0, rel=1e-14)
+    assert c2.components[0].ei_in == pytest.approx(150.0 * 4.2, rel=1e-14)
+    back = design_of(c2)
+    for f in dataclasses.fields(Design):
+        assert getattr(back, f.name) == pytest.approx(getattr(d, f.name), rel=1e-12, abs=1e-15)
+    x = d.as_vector()
+    assert Design.from_vector(x).as_vector() == pytest.approx(x, rel=1e-14)
+    with pytest.raises(InputError):
+        Design.from_vector(x[:-1])
+
+
+def test_design_bounds():
+    ok = Design(1.0, 0.25, 3.0, 2.0, 1.0, 0.0, 0.0, 100.0)
+    assert ok.violations() == []
+    bad = dataclasses.replace(ok, mass_per_length=10.0, cg_outboard=0.3, gj_outboard_ratio=5.0, ei_in_ratio=5.0)
+    assert set(bad.violations()) == {"mass_per_length", "cg_outboard", "gj_outboard_ratio", "ei_in_ratio"}
+
+
+def test_replace_components_keeps_the_rest_of_the_card():
+    import tomllib
+
+    text = CARD.read_text()
+    card = load_card(CARD)
+    d = Design(1.9, 0.31, 3.3, 2.2, 0.7, 0.01, 0.04, 100.0)
+    new_text = replace_components(text, apply_design(card, d))
+    new = parse_card(tomllib.loads(new_text))
+    for a, b in zip(new.components, apply_design(card, d).components):
+        for f in ("mass_per_length", "polar_inertia", "ei_out", "ei_in", "gj", "cg_offset"):
+            assert getattr(a, f) == pytest.approx(getattr(b, f), rel=1e-5)  # 6 significant digits written
+    assert new.hinges == card.hinges and new.grid == card.grid and new.flutter == card.flutter
+    assert sum(line.startswith("[[component]]") for line in new_text.splitlines()) == 3 and "# Hinge k joins" in new_text

@@ -1,0 +1,203 @@
+"""Invariants of the flutter map (zfold_mbs.studies.flutter_map; paper Sec. IV A, Eq. 31).
+
+A small map of the shipped baseline card (two offsets around the paper's -0.25
+slice, folds 0:5:20 deg) is computed once. Checked against independent
+computations: the envelope is the minimum of the two branch speeds (Eq. 31);
+each located switch is bracketed by configurations re-analysed from scratch
+whose controlling branches differ; labels continued in 5 deg steps agree with
+labels continued in 1.25 deg steps (so no flip happened between grid
+points); branch speed changes between neighbouring folds agree with the local
+tangents. Label continuation and naming are also checked on synthetic
+ancestors with a known permutation, and the JSON schema with null handling.
+"""
+from __future__ import annotations
+
+import functools
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from zfold_mbs.card import load_card
+from zfold_mbs.errors import InputError
+from zfold_mbs.io import write_json
+from zfold_mbs.studies.flutter_map import (BranchValue, FlutterMap, MapGrid, MapPoint, PointAnalysis, Switch,
+                                           _Continuer, analyse_point, continue_labels, controlling, flutter_map,
+                                           name_reference)
+
+CARD = Path(__file__).resolve().parents[3] / "models" / "zfold_baseline.toml"
+OFFSETS = (-0.30, -0.25)
+FOLDS = (0.0, 5.0, 10.0, 15.0, 20.0)
+
+
+@pytest.fixture(scope="module")
+def card():
+    return load_card(CARD)
+
+
+@pytest.fixture(scope="module")
+def point(card):
+    """analyse_point of the shipped card, cached per (offset, fold)."""
+    return functools.lru_cache(maxsize=None)(lambda e, f: analyse_point(card, round(e, 9), round(f, 9)))
+
+
+@pytest.fixture(scope="module")
+def fmap(card):
+    return flutter_map(card, MapGrid(OFFSETS, FOLDS), workers=1, switch_tol_deg=0.05)
+
+
+# ----------------------------------------------------------------------------
+# synthetic: naming and continuation
+# ----------------------------------------------------------------------------
+def _synthetic(ancestors, vstar, freq, growth=None, offset=-0.25, fold=0.0):
+    n_q, nb = ancestors.shape
+    return PointAnalysis(offset=offset, fold_deg=fold, ancestors=ancestors.astype(complex), mass=np.eye(n_q),
+                         ancestor_frequency=np.arange(1.0, nb + 1), neutral_vstar=np.asarray(vstar, float),
+                         neutral_frequency=np.asarray(freq, float),
+                         max_growth=np.zeros(nb) if growth is None else np.asarray(growth, float),
+                         hinge_share=np.full(nb, 0.001))
+
+
+def test_continuation_follows_a_known_permutation():
+    rng = np.random.default_rng(3)
+    A = np.linalg.qr(rng.standard_normal((6, 4)))[0]
+    a = _synthetic(A, [2.0, 1.5, np.nan, 3.0], [0.1, 0.3, np.nan, 0.5])
+    perm = [2, 0, 3, 1]  # new branch k carries old ancestor perm[k]
+    B = A[:, perm] * np.exp(1j * np.array([0.3, -1.0, 2.0, 0.5]))  # arbitrary phases: overlap is |.|
+    b = _synthetic(B + 1e-3 * rng.standard_normal(B.shape), [1.0, 1.0, 1.0, 1.0], [0.2] * 4)
+    labels, ovl = continue_labels(a, {"L": 0, "H": 1}, b)
+    assert labels == {"L": perm.index(0), "H": perm.index(1)}
+    # perturbation 1e-3 per entry of unit-norm columns: overlaps within ~1e-5 of 1
+    assert min(ovl.values()) > 1 - 1e-4
+
+
+def test_reference_naming_rule():
+    A = np.eye(4)
+    # two crossings: the lower-speed pair named by neutral frequency (L the lower)
+    p = _synthetic(A, [2.0, 1.5, 2.5, np.nan], [0.30, 0.15, 0.2, np.nan])
+    assert name_reference(p) == {"L": 1, "H": 0}
+    # one crossing: partner = largest max growth, named by ancestor frequency (1, 2, 3, 4)
+    p = _synthetic(A, [np.nan, np.nan, 1.7, np.nan], [np.nan, np.nan, 0.2, np.nan], growth=[-1, -0.1, 0, -0.5])
+    assert name_reference(p) == {"L": 1, "H": 2}
+    with pytest.raises(InputError):
+        name_reference(_synthetic(A, [np.nan] * 4, [np.nan] * 4))
+
+
+def test_controlling_is_the_lower_finite_speed():
+    p = _synthetic(np.eye(3), [2.0, np.nan, 1.9], [0.1, np.nan, 0.3])
+    assert controlling(p, {"L": 0, "H": 2}) == "H"
+    assert controlling(p, {"L": 0, "H": 1}) == "L"
+    assert controlling(p, {"L": 1, "H": 1}) is None
+
+
+def test_grid_and_bad_input():
+    g = MapGrid.paper()
+    assert g.n_points == 78 and g.offsets[0] == -0.35 and g.offsets[-1] == -0.10 and g.folds_deg[-1] == 60.0
+    with pytest.raises(InputError):
+        MapGrid((-0.2, -0.3), (0.0,))
+    with pytest.raises(InputError):
+        MapGrid.from_ranges((-0.3, -0.1, 0.0), (0.0, 10.0, 5.0))
+
+
+def test_json_schema_and_nulls(tmp_path):
+    pts = (MapPoint(offset=-0.25, fold_deg=0.0, L=BranchValue(1.9, 0.15), H=BranchValue(None, None),
+                    controlling_branch="L", flutter_speed_vstar=1.9, flutter_frequency_ratio=0.15),
+           MapPoint(offset=-0.25, fold_deg=5.0, L=BranchValue(None, None), H=BranchValue(None, None),
+                    controlling_branch=None, flutter_speed_vstar=None, flutter_frequency_ratio=None))
+    sw = (Switch(-0.25, 2.5, "L", "H", 2.49, 2.51, {"L": 1.9, "H": 1.9}, {"L": 1.9, "H": 1.9}),)
+    m = FlutterMap(MapGrid((-0.25,), (0.0, 5.0)), pts, sw)
+    doc = json.loads(write_json(tmp_path / "m.json", m.to_dict()).read_text())
+    assert set(doc) == {"points", "switches"}
+    assert set(doc["points"][0]) == {"offset", "fold_deg", "flutter_speed_vstar", "flutter_frequency_ratio",
+                                     "controlling_branch", "L", "H"}
+    assert doc["points"][0]["H"] == {"neutral_speed_vstar": None, "frequency_ratio": None}
+    assert doc["points"][1]["controlling_branch"] is None and doc["points"][1]["flutter_speed_vstar"] is None
+    assert doc["switches"] == [{"offset": -0.25, "fold_deg": 2.5, "from": "L", "to": "H"}]
+    rows = m.to_csv().splitlines()
+    assert len(rows) == 3 and rows[2].split(",")[2] == ""  # missing envelope -> empty CSV cell
+
+
+# ----------------------------------------------------------------------------
+# the real map
+# ----------------------------------------------------------------------------
+def test_envelope_is_the_minimum_of_the_branch_speeds(fmap):
+    assert len(fmap.points) == len(OFFSETS) * len(FOLDS)
+    for p in fmap.points:
+        speeds = {n: getattr(p, n).neutral_speed_vstar for n in ("L", "H")}
+        finite = {n: v for n, v in speeds.items() if v is not None}
+        assert finite, f"no flutter at {p.offset}, {p.fold_deg}"  # card target (i): all points finite
+        c = min(finite, key=finite.get)
+        assert p.controlling_branch == c
+        assert p.flutter_speed_vstar == min(finite.values())  # Eq. (31), exactly the same number
+        assert p.flutter_frequency_ratio == getattr(p, c).frequency_ratio
+
+
+def test_switches_are_bracketed(point, fmap):
+    assert fmap.switches, "the calibrated card must switch branch on these slices"
+    for s in fmap.switches:
+        assert s.fold_lo < s.fold_deg < s.fold_hi and s.fold_hi - s.fold_lo <= 0.05 + 1e-12
+        assert s.from_ != s.to
+        # independent re-analysis of the two bracket ends, labels continued from the grid point below
+        below = max((p for p in fmap.slice(s.offset) if p.fold_deg <= s.fold_lo), key=lambda p: p.fold_deg)
+        base = point(s.offset, below.fold_deg)
+        cont = _Continuer(point, 0.9, 4)
+        ends = []
+        for f in (s.fold_lo, s.fold_hi):
+            q = point(s.offset, f)
+            lab, _ = cont(base, below.branch_index, q)
+            ends.append((q, lab))
+        assert controlling(*ends[0]) == s.from_ and controlling(*ends[1]) == s.to
+        # at the switch the two branch speeds meet: their difference changes sign across a
+        # 0.05 deg bracket, so |V_L - V_H| there is bounded by the change of V_L - V_H over it
+        d = [q.neutral_vstar[lab["L"]] - q.neutral_vstar[lab["H"]] for q, lab in ends]
+        assert d[0] * d[1] <= 0.0
+        assert abs(d[0]) + abs(d[1]) < 0.05  # 0.05 deg x |d(V_L - V_H)/dphi| (< 1 per deg, see map)
+
+
+def test_labels_agree_with_fine_continuation(point, fmap):
+    # continue the -0.25 slice in 1.25 deg steps from the map's fold-0 labels: the branch
+    # indices at every 5 deg grid point must equal the map's (a flip would change them)
+    pts = fmap.slice(-0.25)
+    fine = _Continuer(point, 0.999, 0)
+    prev, lab = point(-0.25, 0.0), dict(pts[0].branch_index)
+    for p in pts[1:]:
+        for f in np.arange(p.fold_deg - 5.0 + 1.25, p.fold_deg + 1e-9, 1.25):
+            q = point(-0.25, float(f))
+            lab, _ = fine(prev, lab, q)
+            prev = q
+        assert lab == dict(p.branch_index), f"label flip between {p.fold_deg - 5} and {p.fold_deg} deg"
+
+
+def test_branch_speeds_change_consistently_with_their_tangents(point, fmap):
+    # |V(phi + 5) - V(phi)| <= 5 deg x max |dV/dphi| at the two ends (differences over
+    # 0.5 deg, one-sided at fold 0), x 3 for curvature over the step; a relabelling would violate it
+    pts = fmap.slice(-0.30)
+    for a, b in zip(pts[:-1], pts[1:]):
+        for name in ("L", "H"):
+            va, vb = getattr(a, name).neutral_speed_vstar, getattr(b, name).neutral_speed_vstar
+            if va is None or vb is None:
+                continue
+            slopes = []
+            for p in (a, b):
+                base = point(p.offset, p.fold_deg)
+                v = []
+                lo = max(p.fold_deg - 0.25, 0.0)
+                for f in (lo, lo + 0.5):
+                    q = point(p.offset, f)
+                    lab, _ = continue_labels(base, p.branch_index, q)
+                    v.append(q.neutral_vstar[lab[name]])
+                slopes.append(abs(v[1] - v[0]) / 0.5)
+            assert abs(vb - va) <= 3.0 * 5.0 * max(slopes) + 0.02, (name, a.fold_deg, b.fold_deg)
+
+
+@pytest.mark.parametrize("extra, key", [(["--offsets", "a:b:c"], "--offsets"), (["--folds", "0:10:-5"], "folds"),
+                                        (["--workers", "0"], "--workers"), (["--switch-tol", "0"], "--switch-tol")])
+def test_cli_bad_input_is_one_line_exit_2(tmp_path, capsys, extra, key):
+    from zfold_mbs.app.cli import main
+
+    assert main(["flutter-map", str(CARD), "--out", str(tmp_path), "--quiet"] + extra) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and key in err[0]
+    assert not any(tmp_path.iterdir())  # nothing written on bad input

@@ -1,0 +1,152 @@
+"""`zfold simulate CARD --speed U --duration D [options] --out DIR`: time-domain run.
+
+Exudyn structure + UVLM force element (``zfold_mbs.simulation.run``). Folding:
+``--fold-from A --fold-to B --fold-time T [--fold-start T0]`` (deg, s) folds
+both hinges at once along a C2 smoothstep (``zfold_mbs.simulation.manoeuvre``); without
+them the card's fold is held fixed. ``--perturb MODE AMPLITUDE`` starts with
+the velocity of a linear mode: MODE is a reduced mode number (1 = lowest,
+``zfold modes``) or a coordinate label (B1, T2, theta12, ...); the mode is
+scaled so its largest reduced coordinate is 1 (1 m tip motion for IP/B, 1 rad
+for T and hinge coordinates) and the initial rate is AMPLITUDE * omega times
+it, so the response amplitude is about AMPLITUDE. ``--static`` starts from the
+nonlinear static aeroelastic equilibrium instead (steady wake and nonlinear
+statics iterated to a fixed point).
+
+Writes DIR/histories.csv (``t`` [s], tip twist per component [deg],
+``theta12_deg``, ``theta23_deg`` (total hinge angles), tip dz per component
+[m], ``lift_N`` (full span), ``root_bending_moment_Nm``), DIR/summary.json
+(``real_time_factor``, ``duration_s``, ``final_hinge_angles_deg``, ...),
+DIR/histories.png and DIR/animation.gif (wing and wake); all atomically.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import numpy as np
+
+from zfold_mbs.card import load_card
+from zfold_mbs.errors import InputError
+
+NAME = "simulate"
+HELP = "time-domain simulation (Exudyn + UVLM): fold manoeuvres, free responses"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("card", help="model card (TOML)")
+    parser.add_argument("--speed", type=float, required=True, metavar="U", help="airspeed [m/s] (0: no air, needs --dt)")
+    parser.add_argument("--duration", type=float, required=True, metavar="D", help="simulated time [s]")
+    parser.add_argument("--fold-from", type=float, default=None, metavar="A", help="initial fold [deg]")
+    parser.add_argument("--fold-to", type=float, default=None, metavar="B", help="final fold [deg]")
+    parser.add_argument("--fold-time", type=float, default=None, metavar="T", help="fold ramp duration [s]")
+    parser.add_argument("--fold-start", type=float, default=0.0, metavar="T0", help="fold ramp start [s] (default 0)")
+    parser.add_argument("--fold-drive", choices=("prescribed", "spring"), default="prescribed",
+                        help="hinge drive: kinematic constraint (default) or hinge-spring offset")
+    parser.add_argument("--perturb", nargs=2, default=None, metavar=("MODE", "AMPLITUDE"),
+                        help="initial velocity along a linear mode (number or coordinate label)")
+    parser.add_argument("--static", action="store_true", help="start from the nonlinear static aeroelastic equilibrium")
+    parser.add_argument("--alpha-deg", type=float, default=0.0, metavar="A", help="angle of attack [deg]")
+    parser.add_argument("--gravity", action="store_true", help="add gravity (-z)")
+    parser.add_argument("--geometry", choices=("auto", "linear", "exact"), default="auto",
+                        help="aerodynamic geometry update (auto: exact when folding)")
+    parser.add_argument("--dt", type=float, default=None, help="aerodynamic time step [s] (default wake_spacing*chord/U)")
+    parser.add_argument("--substeps", type=int, default=1, help="structural steps per aerodynamic step")
+    parser.add_argument("--frames", type=int, default=30, help="animation frames (default 30; 0: no animation)")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _finite(name, value):
+    if value is not None and not math.isfinite(value):
+        raise InputError(f"--{name}: must be finite, got {value}")
+
+
+def perturbation(model, mode: str, amplitude: float) -> np.ndarray:
+    """Initial reduced rate qdot for ``--perturb MODE AMPLITUDE`` (module docstring)."""
+    if mode in model.labels:
+        shape = np.zeros(model.n_q)
+        shape[model.index(mode)] = 1.0
+        k = model.index(mode)
+        omega = math.sqrt(max(model.K_s[k, k] / model.M_s[k, k], 0.0))
+    else:
+        try:
+            j = int(mode) - 1
+        except ValueError:
+            raise InputError(f"--perturb: MODE must be a mode number or one of {', '.join(model.labels)}, got {mode!r}") from None
+        if not 0 <= j < model.n_q:
+            raise InputError(f"--perturb: mode number must be in 1..{model.n_q}, got {mode}")
+        shape = model.modes[:, j] / np.max(np.abs(model.modes[:, j]))
+        omega = 2.0 * math.pi * float(model.frequencies_hz[j])
+    return amplitude * omega * shape
+
+
+def write_csv(path, histories: dict) -> None:
+    from zfold_mbs.io import write_text
+
+    cols = [c for c in histories if c != "hinge_schedule_error_deg"]
+    data = np.column_stack([histories[c] for c in cols])
+    lines = [",".join(cols)] + [",".join(f"{v:.9g}" for v in row) for row in data]
+    write_text(path, "\n".join(lines) + "\n")
+
+
+def run(args: argparse.Namespace) -> int:
+    for name in ("speed", "duration", "fold_from", "fold_to", "fold_time", "fold_start", "alpha_deg", "dt"):
+        _finite(name.replace("_", "-"), getattr(args, name))
+    if args.speed < 0:
+        raise InputError(f"--speed: must be >= 0 m/s, got {args.speed}")
+    if args.duration <= 0:
+        raise InputError(f"--duration: must be > 0 s, got {args.duration}")
+    if args.frames < 0:
+        raise InputError(f"--frames: must be >= 0, got {args.frames}")
+    if args.substeps < 1:
+        raise InputError(f"--substeps: must be >= 1, got {args.substeps}")
+    fold_args = (args.fold_from, args.fold_to, args.fold_time)
+    if any(a is not None for a in fold_args) and not all(a is not None for a in fold_args):
+        raise InputError("--fold-from, --fold-to, --fold-time: give all three or none")
+    if args.perturb is not None and args.static:
+        raise InputError("--perturb and --static: choose one initial state")
+    amplitude = None
+    if args.perturb is not None:
+        try:
+            amplitude = float(args.perturb[1])
+        except ValueError:
+            raise InputError(f"--perturb: AMPLITUDE must be a number, got {args.perturb[1]!r}") from None
+        _finite("perturb", amplitude)
+    card = load_card(args.card)
+
+    from zfold_mbs.simulation.animation import plot_histories, write_animation
+    from zfold_mbs.structure.basis import structural_model
+    from zfold_mbs.io import write_json
+    from zfold_mbs.simulation.manoeuvre import FoldSchedule, InitialState
+    from zfold_mbs.simulation.run import RunSettings, Simulation
+
+    schedule = None
+    if args.fold_from is not None:
+        schedule = FoldSchedule(phi_from=math.radians(args.fold_from), phi_to=math.radians(args.fold_to),
+                                duration=args.fold_time, t_start=args.fold_start)
+        card = card.with_configuration(fold_deg=args.fold_from)
+    model = structural_model(card)
+    initial = InitialState()
+    if amplitude is not None:
+        initial = InitialState("mode", q=np.zeros(model.n_q), qdot=perturbation(model, args.perturb[0], amplitude))
+    elif args.static:
+        initial = InitialState("static")
+    snap = args.duration / args.frames if args.frames > 0 else None
+    settings = RunSettings(speed=args.speed, duration=args.duration, fold=schedule, fold_drive=args.fold_drive,
+                           alpha=math.radians(args.alpha_deg), gravity=args.gravity, initial=initial,
+                           geometry=args.geometry, dt=args.dt, substeps=args.substeps, snapshot_every=snap)
+    sim = Simulation(card, settings, model=model)
+    result = sim.run(progress=not args.quiet)
+    out = Path(args.out)
+    write_csv(out / "histories.csv", result.histories)
+    write_json(out / "summary.json", result.summary)
+    title = f"{card.model.name}, U = {args.speed:g} m/s"
+    plot_histories(result.histories, out / "histories.png", title=title)
+    if snap is not None:
+        write_animation(result.snapshots, out / "animation.gif", max_frames=args.frames, title=title)
+    s = result.summary
+    print(f"{card.model.name}: {s['duration_s']:.3f} s simulated in {s['wall_time_s']:.2f} s "
+          f"(real-time factor {s['real_time_factor']:.2f}); final hinge angles "
+          f"{', '.join(f'{a:.2f}' for a in s['final_hinge_angles_deg'])} deg; wrote {out}")
+    return 0

@@ -1,0 +1,133 @@
+"""`zfold reproduce`: the paper's studies end to end from the baseline card.
+
+Each stage is a function ``(card_path, out_dir, previous) -> StageOutput``
+run by ``zfold_mbs.app.pipeline.run_study`` (cached by card content and code
+version, atomic outputs). The report (``report.md``) puts, for every paper
+figure or table, what we got beside what the paper reports.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from zfold_mbs.card import load_card
+from zfold_mbs.app.pipeline import Stage, StageOutput
+
+REPO_MODELS = Path(__file__).resolve().parents[2] / "models"
+
+
+def default_card() -> Path:
+    """The calibrated Z-fold baseline card shipped in ``models/``."""
+    return REPO_MODELS / "zfold_baseline.toml"
+
+
+def stage_structure(card_path: Path, out_dir: Path, previous: dict) -> StageOutput:
+    """Full-order vs 11-coordinate frequencies at folds 0, 30, 60 deg (Eq. 23, 27)."""
+    from zfold_mbs.structure.basis import structural_model
+
+    card = load_card(card_path)
+    rows, res = [], {}
+    for fold in (0.0, 30.0, 60.0):
+        sm = structural_model(card.with_configuration(fold_deg=fold))
+        full = np.asarray(sm.full.frequencies_hz[:6])
+        red = np.asarray(sm.frequencies_hz[:6])
+        res[f"{fold:g}"] = {"full_order_hz": full, "reduced_hz": red, "labels": list(sm.mode_labels[:6])}
+        for i, (f, r, lab) in enumerate(zip(full, red, sm.mode_labels)):
+            rows.append(f"| {fold:g} | {i + 1} | {f:.4f} | {r:.4f} | {100 * (r / f - 1):+.2f} | {lab} |")
+    md = ("Natural frequencies of the Exudyn model (full order) and of the reduced basis "
+          "q = (IP, B, T per component, theta12, theta23), offset from the card. The basis keeps one "
+          "vector per family, so modes without a family of their own (the chain's higher bending) "
+          "are stiffer in the reduced model; the flutter branches live in the lowest modes.\n\n"
+          "| fold [deg] | mode | full [Hz] | reduced [Hz] | error [%] | dominant |\n|---|---|---|---|---|---|\n"
+          + "\n".join(rows))
+    return StageOutput(res, md)
+
+
+SHARPY_GOLAND = (166.0, 69.3)  # REFERENCE-VALUES Sec. 4: SHARPy linear UVLM, 16 x 16 per side, 10-chord wake
+
+
+def stage_goland(card_path: Path, out_dir: Path, previous: dict) -> StageOutput:
+    """Goland wing flutter (the classical benchmark), reduced and full-order wake, vs SHARPy."""
+    from zfold_mbs.coupling.primitives import coupled_model
+    from zfold_mbs.flutter.study import flutter_study
+
+    card = load_card(REPO_MODELS / "goland.toml")
+    cm = coupled_model(card)
+    rows, res = [], {}
+    for name, full in (("reduced", False), ("full_order", True)):
+        st = flutter_study(card, full_order=full, coupled=cm)
+        res[name] = {"flutter_speed_m_s": st.flutter_speed, "flutter_frequency_rad_s": st.flutter_frequency}
+        rows.append(f"| {name.replace('_', ' ')} ({cm.primitives(full).n_w} wake states) | "
+                    f"{st.flutter_speed:.2f} | {100 * (st.flutter_speed / SHARPY_GOLAND[0] - 1):+.2f} | "
+                    f"{st.flutter_frequency:.2f} | {100 * (st.flutter_frequency / SHARPY_GOLAND[1] - 1):+.2f} |")
+    md = ("`models/goland.toml` (REFERENCE-VALUES Sec. 4: 16 x 16 panels per side, mirrored, wake 10 chords "
+          "at panel-length spacing). SHARPy's linear UVLM gives 166 m/s and about 69.3 rad/s; strip theory "
+          "137 m/s.\n\n| model | V_f [m/s] | vs SHARPy [%] | omega_f [rad/s] | vs SHARPy [%] |\n|---|---|---|---|---|\n"
+          + "\n".join(rows))
+    return StageOutput(res, md)
+
+
+PAPER_VALLEY = {"vstar": 1.943, "f_L": 0.147218, "f_H": (0.295277, 0.293424), "hinge_share_max": 0.013,
+                "switches_deg": (6.25, 12.5, 13.125)}
+
+
+def stage_flutter_map(card_path: Path, out_dir: Path, previous: dict) -> StageOutput:
+    """The 78-point flutter map (Sec. IV A, Figs. 8, G1, G2) and the calibration targets (i)-(iii)."""
+    from zfold_mbs import io
+    from zfold_mbs.studies.flutter_map import MapGrid, flutter_map
+    from zfold_mbs.studies.map_figures import write_figures
+
+    card = load_card(card_path)
+    fmap = flutter_map(card, MapGrid.paper(), workers=2, progress=False)
+    sub = out_dir / "flutter_map"
+    doc = fmap.to_dict()
+    io.write_json(sub / "flutter_map.json", doc)
+    io.write_text(sub / "flutter_map.csv", fmap.to_csv())
+    figs = [f"flutter_map/{p.name}" for p in write_figures(fmap, sub, card.model.name)]
+    pts = fmap.points
+    finite = sum(p.flutter_speed_vstar is not None for p in pts)
+    sl = fmap.slice(-0.25)
+    seq = " ".join(f"{p.fold_deg:g}:{p.controlling_branch}" for p in sl)
+    sw = [s for s in fmap.switches if abs(s.offset + 0.25) < 1e-9]
+    valley = [p for p in sl if p.controlling_branch == "L" and p.fold_deg <= 30]
+    hinge = max((p.hinge_share for p in pts if p.hinge_share is not None), default=float("nan"))
+    lines = [f"- (i) finite flutter speed at **{finite} of {len(pts)}** map points (paper: 78 of 78).",
+             f"- (ii) controlling branch on the -0.25 slice: {seq}.",
+             "  Switches: " + (", ".join(f"{s.from_}->{s.to} at {s.fold_deg:.2f} deg" for s in sw) or "none")
+             + " (paper: H at 6.25, L at 12.5, H at 13.125 deg)."]
+    if valley:
+        v = valley[0]
+        lines.append(f"- (iii) valley point {v.fold_deg:g} deg: V_f* = {v.flutter_speed_vstar:.3f} (paper 1.943, "
+                     f"{100 * (v.flutter_speed_vstar / 1.943 - 1):+.1f} %), f_L = {v.flutter_frequency_ratio:.3f} "
+                     f"omega_0 (paper 0.147).")
+    hs = [p.flutter_frequency_ratio for p in sl if p.controlling_branch == "H" and p.fold_deg <= 20]
+    if hs:
+        lines.append(f"- H-controlled frequencies on the slice up to 20 deg: {min(hs):.3f}-{max(hs):.3f} omega_0 "
+                     "(paper 0.295, 0.293).")
+    lines.append(f"- largest hinge energy share of a controlling root over the map: {100 * hinge:.2f} % "
+                 "(paper <= 1.3 %).")
+    lines.append("- model form: like the paper, the map uses the 11-coordinate family basis (Eq. 23, 27). With "
+                 "every structural degree of freedom kept (`zfold flutter CARD --structure full`) the L branch "
+                 "goes unstable 8-25 % earlier on this slice and the sequence at 5/10/15 deg becomes H-L-L "
+                 "(docs/structure-basis.md): the calibrated phenomena belong to the reduced model.")
+    md = ("Baseline grid, reduced model (r_s = 9, r_w from the card), L/H continued by ancestor overlap "
+          "(docs/flutter-map.md). Data: `flutter_map/flutter_map.json`, `flutter_map/flutter_map.csv`.\n\n"
+          + "\n".join(lines) + "\n\n" + "\n".join(f"![{Path(f).stem}]({f})" for f in figs) + "\n")
+    return StageOutput(doc, md, tuple(figs))
+
+
+def stages() -> list[Stage]:
+    """The stages of `zfold reproduce`, in order."""
+    from zfold_mbs.studies.branch_figures import stage_branches
+    from zfold_mbs.studies.verification_report import stage_verification
+
+    return [
+        Stage("structure", "Structure: natural frequencies (Sec. III A)", stage_structure),
+        Stage("goland", "Goland wing flutter vs SHARPy (REFERENCE-VALUES Sec. 4)", stage_goland),
+        Stage("flutter_map", "Flutter map and calibration targets (Sec. IV A, Figs. 8, G1, G2)", stage_flutter_map),
+        Stage("branches", "High-low-high sequence: root loci, V-g/V-f, shares, ancestors (Sec. IV B-C, Figs. 9-12)",
+              stage_branches),
+        Stage("verification", "Spatial and reduced-order verification (Sec. III, Table 3, Figs. 3-7)",
+              stage_verification),
+    ]

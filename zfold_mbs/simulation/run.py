@@ -1,0 +1,701 @@
+"""Time-domain simulation: Exudyn structure + UVLM force element (paper Sec. II, Eq. 2-17).
+
+The structure is the card's geometrically exact chain with Euler-parameter
+nodes (``build_structure(flavour="ep")``, EXUDYN-NOTES: the implicit
+integrator converges with them), built at the initial fold. Its stations are
+numbered exactly as those of the Lie-group model the attachment map is built
+on (same ``reference_geometry``; checked in the tests), so the attachment of
+:func:`zfold_mbs.coupling.attachment.attach` applies unchanged.
+
+Coupling scheme (staggered, loosely coupled). One ``SetPreStepUserFunction``
+runs once per structural step n -> n+1. It reads the node states at t_n
+(position, Euler parameters and their first and second rates), *predicts* them
+to the load time ``t_n + tau`` by a second-order Taylor step
+``c* = c + tau c' + tau^2/2 c''``, ``c*' = c' + tau c''`` (Euler parameters
+renormalized), places the surface, advances the UVLM by one step and writes
+the pulled-back node forces and moments with ``SetLoadParameter`` (one
+``LoadForceVector`` and one ``LoadTorqueVector`` per node, global frame);
+they stay constant over the step. Exudyn's generalized-alpha integrator
+(Arnold-Bruels form) satisfies the equations of motion at t_{n+1}, so with
+one structural step per aerodynamic step (``substeps = 1``) ``tau = dt``: the
+loads are those of the predicted end-of-step state, a first-order-accurate
+coupling whose lag error is O(dt^2) per step instead of the O(dt) of a plain
+staggered scheme (measured in the cross-check, docs/simulation.md). With
+``substeps = m`` the structure takes m steps of dt/m per aerodynamic step
+and tau is the mid-time of the m load evaluations, ``dt (m + 1) / (2 m)``.
+
+Time-step rule. The UVLM sheds one wake row per aerodynamic step, so the
+wake row length is ``U dt_aero``; the default ``dt_aero = dx_w / U`` with
+``dx_w = wake_spacing * chord`` of the card gives the wake of the linear
+model (``wake_rows`` transported rows behind the quarter-row shed row).
+``dt_struct = dt_aero / substeps``. Without air (``speed = 0``) ``dt`` must
+be given.
+
+Integrator. Generalized-alpha with spectral radius ``rho_inf`` (default
+0.8): second-order accurate, dissipation vanishing as (omega dt)^3 for
+resolved modes, amplification -> rho_inf for unresolved ones; the exact
+decay of a mode at omega dt is the spectral radius of the scheme's
+amplification matrix (``generalized_alpha_amplification``), used as the
+reference of the energy test. Newton: relative tolerance 1e-5, absolute
+1e-5 (the residual's round-off is ~2e-7 with the card's near-rigid axial
+stiffness, so tighter absolute goals stall at these step sizes), modified
+Newton with one Jacobian update per step (fastest measured), EigenSparse, no
+adaptive step (a retried step would advance the UVLM twice); no solution files
+are written.
+
+Initial states: rest; a linear-mode *velocity* (``InitialState.qdot`` or
+``xdot``; a displacement start ``q`` is relaxed by a static solve first, see
+``_relax_to``); or the nonlinear static aeroelastic equilibrium
+(``_static_equilibrium``: steady wake <-> nonlinear statics fixed point).
+
+Folding. ``FoldSchedule`` (zfold_mbs.simulation.manoeuvre) either drives the hinges
+kinematically (``fold_drive="prescribed"``: each hinge joint locks all six
+axes, the free rotation follows ``fold_sign_k (phi(t) - phi_from)`` through
+the joint's ``offsetUserFunction``; the schedule is then a constraint and is
+held to the Newton tolerance under any load), or moves the offset of the
+hinge spring (``"spring"``: the wing follows through its own hinge
+stiffness; a spring-driven release is a schedule with a short ramp).
+
+Outputs per recorded step (``SimulationResult.histories``): tip twist of
+every component (y component of log(R0_tip^T R_tip), the rotation about the
+tip's spanwise axis) [deg], total hinge angles (reference fold included)
+[deg], global vertical tip displacement of every component [m], total lift
+(full span: the mirror image included when the card has the symmetry plane)
+[N], root bending moment of the half wing about the global x axis from the
+clamp reaction [N m] (positive for upward lift).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+
+from zfold_mbs.coupling.force_element import UVLMForceElement
+from zfold_mbs.coupling.attachment import AttachedLattice, attach
+from zfold_mbs.structure.basis import StructuralModel, structural_model
+from zfold_mbs.structure.beams import SECTION_TO_NODE
+from zfold_mbs.card import Card
+from zfold_mbs.errors import InputError
+from zfold_mbs.simulation.manoeuvre import FoldSchedule, InitialState
+from zfold_mbs.structure.builder import Structure, build_structure
+
+__all__ = ["RunSettings", "Simulation", "SimulationResult", "generalized_alpha_amplification", "simulate"]
+
+GRAVITY = 9.81  # m/s^2
+FOLD_MAX_DT = 0.008  # s, largest structural step used during a fold manoeuvre
+
+
+def generalized_alpha_amplification(omega_dt: float, rho_inf: float) -> np.ndarray:
+    """Amplification matrix (3, 3) of Arnold-Bruels generalized-alpha on q'' + omega^2 q = 0.
+
+    State (q, h v, h^2 a_bar); parameters alpha_m = (2 rho - 1)/(rho + 1),
+    alpha_f = rho/(rho + 1), gamma = 1/2 + alpha_f - alpha_m, beta = (gamma + 1/2)^2 / 4.
+    """
+    r = float(rho_inf)
+    am, af = (2 * r - 1) / (r + 1), r / (r + 1)
+    g = 0.5 + af - am
+    b = 0.25 * (g + 0.5) ** 2
+    W2 = omega_dt**2
+    # unknowns at n+1: q, hv, h^2 a (true), h^2 abar. Equations (h^2 scaled):
+    #  h^2 a + W2 q = 0
+    #  (1-am) abar' + am abar = (1-af) a' + af a      (a = -W2 q at n)
+    #  q' = q + hv + (1/2-b) abar + b abar'
+    #  hv' = hv + (1-g) abar + g abar'
+    A = np.zeros((4, 4))
+    B = np.zeros((4, 3))
+    # order of unknowns: q', hv', a', abar'
+    A[0] = [W2, 0, 1, 0]
+    A[1] = [0, 0, -(1 - af), (1 - am)]
+    B[1] = [af * (-W2), 0, -am]
+    A[2] = [1, 0, 0, -b]
+    B[2] = [1, 1, 0.5 - b]
+    A[3] = [0, 1, 0, -g]
+    B[3] = [0, 1, 1 - g]
+    X = np.linalg.solve(A, B)
+    return X[[0, 1, 3]]
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """One simulation run.
+
+    Parameters
+    ----------
+    speed : float [m/s]          freestream speed U (0: no air)
+    duration : float [s]         simulated time
+    fold : FoldSchedule or None  None: fixed at the card's fold
+    fold_drive : "prescribed" or "spring"
+    alpha : float [rad]          angle of attack (freestream U (cos a, 0, sin a))
+    gravity : bool               add g = 9.81 m/s^2 along -z
+    initial : InitialState
+    geometry : "auto", "linear" or "exact"  (auto: exact when folding, else linear; see aero_element)
+    dt : float [s] or None       aerodynamic step (default dx_w / U); required without air
+    substeps : int               structural steps per aerodynamic step
+    rho_inf : float              generalized-alpha spectral radius
+    structural_damping : float [1/s]  mass-proportional damping c: node force -c m v and moment
+                                  -c I_p omega (zeta = c / (2 omega)); applied with the loads
+                                  (explicit, staggered), for settling runs
+    hinge_damping : float [N m s/rad]
+    wake_rows : int or None      time-marching wake rows (default card wake_rows)
+    record_every : int           record histories every n structural steps
+    snapshot_every : float [s] or None   wake/wing snapshots for the animation
+    predictor : bool             second-order prediction of the load-time state (module docstring)
+    """
+
+    speed: float
+    duration: float
+    fold: FoldSchedule | None = None
+    fold_drive: str = "prescribed"
+    alpha: float = 0.0
+    gravity: bool = False
+    initial: InitialState = field(default_factory=InitialState)
+    geometry: str = "auto"
+    dt: float | None = None
+    substeps: int = 1
+    rho_inf: float = 0.8
+    structural_damping: float = 0.0
+    hinge_damping: float = 0.0
+    wake_rows: int | None = None
+    record_every: int = 1
+    snapshot_every: float | None = None
+    predictor: bool = True
+
+    def __post_init__(self):
+        for key in ("speed", "duration", "alpha", "rho_inf", "structural_damping", "hinge_damping"):
+            v = getattr(self, key)
+            if not math.isfinite(v):
+                raise InputError(f"{key}: must be finite, got {v}")
+        if self.speed < 0:
+            raise InputError(f"speed: must be >= 0 m/s, got {self.speed}")
+        if self.duration <= 0:
+            raise InputError(f"duration: must be > 0 s, got {self.duration}")
+        if abs(self.alpha) > math.radians(20.0):
+            raise InputError(f"alpha: |angle of attack| must be <= 20 deg, got {math.degrees(self.alpha):g} deg")
+        if self.fold_drive not in ("prescribed", "spring"):
+            raise InputError(f"fold_drive: must be 'prescribed' or 'spring', got {self.fold_drive!r}")
+        if self.geometry not in ("auto", "linear", "exact"):
+            raise InputError(f"geometry: must be 'auto', 'linear' or 'exact', got {self.geometry!r}")
+        if self.dt is not None and not (math.isfinite(self.dt) and self.dt > 0):
+            raise InputError(f"dt: must be > 0 s, got {self.dt}")
+        if self.speed == 0 and self.dt is None:
+            raise InputError("dt: needed when speed = 0 (no air sets no wake-row rule)")
+        if not (0.0 <= self.rho_inf <= 1.0):
+            raise InputError(f"rho_inf: must be in [0, 1], got {self.rho_inf}")
+        for key in ("substeps", "record_every"):
+            if getattr(self, key) < 1:
+                raise InputError(f"{key}: must be >= 1, got {getattr(self, key)}")
+        if self.structural_damping < 0 or self.hinge_damping < 0:
+            raise InputError("structural_damping, hinge_damping: must be >= 0")
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """Time histories and summary of a run.
+
+    histories : dict[str, (n_rec,) ndarray]   columns (module docstring), first "t" [s]
+    summary : dict                            real_time_factor, duration_s, wall_time_s, ...
+    snapshots : list of dict                  t, surfaces (list of (nu+1, nv+1, 3) corners), wake grids
+    final_positions, final_frames, final_velocities, final_omegas : end state of the beam stations
+    """
+
+    histories: dict
+    summary: dict
+    snapshots: list
+    final_positions: np.ndarray
+    final_frames: np.ndarray
+    final_velocities: np.ndarray
+    final_omegas: np.ndarray
+
+
+def _quat_to_matrix(p: np.ndarray) -> np.ndarray:
+    """Rotation matrices (n, 3, 3) of unit Euler parameters (n, 4), scalar first."""
+    w, x, y, z = p.T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def _G(p: np.ndarray) -> np.ndarray:
+    """(n, 3, 4) global G matrices: omega_global = 2 G(p) p'."""
+    p0, p1, p2, p3 = p.T
+    return np.stack([
+        np.stack([-p1, p0, -p3, p2], -1),
+        np.stack([-p2, p3, p0, -p1], -1),
+        np.stack([-p3, -p2, p1, p0], -1),
+    ], -2)
+
+
+def _matrix_to_quat(R: np.ndarray) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    x, y, z, w = Rotation.from_matrix(R).as_quat().T
+    return np.stack([w, x, y, z], -1)
+
+
+def _log_y(R: np.ndarray) -> float:
+    from scipy.spatial.transform import Rotation
+
+    return float(Rotation.from_matrix(R).as_rotvec()[1])
+
+
+class Simulation:
+    """Build the coupled model of a card and run it (module docstring).
+
+    Parameters
+    ----------
+    card : Card
+        Configuration (offset; fold replaced by the schedule's initial fold).
+    settings : RunSettings
+    model : StructuralModel, optional
+        Lie-group structural model at the initial fold (reused if given; it supplies
+        the attachment map, mode shapes and the static solution).
+    """
+
+    def __init__(self, card: Card, settings: RunSettings, model: StructuralModel | None = None):
+        s = settings
+        fold = s.fold if s.fold is not None else FoldSchedule.fixed(card.configuration.fold)
+        if s.fold is not None and fold.t_start + 0.0 > s.duration:
+            raise InputError(f"fold schedule: starts at {fold.t_start} s, after the end of the run ({s.duration} s)")
+        self.settings = s
+        self.schedule = fold
+        self.card = card.with_configuration(fold_deg=math.degrees(fold.phi_from))
+        self.model = model if model is not None else structural_model(self.card)
+        self.attached: AttachedLattice = attach(self.model)
+        self.structure: Structure = build_structure(self.card, flavour="ep")
+        st = self.structure
+        geo = st.geometry
+        if not (np.allclose(geo.r0, self.model.stations.r0, atol=1e-12)
+                and np.array_equal(geo.component, self.model.stations.component)):
+            raise InputError("structure: EP and Lie-group station ordering differ")
+        chord = card.components[0].chord
+        self.air = s.speed > 0
+        self.dt_aero = s.dt if s.dt is not None else card.grid.wake_spacing * chord / s.speed
+        # folding: the implicit integrator needs dt_struct <= FOLD_MAX_DT (measured: a 60 deg fold
+        # fails at 0.018 s and converges at 0.01 s), so the structure substeps
+        self.substeps = s.substeps
+        if not fold.is_fixed:
+            self.substeps = max(s.substeps, int(math.ceil(self.dt_aero / FOLD_MAX_DT - 1e-9)))
+        self.dt = self.dt_aero / self.substeps
+        self.n_steps = int(math.ceil(s.duration / self.dt - 1e-9))
+        self.freestream = s.speed * np.array([math.cos(s.alpha), 0.0, math.sin(s.alpha)])
+        geometry = s.geometry if s.geometry != "auto" else ("linear" if fold.is_fixed else "exact")
+        self.geometry = geometry
+        self.element = None
+        if self.air:
+            rows = s.wake_rows if s.wake_rows is not None else card.grid.wake_rows
+            self.element = UVLMForceElement(self.attached, st.n_stations, self.freestream, self.dt_aero,
+                                            card.air.density, rows, geometry=geometry)
+        self._setup_exudyn()
+
+    # ------------------------------------------------------------------ model
+    def _setup_exudyn(self) -> None:
+        st, s, mbs = self.structure, self.settings, self.structure.mbs
+        n = st.n_stations
+        self._ref = np.array([np.asarray(mbs.GetNodeParameter(int(k), "referenceCoordinates")) for k in st.nodes])
+        self._idx = st.ode2_index[:, None] + np.arange(7)[None, :]
+        # loads
+        self._force_loads, self._torque_loads = [], []
+        for k in st.nodes:
+            mk = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=int(k)))
+            self._force_loads.append(mbs.AddLoad(eii.LoadForceVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0])))
+            self._torque_loads.append(mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0])))
+        types = [mbs.GetObject(i)["objectType"] for i in range(mbs.systemData.NumberOfObjects())]
+        if s.gravity:
+            for i, t in enumerate(types):
+                if t == "RigidBody":
+                    mm = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=i))
+                    mbs.AddLoad(eii.LoadMassProportional(markerNumber=mm, loadVector=[0.0, 0.0, -GRAVITY]))
+        # mass-proportional damping (settling): node force -c m v, moment -c I_p w omega
+        from zfold_mbs.structure.beams import lumped_mass_weights
+
+        m_node, j_node = [], []
+        for comp in self.card.components:
+            w = lumped_mass_weights(self.card.grid.beam_elements, comp.length)
+            m_node.append(comp.mass_per_length * w)
+            j_node.append(comp.polar_inertia * w)
+        self._node_mass = np.concatenate(m_node)
+        self._node_inertia = np.concatenate(j_node)
+        self._clamp = [i for i, t in enumerate(types) if t == "JointGeneric" and i not in st.hinge_joints][0]
+        for spring in st.hinge_springs:
+            mbs.SetObjectParameter(spring, "damping", float(s.hinge_damping))
+        signs = np.array([h.fold_sign for h in self.card.hinges], dtype=float)
+        self._signs = signs
+        sched = self.schedule
+        if not sched.is_fixed:
+            if s.fold_drive == "prescribed":
+                for h, joint in enumerate(st.hinge_joints):
+                    sg = float(signs[h])
+
+                    def offset(mbs_, t, item, par, sg=sg):
+                        return [0.0, 0.0, 0.0, 0.0, sg * float(sched.increment(t)), 0.0]
+
+                    def offset_t(mbs_, t, item, par, sg=sg):
+                        return [0.0, 0.0, 0.0, 0.0, sg * float(sched.rate(t)), 0.0]
+
+                    mbs.SetObjectParameter(joint, "constrainedAxes", [1] * 6)
+                    mbs.SetObjectParameter(joint, "offsetUserFunction", offset)
+                    mbs.SetObjectParameter(joint, "offsetUserFunction_t", offset_t)
+        mbs.Assemble()
+        self._set_initial_state()
+
+    def _state_from_poses(self, positions, frames, du_dot=None, omega_global=None):
+        st = self.structure
+        quat = _matrix_to_quat(frames @ SECTION_TO_NODE)
+        ref_q = self._ref[:, 3:7]
+        flip = np.sign(np.einsum("ni,ni->n", quat, ref_q))
+        quat = quat * np.where(flip == 0, 1.0, flip)[:, None]
+        c = np.zeros(st.n_ode2)
+        c[self._idx[:, :3]] = positions - self._ref[:, :3]
+        c[self._idx[:, 3:]] = quat - ref_q
+        c_t = np.zeros(st.n_ode2)
+        if du_dot is not None:
+            c_t[self._idx[:, :3]] = du_dot
+            c_t[self._idx[:, 3:]] = 0.5 * np.einsum("nji,nj->ni", _G(quat), omega_global)
+        return c, c_t
+
+    def _set_initial_state(self) -> None:
+        init = self.settings.initial
+        mbs = self.structure.mbs
+        if init.kind == "rest":
+            return
+        if init.kind == "static":
+            self._static_equilibrium()
+            c = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
+            mbs.systemData.SetODE2Coordinates(list(c), configuration=exu.ConfigurationType.Initial)
+            mbs.systemData.SetODE2Coordinates_t(list(np.zeros_like(c)), configuration=exu.ConfigurationType.Initial)
+            return
+        q = np.asarray(init.q, dtype=float)
+        if q.shape != (self.model.n_q,):
+            raise InputError(f"initial state: q must have {self.model.n_q} entries, got {q.shape}")
+        if np.any(q != 0.0):
+            self._relax_to(q)
+        c = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
+        c_t = np.zeros_like(c)
+        if init.qdot is not None or init.xdot is not None:
+            pos, frames, _, _ = self.node_state(c, c_t)
+            if init.xdot is not None:
+                x_t = np.asarray(init.xdot, dtype=float)
+                if x_t.shape != (self.model.Phi.shape[0],):
+                    raise InputError(f"initial state: xdot must have {self.model.Phi.shape[0]} entries, got {x_t.shape}")
+            else:
+                x_t = self.model.full_vector(np.asarray(init.qdot, dtype=float))
+            j = self.model.structure.ode2_index[:, None] + np.arange(6)[None, :]
+            # Lie tangent rates (du' global, node-local omega) -> global omega
+            om = np.einsum("nij,nj->ni", frames @ SECTION_TO_NODE, x_t[j[:, 3:]])
+            _, c_t = self._state_from_poses(pos, frames, x_t[j[:, :3]], om)
+        mbs.systemData.SetODE2Coordinates(list(c), configuration=exu.ConfigurationType.Initial)
+        mbs.systemData.SetODE2Coordinates_t(list(c_t), configuration=exu.ConfigurationType.Initial)
+        self.initial_q = q
+
+    def _static_settings(self) -> exu.SimulationSettings:
+        ss = exu.SimulationSettings()
+        ss.staticSolver.newton.relativeTolerance = 1e-8
+        ss.staticSolver.newton.absoluteTolerance = 1e-9
+        ss.staticSolver.numberOfLoadSteps = 2
+        ss.staticSolver.verboseMode = 0
+        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        ss.solution.file.write = False
+        ss.show.computationTime = False
+        ss.show.statistics = False
+        return ss
+
+    def _set_node_loads(self, forces: np.ndarray, moments: np.ndarray) -> None:
+        mbs = self.structure.mbs
+        for k in range(self.structure.n_stations):
+            mbs.SetLoadParameter(self._force_loads[k], "loadVector", list(forces[k]))
+            mbs.SetLoadParameter(self._torque_loads[k], "loadVector", list(moments[k]))
+
+    def _static_equilibrium(self, max_iterations: int = 10, tol: float = 1e-7) -> None:
+        """Nonlinear static aeroelastic equilibrium (fixed point): march the wake to steady state
+        at the current shape, apply its pulled-back loads (plus gravity), solve the nonlinear
+        statics, repeat until the shape changes by less than ``tol`` [m]. Converges below the
+        divergence speed (the aeroelastic stiffness U^2 D1 N_q1 is smaller than K there)."""
+        mbs = self.structure.mbs
+        prev = None
+        for it in range(max_iterations):
+            c = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
+            if self.element is not None:
+                kin = self.node_state(c, np.zeros_like(c))
+                for _ in range(self.element.uvlm.settings.wake_rows + 5):
+                    loads = self.element.step(*kin)
+                self._set_node_loads(loads.node_forces, loads.node_moments)
+            try:
+                mbs.SolveStatic(self._static_settings())
+            except Exception as exc:  # noqa: BLE001
+                raise InputError(f"initial state: static aeroelastic solve failed ({exc}); "
+                                 "speed beyond divergence?") from exc
+            pos = self.node_state(np.asarray(mbs.systemData.GetODE2Coordinates()), np.zeros_like(c))[0]
+            if prev is not None and np.abs(pos - prev).max() < tol:
+                break
+            prev = pos
+            if self.element is None:
+                break
+        # the equilibrium loads stay applied: Exudyn computes the initial accelerations with
+        # the loads present before the first pre-step (zero loads would start a transient)
+        self.static_iterations = it + 1
+
+    def _relax_to(self, q: np.ndarray) -> None:
+        """Static state of the nonlinear structure under the linear load f = K Phi q.
+
+        Mapping a linear mode straight to poses (``StructuralModel.poses``) stretches the
+        beams to second order (a rigid rotation by a tangent displacement); with the card's
+        near-rigid axial and shear stiffness that is a large spurious force and the implicit
+        integrator fails. The static solution under the load that produces Phi q in the
+        linearized structure has the same first-order shape without that strain. Its
+        Lie-group generalized force (global force, node-local moment) is applied as node
+        loads fixed in space; the loads are removed afterwards.
+        """
+        st, mbs = self.structure, self.structure.mbs
+        lie = self.model.structure
+        f = self.model.full.K @ self.model.full_vector(q)
+        j = lie.ode2_index[:, None] + np.arange(6)[None, :]
+        forces = f[j[:, :3]]
+        moments = np.einsum("nij,nj->ni", lie.node_frames, f[j[:, 3:]])
+        self._set_node_loads(forces, moments)
+        try:
+            mbs.SolveStatic(self._static_settings())
+        except Exception as exc:  # noqa: BLE001
+            raise InputError(f"initial state: static solve for the initial shape failed ({exc})") from exc
+        self._set_node_loads(np.zeros_like(forces), np.zeros_like(moments))
+
+    def static_solution(self) -> np.ndarray:
+        """Linear static aeroelastic solution q [reduced coordinates] at the run's speed and alpha.
+
+        (K_s - P_out G(0) N_q) q = P_out G(0) u_n0 + Q_g: full static aero gain (Eq. 75 at s = 0:
+        the direct stiffness of Eq. 20 plus the settled wake), u_n0 = n . U_inf on the reference
+        lattice, and gravity Q_g = Phi^T M g when requested.
+        """
+        from zfold_mbs.coupling.primitives import wake_settings
+        from aero.linear import build_linear
+
+        m, att, s = self.model, self.attached, self.settings
+        K = m.K_s.copy()
+        rhs = np.zeros(m.n_q)
+        if self.air:
+            lin = build_linear(att.lattice, wake_settings(self.card), density=self.card.air.density,
+                               keep_operators=False)
+            G = lin.static_gain(s.speed)
+            K -= att.P_out @ G @ (s.speed * att.N_q1)
+            un0 = att.lattice.normals @ self.freestream
+            rhs += att.P_out @ G @ un0
+        if s.gravity:
+            g = np.zeros(m.Phi.shape[0])
+            lie = m.structure
+            g[lie.ode2_index + 2] = -GRAVITY
+            rhs += m.Phi.T @ (m.full.M @ g)
+        return np.linalg.solve(K, rhs)
+
+    # ------------------------------------------------------------------ state
+    def node_state(self, c, c_t):
+        """Positions (n, 3), section frames (n, 3, 3), velocities (n, 3), global omegas (n, 3)."""
+        x = c[self._idx] + self._ref
+        p = x[:, 3:]
+        p = p / np.linalg.norm(p, axis=1)[:, None]
+        R = _quat_to_matrix(p) @ SECTION_TO_NODE.T
+        v = c_t[self._idx]
+        w = 2.0 * np.einsum("nij,nj->ni", _G(p), v[:, 3:])
+        return x[:, :3], R, v[:, :3], w
+
+    # ------------------------------------------------------------------ run
+    def run(self, progress: bool = False) -> SimulationResult:
+        """Integrate ``settings.duration`` seconds; returns histories and summary."""
+        st, s, mbs = self.structure, self.settings, self.structure.mbs
+        geo = st.geometry
+        tips = np.array([geo.stations(k)[-1] for k in range(self.card.n_components)])
+        mirror = self.attached.lattice.mirror
+        rec: dict[str, list] = {"t": []}
+        for k in range(len(tips)):
+            rec[f"tip{k + 1}_twist_deg"] = []
+        for h in range(len(self.card.hinges)):
+            rec[f"theta{h + 1}{h + 2}_deg"] = []
+        for k in range(len(tips)):
+            rec[f"tip{k + 1}_dz_m"] = []
+        rec["lift_N"] = []
+        rec["root_bending_moment_Nm"] = []
+        rec["hinge_schedule_error_deg"] = []
+        snaps = []
+        ref_fold = self._signs * self.schedule.phi_from
+        next_snap = [0.0]
+        state = {"step": 0, "loads": None, "error": None, "aero_time": 0.0, "aero_steps": 0}
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=round(s.duration, 6), unit="s", desc="simulate", bar_format=(
+                "{l_bar}{bar}| {n:.2f}/{total:.2f} s sim [{elapsed}<{remaining}, {postfix}]"))
+        wall0 = time.perf_counter()
+        m_sub = self.substeps
+        tau = self.dt_aero * (m_sub + 1) / (2 * m_sub) if s.predictor else 0.0
+        lift_factor = 2.0 if mirror else 1.0
+
+        def record(t, pos, R, loads):
+            rec["t"].append(t)
+            for k, i in enumerate(tips):
+                rec[f"tip{k + 1}_twist_deg"].append(math.degrees(_log_y(geo.R0[i].T @ R[i])))
+                rec[f"tip{k + 1}_dz_m"].append(pos[i, 2] - geo.r0[i, 2])
+            for h, spring in enumerate(st.hinge_springs):
+                th = float(np.ravel(mbs.GetObjectOutput(spring, exu.OutputVariableType.Rotation))[0])
+                rec[f"theta{h + 1}{h + 2}_deg"].append(math.degrees(ref_fold[h] + th))
+            if not self.schedule.is_fixed:
+                target = self._signs * self.schedule.increment(t)
+                ths = [float(np.ravel(mbs.GetObjectOutput(sp, exu.OutputVariableType.Rotation))[0])
+                       for sp in st.hinge_springs]
+                rec["hinge_schedule_error_deg"].append(math.degrees(float(np.max(np.abs(np.array(ths) - target)))))
+            else:
+                rec["hinge_schedule_error_deg"].append(0.0)
+            rec["lift_N"].append(lift_factor * (loads.panel_forces[:, 2].sum() if loads is not None else 0.0))
+            torque = np.asarray(mbs.GetObjectOutput(self._clamp, exu.OutputVariableType.TorqueLocal))
+            rec["root_bending_moment_Nm"].append(float(torque[0]) * self._rbm_sign)
+
+        def prestep(mbs_, t_end):
+            # Exudyn calls the pre-step function with the time at the END of the step; the
+            # state it holds is the one at the start, t = t_end - dt
+            t = t_end - self.dt
+            try:
+                n = state["step"]
+                c = np.asarray(mbs_.systemData.GetODE2Coordinates())
+                c_t = np.asarray(mbs_.systemData.GetODE2Coordinates_t())
+                damp = s.structural_damping > 0.0
+                aero_step = self.air and n % m_sub == 0
+                if aero_step or damp:
+                    if tau > 0.0:
+                        c_tt = np.asarray(mbs_.systemData.GetODE2Coordinates_tt())
+                        cp, cp_t = c + tau * c_t + 0.5 * tau**2 * c_tt, c_t + tau * c_tt
+                    else:
+                        cp, cp_t = c, c_t
+                    kin = self.node_state(cp, cp_t)
+                    if aero_step:
+                        ta = time.perf_counter()
+                        state["loads"] = self.element.step(*kin)
+                        state["aero_time"] += time.perf_counter() - ta
+                        state["aero_steps"] += 1
+                    loads = state["loads"]
+                    fn = loads.node_forces.copy() if loads is not None else np.zeros((st.n_stations, 3))
+                    mn = loads.node_moments.copy() if loads is not None else np.zeros((st.n_stations, 3))
+                    if damp:
+                        fn -= s.structural_damping * self._node_mass[:, None] * kin[2]
+                        mn -= s.structural_damping * self._node_inertia[:, None] * kin[3]
+                    for k in range(st.n_stations):
+                        mbs_.SetLoadParameter(self._force_loads[k], "loadVector", list(fn[k]))
+                        mbs_.SetLoadParameter(self._torque_loads[k], "loadVector", list(mn[k]))
+                if s.fold_drive == "spring" and not self.schedule.is_fixed:
+                    for h, spring in enumerate(st.hinge_springs):
+                        mbs_.SetObjectParameter(spring, "offset",
+                                                float(self._signs[h] * self.schedule.increment(t_end)))
+                if n % s.record_every == 0:
+                    pos, R, _, _ = self.node_state(c, c_t)
+                    record(t, pos, R, state["loads"])
+                    if s.snapshot_every is not None and t >= next_snap[0] - 1e-12:
+                        next_snap[0] += s.snapshot_every
+                        snaps.append(self._snapshot(t, pos, R))
+                state["step"] = n + 1
+                if bar is not None and n % 10 == 0:
+                    wall = time.perf_counter() - wall0
+                    bar.n = round(min(t, s.duration), 6)
+                    bar.set_postfix_str(f"RTF {t / wall:.2f}" if wall > 0 else "", refresh=True)
+                return True
+            except Exception as exc:  # noqa: BLE001 - reported after the solver returns
+                state["error"] = exc
+                return False
+
+        warm = s.initial.warmup_steps
+        if warm and self.element is not None:
+            # march the wake with the structure held at its initial state (no rates)
+            c0 = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
+            state0 = self.node_state(c0, np.zeros_like(c0))
+            for _ in range(warm):
+                self.element.step(*state0)
+
+        mbs.SetPreStepUserFunction(prestep)
+        ss = exu.SimulationSettings()
+        ss.timeIntegration.numberOfSteps = self.n_steps
+        ss.timeIntegration.endTime = self.n_steps * self.dt
+        ss.timeIntegration.generalizedAlpha.spectralRadius = float(s.rho_inf)
+        ss.timeIntegration.newton.relativeTolerance = 1e-5
+        for key, value in self._newton_extra.items():
+            setattr(ss.timeIntegration.newton, key, value)
+        ss.timeIntegration.newton.absoluteTolerance = self._abs_tol
+        ss.timeIntegration.verboseMode = self._verbose
+        ss.timeIntegration.adaptiveStep = False  # a retried step would advance the UVLM twice
+        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        ss.solution.file.write = False
+        ss.solution.sensors.writePeriod = 1e9
+        ss.show.computationTime = False
+        ss.show.statistics = False
+        ok = True
+        try:
+            mbs.SolveDynamic(ss, exu.DynamicSolverType.GeneralizedAlpha)
+        except Exception as exc:  # noqa: BLE001
+            ok = False
+            state["error"] = state["error"] or exc
+        wall = time.perf_counter() - wall0
+        if bar is not None:
+            bar.n = round(s.duration, 6)
+            bar.set_postfix_str(f"RTF {s.duration / wall:.2f}")
+            bar.close()
+        if state["error"] is not None:
+            raise RuntimeError(f"simulation stopped at step {state['step']}: {state['error']}") from state["error"]
+        # final state
+        c = np.asarray(mbs.systemData.GetODE2Coordinates())
+        c_t = np.asarray(mbs.systemData.GetODE2Coordinates_t())
+        pos, R, vel, om = self.node_state(c, c_t)
+        t_end = self.n_steps * self.dt
+        record(t_end, pos, R, state["loads"])
+        if s.snapshot_every is not None:
+            snaps.append(self._snapshot(t_end, pos, R))
+        hist = {k: np.asarray(v, dtype=float) for k, v in rec.items()}
+        final_hinges = [float(hist[f"theta{h + 1}{h + 2}_deg"][-1]) for h in range(len(self.card.hinges))]
+        summary = {
+            "card": self.card.model.name,
+            "speed_m_s": s.speed,
+            "alpha_deg": math.degrees(s.alpha),
+            "gravity": s.gravity,
+            "duration_s": t_end,
+            "wall_time_s": wall,
+            "real_time_factor": t_end / wall,
+            "steps": self.n_steps,
+            "dt_aero_s": self.dt_aero,
+            "dt_struct_s": self.dt,
+            "substeps": self.substeps,
+            "aero_ms_per_step": 1e3 * state["aero_time"] / max(state["aero_steps"], 1),
+            "geometry": self.geometry if self.air else "none",
+            "fold_from_deg": math.degrees(self.schedule.phi_from),
+            "fold_to_deg": math.degrees(self.schedule.phi_to),
+            "final_hinge_angles_deg": final_hinges,
+            "max_hinge_schedule_error_deg": float(np.max(hist["hinge_schedule_error_deg"])),
+            "completed": ok,
+        }
+        return SimulationResult(histories=hist, summary=summary, snapshots=snaps, final_positions=pos, final_frames=R,
+                                final_velocities=vel, final_omegas=om)
+
+    _verbose = 0
+    _abs_tol = 1e-5
+    _newton_extra: dict = {"modifiedNewtonJacUpdatePerStep": True}  # fastest measured (benchmarks/simulate.py)
+    _rbm_sign = 1.0  # clamp joint torque about x is positive for upward lift (checked against the lift)
+
+    def _snapshot(self, t, pos, R) -> dict:
+        surfaces = []
+        if self.element is not None:
+            placed = self.element.place(pos, R)
+            surfaces = [np.array(p.corners) for p in placed]
+            wake = [np.array(g) for g in self.element.uvlm.wake_snapshot().grids]
+        else:
+            from zfold_mbs.coupling.attachment import place_stations
+
+            surfaces = [np.array(p.corners) for p in place_stations(self.attached.maps, pos, R)]
+            wake = []
+        return {"t": float(t), "surfaces": surfaces, "wake": wake, "beam": np.array(pos)}
+
+
+def simulate(card: Card, settings: RunSettings, progress: bool = False,
+             model: StructuralModel | None = None) -> SimulationResult:
+    """Build and run (:class:`Simulation`)."""
+    return Simulation(card, settings, model=model).run(progress=progress)
