@@ -170,26 +170,6 @@ def ring_velocity(points: np.ndarray, rings: np.ndarray) -> np.ndarray:
     return v.reshape(v.shape[0], -1, 4, 3).sum(axis=2)
 
 
-def horseshoe_velocity(points: np.ndarray, a: np.ndarray, b: np.ndarray, direction: np.ndarray) -> np.ndarray:
-    """Velocity induced by horseshoe vortices of unit circulation.
-
-    Each horseshoe is the leg from infinity to ``a``, the bound segment
-    ``a -> b`` and the leg from ``b`` to infinity, legs along ``direction``.
-
-    Parameters
-    ----------
-    points : (N, 3) array [m]
-    a, b : (M, 3) arrays [m]
-    direction : (3,) or (M, 3) array, trailing direction.
-
-    Returns
-    -------
-    (N, M, 3) array [m/s per m^2/s]
-    """
-    return (segment_velocity(points, a, b) + semi_infinite_velocity(points, b, direction)
-            - semi_infinite_velocity(points, a, direction))
-
-
 def trailing_legs_velocity(points: np.ndarray, a: np.ndarray, b: np.ndarray, direction: np.ndarray) -> np.ndarray:
     """Velocity of the two trailing legs at the ends of a ring edge ``a -> b``.
 

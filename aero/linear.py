@@ -235,12 +235,6 @@ class LinearUVLM:
         """P inputs (normal velocity) and outputs (panel normal force)."""
         return self.D1.shape[0]
 
-    @property
-    def wake_row_strip(self) -> np.ndarray:
-        """(W, 2) int: (row m in 1..N_w, strip j) of every wake state."""
-        m, j = np.divmod(np.arange(self.n_states), self.n_strips)
-        return np.stack([m + 1, j], axis=1)
-
     def wake_generator_factors(self) -> tuple[sp.csc_matrix, np.ndarray, np.ndarray]:
         """``(S1, L, R)`` with ``A1 = S1 + L @ R``: sparse transport and rank-S feedback."""
         return self.transport.tocsc(), self.feedback_left, self.feedback_right

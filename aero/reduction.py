@@ -30,7 +30,7 @@ All matrices are real; ``W^H = W^T``.
 
 Measured on the baseline Z-fold surface at fold 30 deg (Table 2 grid, 576
 wake states, 144 panels; k = 0.01..2, 60 points, trapezoidal in ln k;
-aero.linear at 09a9ba5), Eq. (29) total error with panel ports for
+aero.linear with the shed row dx/4 behind the trailing edge), Eq. (29) total error with panel ports for
 r_w = 1..10: 7.24 5.47 4.33 3.60 3.14 2.84 2.62 2.45 2.31 2.19 %. Balanced
 on, and measured with, per-component heave/pitch ports: 19.98 11.02 2.08
 1.11 0.52 0.08 0.08 0.05 % for r_w = 1..8 (paper, r_w = 4 with its
@@ -449,8 +449,7 @@ def common_basis(
     ``r_a`` than ``order`` change little, because of the ``S_a^1/2`` weights.
     On the Z-fold baseline (fold 27.5 / 30 / 32.5 deg, ``r_a = 8``) the common
     basis gives Eq. (29) errors within 0.05 % (relative) of each sample's own
-    balanced truncation for ``r = 4 .. 8`` (0.3 % with the aero.linear of
-    4b1663b).
+    balanced truncation for ``r = 4 .. 8`` (0.3 % with the earlier shed-row placement).
 
     Parameters
     ----------

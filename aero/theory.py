@@ -4,7 +4,7 @@ Theodorsen's function, Wagner's indicial function (R. T. Jones's two-term
 approximation and the exact function from the Fourier integral of C(k)),
 and the Theodorsen section lift and moment for harmonic heave and pitch.
 These are the 2-D limits that a high aspect ratio lattice must reproduce
-at mid-span (REFERENCE-VALUES.md Sec. 3; Bisplinghoff, Ashley & Halfman,
+at mid-span (docs/references.md Sec. 3; Bisplinghoff, Ashley & Halfman,
 *Aeroelasticity*, Ch. 5).
 
 Conventions (docs/conventions.md): z up, heave ``z`` positive up, pitch
@@ -28,7 +28,7 @@ __all__ = [
     "wagner_section_lift",
 ]
 
-# Jones's approximation of Wagner's function (REFERENCE-VALUES.md Sec. 3).
+# Jones's approximation of Wagner's function (docs/references.md Sec. 3).
 _JONES_A = (0.165, 0.335)
 _JONES_B = (0.0455, 0.3)
 

@@ -2,11 +2,11 @@
 
 Run:  OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/aero.py
 
-Grids (issue 3):
+Grids:
 * baseline  - Z-fold Table 2: 3 components x 8 spanwise x 6 chordwise panels, chord 0.18 m,
               component length 0.75 m, mirrored, 24 wake rows at 0.30 c;
 * reference - Eq. (24): 3 x 16 spanwise x 6 chordwise, 64 rows at 0.15 c;
-* goland    - REFERENCE-VALUES Sec. 4: 16 x 16 panels per side, mirrored, chord 1.8288 m,
+* goland    - docs/references.md Sec. 4: 16 x 16 panels per side, mirrored, chord 1.8288 m,
               semispan 6.096 m, wake 10 chords at panel-length spacing (160 rows).
 The target is the Goland linear realization <= 1.5 s (SHARPy's linear UVLM assembly ~14 s).
 """

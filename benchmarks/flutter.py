@@ -18,7 +18,7 @@ time of this process is printed beside it):
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/flutter.py [--repeat 3] [--profile]
 
-Targets (issue 4): the whole Goland case 2 s or less (SHARPy ~20 s), one Z-fold
+Targets: the whole Goland case 2 s or less (SHARPy ~20 s), one Z-fold
 configuration 1 s or less.
 """
 import argparse

@@ -3,7 +3,7 @@
 Each row changes one setting of models/goland.toml and prints the reduced-wake
 flutter point (r_w = 8 unless the row changes it) and the full-order neutral
 point recomputed from it (``zfold_mbs.flutter.study.full_order_neutral``), with
-the deviation from SHARPy's 166 m/s / 69.3 rad/s (REFERENCE-VALUES Sec. 4).
+the deviation from SHARPy's 166 m/s / 69.3 rad/s (docs/references.md Sec. 4).
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/flutter_convergence.py [row ...]
 """

@@ -21,7 +21,7 @@ static divergence; no participation shares).
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/flutter_fullorder.py [--repeat 3] [--dense-reference]
 
-Targets (issue 4): the whole Goland case 2 s or less (SHARPy ~20 s), one Z-fold
+Targets: the whole Goland case 2 s or less (SHARPy ~20 s), one Z-fold
 configuration 1 s or less.
 """
 import argparse

@@ -2,7 +2,7 @@
 
 Run:  OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/reduction.py [--dense]
 
-Wakes (issue 3, same grids as benchmarks/aero.py):
+Wakes (same grids as benchmarks/aero.py):
 * baseline  - Z-fold Table 2 at fold 30 deg: 3 x 8 spanwise x 6 chordwise panels, mirrored,
               24 rows at 0.30 c   -> 576 wake states, 144 panels;
 * reference - Eq. (24) at fold 0: 3 x 16 spanwise x 6 chordwise, 64 rows at 0.15 c

@@ -1,4 +1,4 @@
-"""Cross-check of the Exudyn + UVLM free response against the descriptor eigenvalue (issue 7, item 4).
+"""Cross-check of the Exudyn + UVLM free response against the descriptor eigenvalue (docs/simulation.md).
 
 Baseline card at fold 0 (its offset), linear model with two vectors per
 family (``zfold_mbs.simulation.crosscheck.crosscheck_card``) and the full-order wake;

@@ -103,10 +103,6 @@ class HopfNormalForm(_Reduced):
     manifold: CubicParameterization
 
     @property
-    def scaled_eigenvalue(self) -> complex:
-        return self.eigenvalue / self.omega0
-
-    @property
     def first_lyapunov(self) -> float:
         """Re(l) / omega with dimensional l: Kuznetsov's l1 for |q| = 1, <p, q> = 1 [1/s]."""
         return self.manifold.coefficient(*HOPF_TERM).real / self.eigenvalue.imag

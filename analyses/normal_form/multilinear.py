@@ -67,10 +67,6 @@ class SymmetricMultilinear:
             out += (1j ** sum(choice)) * np.asarray(self.real_map(*vecs), dtype=float)
         return out
 
-    @property
-    def is_zero(self) -> bool:
-        return self.real_map is None
-
 
 def as_multilinear(F, n: int, order: int, name: str) -> SymmetricMultilinear:
     """Normalize F2/F3 input (None, callable, form or dense tensor) for Eq. (40).

@@ -35,7 +35,7 @@ def test_zero_frequency_gain_equals_steady_solve(make):
     # like-for-like reference. Its KJ loads use U_inf = U (cos a, 0, sin a) on the same bound
     # segments, so its normal force is exactly cos(a) times the linear one (the e_z x dl part
     # has no normal component for surfaces folded about x). Both are linear solves with
-    # condition numbers ~1e2: agreement to rounding, 1e-8 (issue 3).
+    # condition numbers ~1e2: agreement to rounding, 1e-8.
     lat = make()
     wake = WakeSettings.from_chords(12, 0.3, C)
     lin = build_linear(lat, wake, density=1.1)
@@ -53,7 +53,7 @@ def test_zero_frequency_gain_equals_steady_solve(make):
 
 def test_mirrored_half_equals_explicit_full_span():
     # images add influence only: for a symmetric input the full-span response on the right half
-    # equals the half model, at zero and at finite frequency; rounding only (1e-10, issue 3)
+    # equals the half model, at zero and at finite frequency; rounding only (1e-10)
     wake = WakeSettings.from_chords(10, 0.3, C)
     half = build_linear(_rect(True), wake)
     full = build_linear(_rect(False), wake)
@@ -126,7 +126,7 @@ def _independent_frf(lat, lin, wake, U, rho, omegas):
 def test_scaled_blocks_equal_independent_assembly_at_explicit_speed():
     # speed-free blocks built once, scaled to U = 7.3 (Eq. 19), vs the un-eliminated
     # descriptor assembled with U inside K6, K7 and C_Gamma: both are exact, so only
-    # rounding of two different linear solves separates them (1e-12, issue 3)
+    # rounding of two different linear solves separates them (1e-12)
     lat = _folded(True, nu=2, nv=3)
     wake = WakeSettings.from_chords(8, 0.3, C)
     rho, U = 1.225, 7.3

@@ -1,7 +1,7 @@
 """Continuous-time linear UVLM (aero.linear, Eq. 75) against Theodorsen's 2-D theory.
 
 Reference: aero.theory.theodorsen_section_loads (Theodorsen's C(k),
-REFERENCE-VALUES.md Sec. 3; Bisplinghoff, Ashley & Halfman Ch. 5).
+docs/references.md Sec. 3; Bisplinghoff, Ashley & Halfman Ch. 5).
 
 Wing: flat rectangle, chord c = 0.3 m, full-span aspect ratio 40 from a
 mirrored half wing, 8 spanwise strips stretched geometrically towards the tip

@@ -388,7 +388,7 @@ def test_zfold_common_basis_over_a_fold_band(zfold30):
             e_common = frf_error(g, transfer(ar, br, cr, lin.D1, lin.Ddot1, 5.0, grid.omega), grid.weights)
             e_own = frf_error(g, transfer(ao, bo, co, lin.D1, lin.Ddot1, 5.0, grid.omega), grid.weights)
             # +-2.5 deg of fold (the paper's local chart width) barely rotates the
-            # dominant wake directions: measured within 0.3 % (4b1663b) / 0.05 % (09a9ba5)
+            # dominant wake directions: measured within 0.3 % (before the shed-row fix) / 0.05 % (after)
     # of the own basis; 2 %
             assert e_common < 1.02 * e_own
 
@@ -430,4 +430,4 @@ def test_zfold_port_balancing_on_the_generalized_transfer(zfold30):
     # baseline (r_w = 4, its structural ports) has 0.24-0.39 % (Table 3).
     assert np.all(e_port[2:] < e_panel[2:])
     assert e_port[7] < e_port[3] < e_port[1]   # falls with r_w
-    assert e_port[7] < 1.0                      # issue 3: below 1 % at r_w = 8
+    assert e_port[7] < 1.0                      # Eq. (29) target: below 1 % at r_w = 8

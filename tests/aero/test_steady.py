@@ -1,4 +1,4 @@
-"""Steady lattice solve against REFERENCE-VALUES.md Sec. 2 and analytic limits."""
+"""Steady lattice solve against docs/references.md Sec. 2 and analytic limits."""
 import numpy as np
 import pytest
 
@@ -20,10 +20,10 @@ def _rect(aspect, chord_panels, span_panels_half, mirror=True, chord=1.0):
 
 @pytest.mark.parametrize("aspect, span_full, reference", [(4, 80, 3.61), (8, 80, 4.59), (25, 160, 5.58)])
 def test_lift_slope_rectangular_wing(aspect, span_full, reference):
-    # REFERENCE-VALUES.md Sec. 2: converged lattice values (8 chordwise, 40-160 uniform spanwise
+    # docs/references.md Sec. 2: converged lattice values (8 chordwise, 40-160 uniform spanwise
     # panels, far trailing legs). Like-for-like: 8 chordwise, uniform spanwise in that range,
     # semi-infinite legs. Uniform spacing is still ~0.5 % per doubling above the converged value,
-    # which the 2 % tolerance (issue 3) covers with margin.
+    # which the 2 % tolerance covers with margin.
     res = solve_steady(_rect(aspect, 8, span_full // 2), ALPHA, speed=10.0)
     slope = res.CL / np.sin(ALPHA)  # lift is exactly linear in sin(alpha) here
     assert abs(slope / reference - 1) < 0.02
@@ -45,7 +45,7 @@ def test_very_high_aspect_ratio_tends_to_two_pi():
 
 def test_mirrored_half_equals_explicit_full_span():
     # images add influence without unknowns: identical to the explicit full-span lattice up to
-    # rounding in the summation order (1e-10, issue 3)
+    # rounding in the summation order (1e-10)
     half = solve_steady(_rect(6.0, 4, 10, mirror=True), ALPHA, speed=12.0, density=1.1)
     full = solve_steady(_rect(6.0, 4, 10, mirror=False), ALPHA, speed=12.0, density=1.1)
     for key in ("CL", "CDi", "lift_N"):

@@ -1,4 +1,4 @@
-"""2-D unsteady references: Theodorsen's and Wagner's functions (REFERENCE-VALUES.md Sec. 3)."""
+"""2-D unsteady references: Theodorsen's and Wagner's functions (docs/references.md Sec. 3)."""
 import numpy as np
 import pytest
 from scipy import integrate, special
@@ -12,7 +12,7 @@ from aero.theory import (
     wagner_section_lift,
 )
 
-# REFERENCE-VALUES.md Sec. 3 table, printed to 4 decimals.
+# docs/references.md Sec. 3 table, printed to 4 decimals.
 K_TABLE = np.array([0.05, 0.1, 0.2, 0.5, 1.0])
 C_TABLE = np.array([0.9090 - 0.1306j, 0.8319 - 0.1723j, 0.7276 - 0.1886j,
                     0.5979 - 0.1507j, 0.5394 - 0.1003j])

@@ -1,6 +1,6 @@
 """Time-marching UVLM: Wagner and Theodorsen limits, linear model, consistency.
 
-References: aero.theory (REFERENCE-VALUES.md Sec. 3), the steady lattice
+References: aero.theory (docs/references.md Sec. 3), the steady lattice
 solve (aero.steady) and the continuous-time linear model (aero.linear).
 
 Test wing: flat rectangle, chord c = 0.3 m, full-span aspect ratio 40 from a
@@ -76,7 +76,7 @@ def wagner_run(nc, s_max=20.0, alpha=0.01):
 
 def test_sudden_start_follows_wagner():
     # Sudden start at alpha = 0.01 rad, 8 chordwise panels, rows of c/8, wake never
-    # truncated (160 rows at s = 20). Tolerance 5 % for s >= 2 (brief; REFERENCE-VALUES
+    # truncated (160 rows at s = 20). Tolerance 5 % for s >= 2 (brief; docs/references.md
     # Sec. 3): Jones's fit is itself within 1.1 % of the exact function, AR 40 relieves
     # the mid-span lift by < 0.5 % at s <= 20, and the lagged shedding puts the newest
     # vortex c/32 behind the trailing edge (an O(dt) error largest just after the start:

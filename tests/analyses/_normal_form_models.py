@@ -1,4 +1,4 @@
-"""Descriptor systems with a known normal form, built by construction (REFERENCE-VALUES Sec. 5).
+"""Descriptor systems with a known normal form, built by construction (docs/references.md Sec. 5).
 
 Start from normal-form coordinates u in R^n: the first 2p entries are the
 real and imaginary parts of p complex amplitudes obeying a chosen normal

@@ -1,10 +1,10 @@
-"""Normal forms on constructed descriptor systems (issue 6 item 3; Eq. 41-46, 81-82).
+"""Normal forms on constructed descriptor systems (Eq. 41-46, 81-82).
 
 References: systems built from a chosen normal form by a random linear map, a
 random near-identity polynomial map and a non-identity E with extra stable
-states (REFERENCE-VALUES Sec. 5, tests/analyses/_normal_form_models.py), and
+states (docs/references.md Sec. 5, tests/analyses/_normal_form_models.py), and
 Kuznetsov's n-dimensional formula for the cubic Hopf coefficient
-(REFERENCE-VALUES Sec. 5).
+(docs/references.md Sec. 5).
 
 Coefficients found in the physical system live in the coordinates zeta of the
 gauged eigenvectors; the construction's coordinates z are related by
@@ -254,7 +254,7 @@ def test_one_two_all_coefficients(lam_L, lam_H):
 def test_one_two_gauge_invariants():
     """At exact 1:2, (2 a_LL + a_HL)/(c d), a_HH / Re a_LH, |c|^2 / Re a_LH do not depend
     on the eigenvector scale/phase nor on the (random) near-identity map: recovered to
-    1e-6 (issue 6). Scaled by rho, omega0 (Eq. 43) they scale like rho^0 / omega0^1,
+    1e-6. Scaled by rho, omega0 (Eq. 43) they scale like rho^0 / omega0^1,
     omega0^0 and omega0^-1."""
     system = models.one_two_system(COEFFS, 1j, 2j, seed=11)
     rho, omega0 = 0.37, 1.9

@@ -44,7 +44,7 @@ def stage_structure(card_path: Path, out_dir: Path, previous: dict) -> StageOutp
     return StageOutput(res, md)
 
 
-SHARPY_GOLAND = (166.0, 69.3)  # REFERENCE-VALUES Sec. 4: SHARPy linear UVLM, 16 x 16 per side, 10-chord wake
+SHARPY_GOLAND = (166.0, 69.3)  # docs/references.md Sec. 4: SHARPy linear UVLM, 16 x 16 per side, 10-chord wake
 
 
 def stage_goland(card_path: Path, out_dir: Path, previous: dict) -> StageOutput:
@@ -61,7 +61,7 @@ def stage_goland(card_path: Path, out_dir: Path, previous: dict) -> StageOutput:
         rows.append(f"| {name.replace('_', ' ')} ({cm.primitives(full).n_w} wake states) | "
                     f"{st.flutter_speed:.2f} | {100 * (st.flutter_speed / SHARPY_GOLAND[0] - 1):+.2f} | "
                     f"{st.flutter_frequency:.2f} | {100 * (st.flutter_frequency / SHARPY_GOLAND[1] - 1):+.2f} |")
-    md = ("`models/goland.toml` (REFERENCE-VALUES Sec. 4: 16 x 16 panels per side, mirrored, wake 10 chords "
+    md = ("`models/goland.toml` (docs/references.md Sec. 4: 16 x 16 panels per side, mirrored, wake 10 chords "
           "at panel-length spacing). SHARPy's linear UVLM gives 166 m/s and about 69.3 rad/s; strip theory "
           "137 m/s.\n\n| model | V_f [m/s] | vs SHARPy [%] | omega_f [rad/s] | vs SHARPy [%] |\n|---|---|---|---|---|\n"
           + "\n".join(rows))
@@ -124,7 +124,7 @@ def stages() -> list[Stage]:
 
     return [
         Stage("structure", "Structure: natural frequencies (Sec. III A)", stage_structure),
-        Stage("goland", "Goland wing flutter vs SHARPy (REFERENCE-VALUES Sec. 4)", stage_goland),
+        Stage("goland", "Goland wing flutter vs SHARPy (docs/references.md Sec. 4)", stage_goland),
         Stage("flutter_map", "Flutter map and calibration targets (Sec. IV A, Figs. 8, G1, G2)", stage_flutter_map),
         Stage("branches", "High-low-high sequence: root loci, V-g/V-f, shares, ancestors (Sec. IV B-C, Figs. 9-12)",
               stage_branches),

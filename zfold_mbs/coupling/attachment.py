@@ -48,21 +48,12 @@ from scipy.spatial.transform import Rotation
 
 from aero.lattice import Lattice, StationPositions, Stations, lattice_from_stations, station_coordinates
 from zfold_mbs.errors import InputError
+from zfold_mbs.rotations import hat
 
-__all__ = ["StationMap", "AttachedLattice", "attach", "hat", "place_stations", "station_map"]
+__all__ = ["StationMap", "AttachedLattice", "attach", "place_stations", "station_map"]
 
 E_X = np.array([1.0, 0.0, 0.0])
 _KEYS = ("corners", "vertices", "collocation", "force_points")
-
-
-def hat(v: np.ndarray) -> np.ndarray:
-    """Skew matrices of vectors (..., 3) -> (..., 3, 3), hat(a) b = a x b."""
-    z = np.zeros(v.shape[:-1])
-    return np.stack([
-        np.stack([z, -v[..., 2], v[..., 1]], -1),
-        np.stack([v[..., 2], z, -v[..., 0]], -1),
-        np.stack([-v[..., 1], v[..., 0], z], -1),
-    ], -2)
 
 
 @dataclass(frozen=True)

@@ -22,14 +22,9 @@ import numpy as np
 
 from aero.lattice import Chart, Lattice, Surface, build_lattice, flat_chart
 from zfold_mbs.card import Card
+from zfold_mbs.rotations import rotation_x
 
-__all__ = ["ComponentSurface", "component_surfaces", "undeformed_lattice", "rotation_about_x"]
-
-
-def rotation_about_x(angle: float) -> np.ndarray:
-    """(3, 3) rotation about +x by ``angle`` [rad] (+y turns towards +z)."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+__all__ = ["ComponentSurface", "component_surfaces", "undeformed_lattice"]
 
 
 @dataclass(frozen=True)
@@ -53,7 +48,7 @@ class ComponentSurface:
     @property
     def span_direction(self) -> np.ndarray:
         """Unit root -> tip direction ``R_x(Phi_k) e_y``."""
-        return rotation_about_x(self.fold_angle)[:, 1]
+        return rotation_x(self.fold_angle)[:, 1]
 
     @property
     def chart(self) -> Chart:
@@ -77,7 +72,7 @@ def component_surfaces(card: Card, fold: float | None = None) -> tuple[Component
         angle = angle + signs[k] * phi if k > 0 else 0.0
         out.append(ComponentSurface(index=k, root=root.copy(), fold_angle=angle,
                                     length=comp.length, chord=comp.chord))
-        root = root + comp.length * rotation_about_x(angle)[:, 1]
+        root = root + comp.length * rotation_x(angle)[:, 1]
     return tuple(out)
 
 

@@ -5,8 +5,8 @@ reference frequency, else U [m/s] and |Im lam| [rad/s]; the unit is in every
 label. Inert branches (no damping at all) are drawn dashed, neutral points
 as stars, the controlling one larger; branches starting above twice the
 highest neutral frequency are left out (they flatten the relevant ones; the
-data files keep every branch). Matplotlib is imported lazily with the
-Agg backend, so the figures can be made on a machine without a display.
+data files keep every branch). Figures are made through the object API (`zfold_mbs.figures`): no backend is
+selected, so they render on a machine without a display and in notebooks.
 Figures are returned, not saved: write them with ``zfold_mbs.io.save_figure``.
 """
 from __future__ import annotations
@@ -14,17 +14,10 @@ from __future__ import annotations
 import numpy as np
 
 from analyses.flutter import vg_vf
+from zfold_mbs.figures import subplots
 
 __all__ = ["root_locus_figure", "vg_figure", "vf_figure"]
 
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _speed_axis(study):
@@ -63,10 +56,9 @@ def _stars(ax, study, y_of):
 
 def vg_figure(study):
     """V-g diagram: g_j = Re lam / |Im lam| against speed (Eq. 32)."""
-    plt = _pyplot()
     x, xlabel, _ = _speed_axis(study)
     data = vg_vf(study.result.tracked)
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    fig, ax = subplots(figsize=(6.4, 4.2))
     for j in _shown(study):
         ax.plot(x, data.damping[j], **_style(study, j))
     ax.axhline(0.0, color="0.5", lw=0.8)
@@ -81,11 +73,10 @@ def vg_figure(study):
 
 def vf_figure(study):
     """V-f diagram: |Im lam| (or |Im lam| / omega0) against speed (Eq. 32)."""
-    plt = _pyplot()
     x, xlabel, _ = _speed_axis(study)
     w0 = study.coupled.omega0
     data = vg_vf(study.result.tracked, w0)
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    fig, ax = subplots(figsize=(6.4, 4.2))
     for j in _shown(study):
         ax.plot(x, data.frequency[j], **_style(study, j))
     _stars(ax, study, lambda b: b.neutral_frequency / (w0 or 1.0))
@@ -99,11 +90,10 @@ def vf_figure(study):
 
 def root_locus_figure(study):
     """Root loci of the tracked branches in the (Re lam, Im lam) plane, normalized by omega0 if given."""
-    plt = _pyplot()
     w0 = study.coupled.omega0 or 1.0
     unit = "/ omega0 [-]" if study.coupled.omega0 else "[rad/s]"
     lam = study.result.tracked.eigenvalues / w0
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    fig, ax = subplots(figsize=(6.4, 4.8))
     for j in _shown(study):
         line, = ax.plot(lam[j].real, lam[j].imag, **_style(study, j))
         ok = np.flatnonzero(np.isfinite(lam[j]))

@@ -1,4 +1,4 @@
-"""Plots and animation of a simulation result (matplotlib, Agg backend).
+"""Plots and animation of a simulation result (matplotlib object API, no backend switch).
 
 ``plot_histories`` draws the time histories (twist, hinge angles, tip
 deflections, lift, root bending moment) into one PNG. ``write_animation``
@@ -17,24 +17,15 @@ from pathlib import Path
 import numpy as np
 
 from zfold_mbs.io import save_figure
+from zfold_mbs.figures import new_figure, subplots
 
 __all__ = ["plot_histories", "write_animation"]
 
 
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot_histories(histories: dict, path: str | os.PathLike, title: str = "") -> Path:
     """Four-panel PNG of the time histories of :class:`zfold_mbs.simulation.run.SimulationResult`."""
-    plt = _plt()
     t = histories["t"]
-    fig, ax = plt.subplots(4, 1, figsize=(7.5, 9.0), sharex=True)
+    fig, ax = subplots(4, 1, figsize=(7.5, 9.0), sharex=True)
     for k in sorted(c for c in histories if c.endswith("_twist_deg")):
         ax[0].plot(t, histories[k], label=k.split("_")[0])
     ax[0].set_ylabel("tip twist [deg]")
@@ -55,14 +46,12 @@ def plot_histories(histories: dict, path: str | os.PathLike, title: str = "") ->
         ax[0].set_title(title)
     fig.tight_layout()
     out = save_figure(fig, path, dpi=110)
-    plt.close(fig)
     return out
 
 
 def write_animation(snapshots: list, path: str | os.PathLike, max_frames: int = 60, fps: int = 10,
                     title: str = "") -> Path:
     """GIF of wing and wake (snapshots of ``SimulationResult.snapshots``)."""
-    plt = _plt()
     from matplotlib.animation import PillowWriter
 
     path = Path(path)
@@ -73,7 +62,7 @@ def write_animation(snapshots: list, path: str | os.PathLike, max_frames: int = 
     pts = [np.concatenate([s.reshape(-1, 3) for s in f["surfaces"] + f["wake"]]) for f in frames]
     allp = np.concatenate(pts)
     lo, hi = allp.min(axis=0), allp.max(axis=0)
-    fig = plt.figure(figsize=(6.0, 4.5))
+    fig = new_figure(figsize=(6.0, 4.5))
     ax = fig.add_subplot(projection="3d")
     writer = PillowWriter(fps=fps)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -100,5 +89,4 @@ def write_animation(snapshots: list, path: str | os.PathLike, max_frames: int = 
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
-        plt.close(fig)
     return path

@@ -1,4 +1,4 @@
-"""Cross-check of the time-domain simulation against the descriptor eigenvalue (issue 7, item 4).
+"""Cross-check of the time-domain simulation against the descriptor eigenvalue (docs/simulation.md).
 
 At a fixed fold and offset:
 

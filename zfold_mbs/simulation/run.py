@@ -1,8 +1,8 @@
 """Time-domain simulation: Exudyn structure + UVLM force element (paper Sec. II, Eq. 2-17).
 
 The structure is the card's geometrically exact chain with Euler-parameter
-nodes (``build_structure(flavour="ep")``, EXUDYN-NOTES: the implicit
-integrator converges with them), built at the initial fold. Its stations are
+nodes (``build_structure(flavour="ep")``: Exudyn's implicit
+integrator converges with them, not with Lie-group nodes), built at the initial fold. Its stations are
 numbered exactly as those of the Lie-group model the attachment map is built
 on (same ``reference_geometry``; checked in the tests), so the attachment of
 :func:`zfold_mbs.coupling.attachment.attach` applies unchanged.
@@ -465,33 +465,6 @@ class Simulation:
         except Exception as exc:  # noqa: BLE001
             raise InputError(f"initial state: static solve for the initial shape failed ({exc})") from exc
         self._set_node_loads(np.zeros_like(forces), np.zeros_like(moments))
-
-    def static_solution(self) -> np.ndarray:
-        """Linear static aeroelastic solution q [reduced coordinates] at the run's speed and alpha.
-
-        (K_s - P_out G(0) N_q) q = P_out G(0) u_n0 + Q_g: full static aero gain (Eq. 75 at s = 0:
-        the direct stiffness of Eq. 20 plus the settled wake), u_n0 = n . U_inf on the reference
-        lattice, and gravity Q_g = Phi^T M g when requested.
-        """
-        from zfold_mbs.coupling.primitives import wake_settings
-        from aero.linear import build_linear
-
-        m, att, s = self.model, self.attached, self.settings
-        K = m.K_s.copy()
-        rhs = np.zeros(m.n_q)
-        if self.air:
-            lin = build_linear(att.lattice, wake_settings(self.card), density=self.card.air.density,
-                               keep_operators=False)
-            G = lin.static_gain(s.speed)
-            K -= att.P_out @ G @ (s.speed * att.N_q1)
-            un0 = att.lattice.normals @ self.freestream
-            rhs += att.P_out @ G @ un0
-        if s.gravity:
-            g = np.zeros(m.Phi.shape[0])
-            lie = m.structure
-            g[lie.ode2_index + 2] = -GRAVITY
-            rhs += m.Phi.T @ (m.full.M @ g)
-        return np.linalg.solve(K, rhs)
 
     # ------------------------------------------------------------------ state
     def node_state(self, c, c_t):

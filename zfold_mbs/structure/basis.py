@@ -112,6 +112,7 @@ import scipy.linalg as sla
 
 from zfold_mbs.card import STRUCTURAL_BASES, Card, Component
 from zfold_mbs.errors import InputError
+from zfold_mbs.rotations import hat
 from zfold_mbs.structure.linearize import FullOrderSystem, linearize, set_tangent_state
 from zfold_mbs.structure.builder import ReferenceGeometry, Structure, build_structure
 
@@ -196,7 +197,7 @@ def _component_eigenvectors(
         j = st.ode2_index[i]
         F_tip, F_p = st.node_frames[tip], st.node_frames[i]
         T[j : j + 3, jt : jt + 3] = np.eye(3)
-        T[j : j + 3, jt + 3 : jt + 6] = -_hat(geo.r0[i] - geo.r0[tip]) @ F_tip
+        T[j : j + 3, jt + 3 : jt + 6] = -hat(geo.r0[i] - geo.r0[tip]) @ F_tip
         T[j + 3 : j + 6, jt + 3 : jt + 6] = F_p.T @ F_tip
     M, K = T.T @ fo.M @ T, T.T @ fo.K @ T
     lam, Y = sla.eigh(0.5 * (K + K.T), 0.5 * (M + M.T))
@@ -297,10 +298,6 @@ def _flexibility_eigh(K: np.ndarray, M: np.ndarray) -> tuple[np.ndarray, np.ndar
     L = np.linalg.cholesky(X.T @ M @ X)
     X = sla.solve_triangular(L, X.T, lower=True).T
     return 1.0 / mu, X
-
-
-def _hat(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 # ----------------------------------------------------------------------------

@@ -13,7 +13,7 @@ aft, e_y along the beam, e_z normal) is R_x(Phi_k). The reference fold is
 built into the geometry: every component is unstrained and every hinge
 spring torque-free at phi.
 
-Node flavours (one builder, EXUDYN-NOTES):
+Node flavours (one builder; both measured on Exudyn 1.13.6):
 ``"lie"``  NodeRigidBodyRotVecLG, for linearization. Exudyn's tangent
            coordinates of a node are (du [global, m], dtheta [node-local, rad]):
            R = R_ref exp(dtheta~).
@@ -35,17 +35,12 @@ import exudyn.itemInterface as eii
 from zfold_mbs.structure.beams import SECTION_TO_NODE, add_component_beams, add_component_nodes
 from zfold_mbs.card import Card
 from zfold_mbs.errors import InputError
+from zfold_mbs.rotations import rotation_x
 from zfold_mbs.structure.hinges import add_hinge, hinge_stiffnesses
 
-__all__ = ["ReferenceGeometry", "Structure", "build_structure", "reference_geometry", "rotation_x"]
+__all__ = ["ReferenceGeometry", "Structure", "build_structure", "reference_geometry"]
 
 FLAVOURS = ("lie", "ep")
-
-
-def rotation_x(angle: float) -> np.ndarray:
-    """Rotation matrix (3, 3) about +x by ``angle`` [rad] (positive lifts +y towards +z)."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
 @dataclass(frozen=True)

@@ -64,6 +64,7 @@ import numpy as np
 from zfold_mbs import io
 from zfold_mbs.card import Card
 from zfold_mbs.errors import InputError
+from zfold_mbs.figures import new_figure, subplots
 
 __all__ = ["DEFAULT_FOLDS_DEG", "DEFAULT_OFFSET", "GROUPS", "AncestorShape", "BranchFigures", "ancestor_shape",
            "branch_cases", "branch_figures", "element_energy_density", "fix_phase", "folds_around_switches",
@@ -268,14 +269,6 @@ def _surface(study, shape: AncestorShape, amp: float) -> list[np.ndarray]:
 # ----------------------------------------------------------------------------
 # figures
 # ----------------------------------------------------------------------------
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
 
 _COLORS = {"L": "C0", "H": "C3"}
 
@@ -287,8 +280,7 @@ def _case_title(study) -> str:
 
 def fig_root_loci(studies):
     """Fig. 9: tracked root loci with first-crossing insets."""
-    plt = _pyplot()
-    fig, axs = plt.subplots(1, len(studies), figsize=(4.6 * len(studies), 4.4), squeeze=False)
+    fig, axs = subplots(1, len(studies), figsize=(4.6 * len(studies), 4.4), squeeze=False)
     for ax, st in zip(axs[0], studies):
         d = root_locus_data(st)
         for br in d["branches"]:
@@ -333,9 +325,8 @@ def fig_root_loci(studies):
 
 def fig_vg_vf(studies):
     """Fig. 10: V-g and V-f diagrams (Eq. 32)."""
-    plt = _pyplot()
     n = len(studies)
-    fig, axs = plt.subplots(2, n, figsize=(4.6 * n, 6.4), squeeze=False, sharex="col")
+    fig, axs = subplots(2, n, figsize=(4.6 * n, 6.4), squeeze=False, sharex="col")
     for c, st in enumerate(studies):
         d = vg_vf_data(st)
         rl = root_locus_data(st)
@@ -370,8 +361,7 @@ def fig_vg_vf(studies):
 
 def fig_shares(studies):
     """Fig. 11: participation (Eq. 33) and energy (Eq. 34) shares of the controlling roots."""
-    plt = _pyplot()
-    fig, axs = plt.subplots(1, 2, figsize=(11, 3.8))
+    fig, axs = subplots(1, 2, figsize=(11, 3.8))
     n = len(studies)
     width = 0.8 / n
     for i, st in enumerate(studies):
@@ -404,12 +394,11 @@ def _beam_quads(study, shape: AncestorShape, amp: float) -> list[np.ndarray]:
 
 def fig_ancestors(study, shapes: Sequence[AncestorShape]):
     """Fig. 12: ancestor shapes as 3-D beams coloured by energy density, lattice wireframe."""
-    plt = _pyplot()
     from matplotlib import cm, colors
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     span = study.card.total_length
-    fig = plt.figure(figsize=(14.0, 4.2 * len(shapes)))
+    fig = new_figure(figsize=(14.0, 4.2 * len(shapes)))
     grid = fig.add_gridspec(len(shapes), 2, width_ratios=(3.2, 1.0))
     norm = colors.Normalize(0.0, 1.0)
     cmap = cm.viridis
@@ -508,7 +497,6 @@ def branch_figures(card: Card, out_dir: str | Path, *, offset: float = DEFAULT_O
     The valley configuration of Fig. 12 is `valley_fold_deg` (one of `folds_deg`), else the
     first L-controlled fold angle, else the middle one.
     """
-    plt = _pyplot()
     studies = branch_cases(card, offset, folds_deg, speed_count)
     folds = [st.card.configuration.fold_deg for st in studies]
     if valley_fold_deg is not None:
@@ -527,7 +515,6 @@ def branch_figures(card: Card, out_dir: str | Path, *, offset: float = DEFAULT_O
     for name, fig in (("fig9_root_loci.png", fig_root_loci(studies)), ("fig10_vg_vf.png", fig_vg_vf(studies)),
                       ("fig11_shares.png", fig_shares(studies)), ("fig12_ancestors.png", fig_ancestors(vs, ancestors))):
         paths.append(io.save_figure(fig, out / name, dpi=130))
-        plt.close(fig)
     res = BranchFigures(studies=tuple(studies), valley=valley, ancestors=ancestors, paths=())
     paths.append(io.write_json(out / "branch_figures.json", res.to_dict()))
     return BranchFigures(studies=tuple(studies), valley=valley, ancestors=ancestors, paths=tuple(paths))

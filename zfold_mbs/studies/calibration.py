@@ -143,7 +143,7 @@ def design_of(card: Card) -> Design:
 # ----------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Targets:
-    """Paper targets (Sec. IV A-C, REFERENCE-VALUES Sec. 6) and objective weights."""
+    """Paper targets (Sec. IV A-C, docs/references.md Sec. 6) and objective weights."""
 
     offset: float = -0.25
     folds_deg: tuple[float, ...] = (0.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0)

@@ -15,6 +15,7 @@ import numpy as np
 
 from zfold_mbs.io import save_figure
 from zfold_mbs.studies.flutter_map import FlutterMap
+from zfold_mbs.figures import subplots
 
 __all__ = ["figure_sets", "plot_slices", "write_figures"]
 
@@ -39,13 +40,9 @@ def figure_sets(offsets: Sequence[float]) -> dict[str, tuple[float, ...]]:
 
 def plot_slices(fmap: FlutterMap, offsets: Sequence[float], title: str = ""):
     """A matplotlib figure: 2 rows (V*, f*) x one column per offset."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     n = len(offsets)
-    fig, axes = plt.subplots(2, n, figsize=(3.6 * n, 5.6), sharex=True, squeeze=False)
+    fig, axes = subplots(2, n, figsize=(3.6 * n, 5.6), sharex=True, squeeze=False)
     for col, e in enumerate(offsets):
         pts = fmap.slice(e)
         phi = np.array([p.fold_deg for p in pts])
@@ -85,11 +82,9 @@ def plot_slices(fmap: FlutterMap, offsets: Sequence[float], title: str = ""):
 
 def write_figures(fmap: FlutterMap, out_dir: str | Path, card_name: str = "") -> list[Path]:
     """Write the slice figures (PNG) for the map's offsets; returns the paths."""
-    import matplotlib.pyplot as plt
 
     out = []
     for name, offs in figure_sets(fmap.grid.offsets).items():
         fig = plot_slices(fmap, offs, title=f"{card_name}: flutter speed and critical frequency".strip(": "))
         out.append(save_figure(fig, Path(out_dir) / f"{name}.png", dpi=130))
-        plt.close(fig)
     return out

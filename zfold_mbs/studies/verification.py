@@ -124,13 +124,6 @@ class SpatialGrid:
         return dataclasses.replace(card, grid=g)
 
 
-def _rows_for(length: float, spacing: float) -> int:
-    n = round(length / spacing)
-    if abs(n * spacing - length) > 1e-9 * length:
-        raise InputError(f"wake length {length:g} c is not a whole number of {spacing:g} c rows")
-    return int(n)
-
-
 @dataclass(frozen=True)
 class VerificationPlan:
     """What ``run_verification`` computes (defaults: the paper's design, :meth:`paper`).

@@ -20,6 +20,7 @@ import numpy as np
 
 from zfold_mbs import io
 from zfold_mbs.studies.verification import Verification
+from zfold_mbs.figures import subplots
 
 __all__ = ["table3_markdown", "verification_markdown", "verification_figures", "write_verification"]
 
@@ -33,14 +34,6 @@ _ROM = {
     "wake": ("fig7_wake_rom.png", "r_w", "Fig. 7: wake ROM convergence"),
 }
 
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _fmt(x, digits=4) -> str:
@@ -111,11 +104,10 @@ def _log_errors(ax, x, ys, labels, markers):
 
 
 def _spatial_figure(ver: Verification, seq: str):
-    plt = _pyplot()
     _, xlabel, title = _SEQ[seq]
     es = ver.sequence(seq)
     x = np.array([e.parameter for e in es])
-    fig, axs = plt.subplots(1, 3, figsize=(12, 3.6))
+    fig, axs = subplots(1, 3, figsize=(12, 3.6))
     ref = ver.reference
     axs[0].plot(x, [e.value.vstar for e in es], "o-")
     axs[0].axhline(ref.vstar, color="0.5", ls=":")
@@ -148,9 +140,8 @@ def _spatial_figure(ver: Verification, seq: str):
 
 
 def _rom_figure(ver: Verification, seq: str):
-    plt = _pyplot()
     _, xlabel, title = _ROM[seq]
-    fig, axs = plt.subplots(1, 3, figsize=(12, 3.6))
+    fig, axs = subplots(1, 3, figsize=(12, 3.6))
     what = (("e_speed", "critical-speed error [%]"), ("e_frequency", "critical-frequency error [%]"),
             ("e_frf", "total FRF error, Eq. (29) [%]"))
     for k, point in enumerate(ver.plan.rom_points):
@@ -178,12 +169,10 @@ def verification_figures(ver: Verification) -> dict[str, object]:
 
 def write_verification(ver: Verification, out_dir: str | Path) -> list[Path]:
     """Write JSON, Markdown and Figs. 3-7 into `out_dir` (atomic writes); returns the paths."""
-    plt = _pyplot()
     out = Path(out_dir)
     paths = []
     for name, fig in verification_figures(ver).items():
         paths.append(io.save_figure(fig, out / name, dpi=130))
-        plt.close(fig)
     paths.append(io.write_json(out / "verification.json", ver.to_dict()))
     paths.append(io.write_text(out / "verification.md", verification_markdown(ver, [p.name for p in paths])))
     return paths

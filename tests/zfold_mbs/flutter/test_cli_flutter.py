@@ -93,7 +93,7 @@ def test_full_order_json_on_goland(capsys):
     # the full-order Newton from the reduced neutral point (zfold_mbs.flutter.study.full_order_neutral),
     # an independent solve of the same Eq. (21): 1e-8 allows for the neutral-refinement tolerances.
     # The reduced study differs by 2e-5 relative (r_w = 8), so this also shows the flag took effect;
-    # SHARPy's 166 m/s / 69.3 rad/s (REFERENCE-VALUES Sec. 4) within the 3 % of tests/zfold_mbs/test_goland.py
+    # SHARPy's 166 m/s / 69.3 rad/s (docs/references.md Sec. 4) within the 3 % of tests/zfold_mbs/test_goland.py
     from zfold_mbs.flutter.study import flutter_study, full_order_neutral
 
     assert main(["flutter", str(GOLAND), "--full-order", "--json"]) == 0

@@ -1,6 +1,6 @@
 """Flutter study on the Z-fold baseline card (reduced wake): invariants, not paper numbers.
 
-The baseline structure is a first guess (issue 5 calibrates it), so these tests
+The baseline structure is a first guess (docs/calibration.md calibrates it), so these tests
 assert properties that hold for any card: Eq. (22) residuals, invariance of the
 neutral speeds under step halving, Eq. (37) and branch tangents against central
 differences, share sums, hinge dominance of a soft-hinge mode, and the full-order

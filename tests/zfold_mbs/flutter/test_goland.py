@@ -1,4 +1,4 @@
-"""Goland wing flutter (REFERENCE-VALUES.md Sec. 4) against SHARPy's linear UVLM.
+"""Goland wing flutter (docs/references.md Sec. 4) against SHARPy's linear UVLM.
 
 Like-for-like reference: SHARPy, 16 x 16 panels per side, mirrored, wake 10
 chords, 4 structural modes: 166 m/s (within 1 %), about 69.3 rad/s. The card
@@ -21,7 +21,7 @@ from zfold_mbs.card import load_card
 from zfold_mbs.flutter.study import flutter_study, full_order_neutral
 
 MODELS = Path(__file__).resolve().parents[3] / "models"
-SHARPY_SPEED, SHARPY_FREQUENCY = 166.0, 69.3   # m/s, rad/s (REFERENCE-VALUES Sec. 4)
+SHARPY_SPEED, SHARPY_FREQUENCY = 166.0, 69.3   # m/s, rad/s (docs/references.md Sec. 4)
 SPEED_TOL, FREQ_TOL = 0.03, 0.03               # module docstring
 
 

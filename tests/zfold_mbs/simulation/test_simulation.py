@@ -1,4 +1,4 @@
-"""Time-domain simulation (issue 7 "Must show").
+"""Time-domain simulation (the checks docs/simulation.md lists).
 
 References: the full-order linearization of the structure (modal frequency),
 the amplification matrix of the generalized-alpha scheme (its numerical
@@ -78,7 +78,7 @@ def test_free_vibration_without_air_frequency_and_energy(f_min):
     s = fit.dominant()
     lam = np.linalg.eigvals(generalized_alpha_amplification(omega * dt, rho_inf))
     principal = lam[np.argsort(-np.abs(lam.imag))[:1]][0]
-    # 1. frequency: the linear modal frequency within 1 % (issue 7). What separates them is
+    # 1. frequency: the linear modal frequency within 1 %. What separates them is
     # the scheme's period elongation at omega dt = 2 pi / 32 (-0.34 %): the fit equals the
     # scheme's own frequency arg(lambda) / dt to 0.1 % (measured 0.02 %)
     assert abs(s.imag / omega - 1.0) < 0.01

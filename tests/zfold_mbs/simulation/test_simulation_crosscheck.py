@@ -1,4 +1,4 @@
-"""Exudyn + UVLM free response against the descriptor eigenvalue (issue 7 "Must show").
+"""Exudyn + UVLM free response against the descriptor eigenvalue (docs/simulation.md).
 
 Reference: the eigenvalue of the linear descriptor pencil (Eq. 21) of the same
 card and grid (full-order wake, three structural vectors per family so that the
@@ -6,7 +6,7 @@ basis represents the full-order structure; structural damping removed because
 the Exudyn model has none; zfold_mbs.simulation.crosscheck). The simulated response is
 fitted by the matrix pencil (zfold_mbs.simulation.response_fit).
 
-Tolerances (issue 7): frequency within 5 %, growth rate of the right sign and
+Tolerances: frequency within 5 %, growth rate of the right sign and
 within 20 %. They cover what separates the two models by construction: the
 time-marching UVLM's discrete wake transport (rows shifted exactly per step,
 O((omega dt)^2) per row against the first-order Eq. 73) and the staggered
@@ -54,7 +54,7 @@ def test_free_response_matches_descriptor_eigenvalue_at_08_and_11_vf():
     # wake rows halved in length (48 rows of 0.15 c, same wake length) for both models: the
     # time-marching UVLM is first-order accurate in dt (aero.unsteady: the shed vorticity
     # sits half a row off), and near V_f the growth rate is a small difference of large
-    # terms. Refining both wakes must keep the agreement (issue 7 tolerances).
+    # terms. Refining both wakes must keep the agreement (same tolerances).
     card = crosscheck_card(load_card(CARD), fold_deg=0.0, wake_refinement=2)
     flutter, checks = run_crosscheck(card)
     for c in checks:

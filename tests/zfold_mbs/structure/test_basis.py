@@ -97,7 +97,7 @@ FIRST_OF_FAMILY = {0.0: (0, 2, 3), 30.0: (0, 1, 3), 60.0: (0, 1, 2)}
 def test_eleven_coordinates_reproduce_the_first_mode_of_each_family(models, fold):
     sm = models[fold]
     for i in FIRST_OF_FAMILY[fold]:
-        # Issue 2 tolerance 3 % (measured <= 0.5 %)
+        # tolerance 3 % (the paper's basis-quality level) (measured <= 0.5 %)
         assert sm.frequencies_hz[i] == pytest.approx(sm.full.frequencies_hz[i], rel=0.03), i
 
 
@@ -108,7 +108,7 @@ def test_two_vectors_per_family_reproduce_the_lowest_five(baseline, fold):
     ).with_configuration(fold_deg=fold)
     sm = structural_model(card)
     assert sm.n_q == 20
-    # Issue 2: within 3 % for the lowest five (measured <= 0.83 %)
+    # within 3 % for the lowest five (measured <= 0.83 %)
     np.testing.assert_allclose(sm.frequencies_hz[:5], sm.full.frequencies_hz[:5], rtol=0.03)
 
 

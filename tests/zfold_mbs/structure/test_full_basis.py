@@ -2,7 +2,7 @@
 
 References: the full-order Exudyn linearization (its own orthonormal constraint nullspace,
 an independent basis of the same space), the Rayleigh-Ritz theorem, the exact nonlinear pose
-map (finite differences), and the family basis on the Goland wing (REFERENCE-VALUES Sec. 4).
+map (finite differences), and the family basis on the Goland wing (docs/references.md Sec. 4).
 """
 import dataclasses
 from pathlib import Path
@@ -157,7 +157,7 @@ def test_goland_flutter_speed_full_vs_family_basis():
     # measured -0.011 % (full-order wake: -0.012 %)
     assert full.flutter_speed == pytest.approx(family.flutter_speed, rel=0.01)
     assert full.flutter_frequency == pytest.approx(family.flutter_frequency, rel=0.01)
-    # and both within 1 % of SHARPy's 166 m/s... plus the 1 % of our wake (REFERENCE-VALUES Sec. 4)
+    # and both within 1 % of SHARPy's 166 m/s... plus the 1 % of our wake (docs/references.md Sec. 4)
     assert full.flutter_speed == pytest.approx(166.0, rel=0.02)
 
 

@@ -1,6 +1,6 @@
 """Exudyn structure builder and full-order linearization.
 
-References: REFERENCE-VALUES.md Sec. 1 (Euler-Bernoulli / St-Venant cantilever),
+References: docs/references.md Sec. 1 (Euler-Bernoulli / St-Venant cantilever),
 exact rigid-body inertia integrals, the frequency_ratio rule, finite differences
 of Exudyn's own residual.
 """
@@ -16,10 +16,11 @@ from zfold_mbs.structure.beams import ROTARY_FLOOR
 from zfold_mbs.card import Component, load_card
 from zfold_mbs.structure.hinges import hinge_inertia, hinge_stiffnesses
 from zfold_mbs.structure.linearize import linearize, set_tangent_state, tangent_residual
-from zfold_mbs.structure.builder import build_structure, rotation_x
+from zfold_mbs.rotations import rotation_x
+from zfold_mbs.structure.builder import build_structure
 
 MODELS = Path(__file__).resolve().parents[3] / "models"
-BETA_N_L = (1.8751, 4.6941, 7.8548)  # REFERENCE-VALUES Sec. 1
+BETA_N_L = (1.8751, 4.6941, 7.8548)  # docs/references.md Sec. 1
 
 
 def _bending_hz(n, ei, m, L):
@@ -72,7 +73,7 @@ def test_cantilever_matches_euler_bernoulli_and_st_venant(cantilever_modes):
     for (fam, n), f_ref in ref.items():
         err16 = abs(cantilever_modes[16][fam][n] / f_ref - 1)
         err8 = abs(cantilever_modes[8][fam][n] / f_ref - 1)
-        # Issue 2: within 0.5 % at 16 elements (linear elements, O(h^2): measured <= 0.15 %)
+        # within 0.5 % at 16 elements (linear elements, O(h^2): measured <= 0.15 %)
         assert err16 < 5e-3, (fam, n, err16)
         # and converging: the error falls from 8 to 16 elements (O(h^2): by about 4x)
         assert err16 < 0.5 * err8, (fam, n, err8, err16)
@@ -98,7 +99,7 @@ def test_zfold_at_fold0_with_stiff_hinges_is_the_straight_cantilever(baseline):
         ("T", 0): _torsion_hz(1, c.gj, c.polar_inertia, L),
     }
     for (fam, n), f_ref in ref.items():
-        # Issue 2: 0.5 %; 24 elements in total, linear-element error ~0.1 %, in-plane rotary
+        # 0.5 %; 24 elements in total, linear-element error ~0.1 %, in-plane rotary
         # inertia I_p/(m L^2) = 8.5e-4 lowers the in-plane frequency by ~0.1 %
         assert modes[fam][n] == pytest.approx(f_ref, rel=5e-3), (fam, n)
 
