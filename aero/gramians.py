@@ -62,6 +62,19 @@ import scipy.sparse.linalg as spla
 
 from aero.errors import AeroInputError
 
+__all__ = [
+    "DENSE_MAX_STATES",
+    "RITZ_COLUMNS",
+    "SparsePlusLowRank",
+    "as_operator",
+    "dense_of",
+    "transpose_of",
+    "shifted_solver",
+    "compress_columns",
+    "GramianFactor",
+    "gramian_factor",
+]
+
 DENSE_MAX_STATES = 300
 """Largest state dimension solved densely by ``method="auto"``."""
 

@@ -21,6 +21,14 @@ from aero.errors import AeroInputError
 from aero.kernels import grid_ring_normalwash, segment_normalwash, semi_infinite_normalwash
 from aero.lattice import Lattice, mirror_grid, reflect
 
+__all__ = [
+    "grid_influence",
+    "bound_influence",
+    "wake_grids",
+    "wake_influence",
+    "horseshoe_wake_influence",
+]
+
 
 def grid_influence(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray, mirror: bool) -> np.ndarray:
     """Normal wash of a ring grid, plus its image when ``mirror``.

@@ -37,6 +37,19 @@ import numpy as np
 
 from aero.errors import AeroInputError
 
+__all__ = [
+    "CORE_RELATIVE",
+    "CHUNK_PAIRS",
+    "segment_velocity",
+    "semi_infinite_velocity",
+    "ring_segments",
+    "ring_velocity",
+    "trailing_legs_velocity",
+    "segment_normalwash",
+    "semi_infinite_normalwash",
+    "grid_ring_normalwash",
+]
+
 CORE_RELATIVE = 1e-10
 """Relative core cut-off: see the module docstring."""
 

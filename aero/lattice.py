@@ -52,6 +52,20 @@ import numpy as np
 
 from aero.errors import AeroInputError
 
+__all__ = [
+    "Surface",
+    "flat_chart",
+    "Stations",
+    "station_coordinates",
+    "StationPositions",
+    "place_stations",
+    "Lattice",
+    "mirror_grid",
+    "reflect",
+    "lattice_from_stations",
+    "build_lattice",
+]
+
 Chart = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """``X(u, v)``: arrays ``u``, ``v`` of equal shape -> positions ``(..., 3)`` [m]."""
 

@@ -94,6 +94,18 @@ from aero.errors import AeroInputError
 from aero.influence import bound_influence, wake_influence
 from aero.lattice import Lattice
 
+__all__ = [
+    "WakeSettings",
+    "UVLMOperators",
+    "ScaledBlocks",
+    "LinearUVLM",
+    "kutta_joukowski_transport",
+    "linear_wake_grids",
+    "circulation_rate_pressure",
+    "transport_matrices",
+    "build_linear",
+]
+
 
 @dataclass(frozen=True)
 class WakeSettings:

@@ -56,6 +56,20 @@ from aero.gramians import (
     transpose_of,
 )
 
+__all__ = [
+    "BalancedWake",
+    "project_wake",
+    "balanced_truncation",
+    "balance_factors",
+    "reduce_wake",
+    "FrequencyGrid",
+    "frequency_grid",
+    "transfer",
+    "frf_error",
+    "CommonWakeBasis",
+    "common_basis",
+]
+
 
 def _matrix(x, name: str, rows: int | None = None, cols: int | None = None) -> np.ndarray:
     arr = np.array(x, dtype=float, copy=True)

@@ -39,6 +39,8 @@ from aero.errors import AeroInputError
 from aero.influence import bound_influence, horseshoe_wake_influence, wake_influence
 from aero.lattice import Lattice, reflect
 
+__all__ = ["SteadyResult", "steady_matrix", "solve_steady"]
+
 
 @dataclass(frozen=True, eq=False)
 class SteadyResult:

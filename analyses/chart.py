@@ -51,6 +51,21 @@ from analyses.descriptor import (PRIMITIVE_NAMES, Primitives, assemble, primitiv
 from analyses.errors import AnalysisInputError
 from analyses.sensitivity import eigenvalue_derivative
 
+__all__ = [
+    "STENCILS",
+    "ChartBox",
+    "exponents",
+    "stencil",
+    "QuadraticChart",
+    "fit_chart",
+    "fit_chart_function",
+    "ChartSet",
+    "fit_chart_set",
+    "PencilActions",
+    "pencil_actions",
+    "eigenvalue_action",
+]
+
 STENCILS = ("tensor", "minimal")
 
 

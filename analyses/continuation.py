@@ -32,6 +32,18 @@ from scipy.optimize import brentq
 
 from analyses.errors import AnalysisInputError
 
+__all__ = [
+    "fd_jacobian",
+    "NewtonResult",
+    "newton_scaled",
+    "UnfoldingSpectrum",
+    "unfolding_singular_values",
+    "ContinuationSettings",
+    "ContinuationEvent",
+    "ContinuationResult",
+    "continue_curve",
+]
+
 Field = Callable[[np.ndarray], np.ndarray]
 
 # Central-difference truncation error ~ h^2 |f'''| and rounding ~ eps |f| / h

@@ -27,6 +27,19 @@ import numpy as np
 
 from analyses.errors import AnalysisInputError
 
+__all__ = [
+    "PRIMITIVE_NAMES",
+    "StateBlocks",
+    "Primitives",
+    "Pencil",
+    "effective_structure",
+    "assemble",
+    "speed_derivative",
+    "primitive_derivative",
+    "project_wake",
+    "truncate_structure",
+]
+
 PRIMITIVE_NAMES = ("A1", "B1", "C1", "D1", "Ddot1", "Nq1", "Nv", "Ms", "Cs", "Ks")
 
 

@@ -41,6 +41,17 @@ from analyses.errors import AnalysisInputError
 from analyses.structured import StructuredGenerator
 from analyses.structured_pencil import StructuredPencil
 
+__all__ = [
+    "Residuals",
+    "EigenResult",
+    "residuals",
+    "residuals_from_products",
+    "biorthonormalize",
+    "eig_dense",
+    "phase_gauge",
+    "TargetedSolver",
+]
+
 
 @dataclass(frozen=True)
 class Residuals:

@@ -26,6 +26,8 @@ from scipy.optimize import linear_sum_assignment
 from analyses.errors import AnalysisInputError
 from analyses.orbits import integrate_variational
 
+__all__ = ["FloquetResult", "floquet_from_monodromy", "floquet"]
+
 
 @dataclass(frozen=True)
 class FloquetResult:

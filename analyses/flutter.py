@@ -23,6 +23,19 @@ from analyses.errors import AnalysisInputError
 from analyses.structured import StructuredGenerator
 from analyses.tracking import TrackedBranches, Stepper, march, track_branches
 
+__all__ = [
+    "NeutralPoint",
+    "FlutterResult",
+    "refine_neutral",
+    "neutral_points",
+    "label_low_high",
+    "flutter_analysis",
+    "divergence_speeds",
+    "VgVf",
+    "vg_vf",
+    "root_locus",
+]
+
 
 @dataclass(frozen=True, eq=False)
 class NeutralPoint:

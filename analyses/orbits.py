@@ -25,6 +25,22 @@ from scipy.linalg import lu_factor, lu_solve
 from analyses.continuation import fd_jacobian
 from analyses.errors import AnalysisInputError
 
+__all__ = [
+    "METHODS",
+    "Trajectory",
+    "to_real",
+    "to_complex",
+    "real_field",
+    "integrate_field",
+    "DescriptorField",
+    "integrate_descriptor",
+    "normal_form_trajectory",
+    "reconstruct",
+    "ReconstructionErrors",
+    "reconstruction_errors",
+    "integrate_variational",
+]
+
 METHODS = ("DOP853", "Radau", "RK45", "LSODA", "BDF")
 # Default tolerances: DOP853 (8th order) reaches ~1e-11 relative over tens of
 # periods at rtol 1e-11; Radau needs a Jacobian to stay cheap.

@@ -25,6 +25,8 @@ import numpy as np
 from analyses.descriptor import StateBlocks
 from analyses.errors import AnalysisInputError
 
+__all__ = ["Shares", "state_groups", "participation", "energy_shares"]
+
 
 @dataclass(frozen=True, eq=False)
 class Shares:

@@ -23,6 +23,14 @@ import numpy as np
 from analyses.descriptor import Primitives, assemble, primitive_derivative, speed_derivative
 from analyses.errors import AnalysisInputError
 
+__all__ = [
+    "eigenvalue_derivative",
+    "dlambda_dspeed",
+    "dlambda_dprimitive",
+    "branch_tangent",
+    "neutral_tangent",
+]
+
 
 def eigenvalue_derivative(E: np.ndarray, lam, v: np.ndarray, w: np.ndarray,
                           dE: np.ndarray, dL: np.ndarray) -> np.ndarray:

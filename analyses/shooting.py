@@ -30,6 +30,8 @@ from scipy.integrate import solve_ivp
 from analyses.errors import AnalysisInputError
 from analyses.orbits import integrate_variational
 
+__all__ = ["PeriodicOrbit", "shoot_periodic"]
+
 
 @dataclass(frozen=True)
 class PeriodicOrbit:

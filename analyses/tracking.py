@@ -36,6 +36,8 @@ from analyses.errors import AnalysisInputError
 from analyses.sensitivity import dlambda_dspeed
 from analyses.structured import StructuredGenerator
 
+__all__ = ["TrackedBranches", "overlap_matrix", "assign", "Stepper", "march", "track_branches"]
+
 
 @dataclass(frozen=True, eq=False)
 class TrackedBranches:

@@ -22,6 +22,8 @@ import scipy.linalg as sla
 
 from analyses.errors import AnalysisInputError
 
+__all__ = ["SEPARATION_TOL", "check_pencil", "hopf_pair"]
+
 # Two eigenvalues closer than this (relative to max(1, |lam|)) are treated as
 # repeated: the pair would not be simple and the normal form does not apply.
 SEPARATION_TOL = 1e-9

@@ -46,6 +46,8 @@ from analyses.normal_form.polynomial import (Monomial, Poly, derivative_along, m
                                               monomial_values, monomials, multilinear_of_polys,
                                               unit)
 
+__all__ = ["RESONANCE_TOL", "SINGULAR_RCOND", "CubicParameterization", "cubic_parameterization"]
+
 # A divisor |m.lam - lam_j| below RESONANCE_TOL * max|lam| at a monomial whose
 # term is not kept is an exact resonance (the solve would be singular or
 # meaningless); the default sits far above rounding (~1e-15) and far below any

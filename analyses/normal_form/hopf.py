@@ -37,6 +37,16 @@ from analyses.normal_form.homological import (RESONANCE_TOL, CubicParameterizati
 from analyses.normal_form.multilinear import as_multilinear
 from analyses.normal_form.quotient import polar_quotient
 
+__all__ = [
+    "DOUBLE_HOPF_TERMS",
+    "HOPF_TERM",
+    "RESONANCES",
+    "HopfNormalForm",
+    "DoubleHopfNormalForm",
+    "hopf_normal_form",
+    "double_hopf_normal_form",
+]
+
 # (equation index, monomial) of every named coefficient; coordinates
 # (zeta_L, conj zeta_L, zeta_H, conj zeta_H).
 DOUBLE_HOPF_TERMS = {

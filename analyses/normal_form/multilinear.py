@@ -30,6 +30,8 @@ import numpy as np
 
 from analyses.errors import AnalysisInputError
 
+__all__ = ["SYMMETRY_TOL", "SymmetricMultilinear", "as_multilinear"]
+
 # Relative symmetry defect above which a callable is rejected: a symmetric map
 # evaluated in double precision shows ~1e-15; 1e-9 leaves room for callables
 # that sum many terms but catches any genuinely non-symmetric map (defect O(1)).

@@ -14,6 +14,16 @@ from math import factorial
 
 import numpy as np
 
+__all__ = [
+    "monomials",
+    "unit",
+    "add_monomials",
+    "multilinear_of_polys",
+    "derivative_along",
+    "monomial_values",
+    "monomial_gradients",
+]
+
 Monomial = tuple[int, ...]
 Poly = dict[Monomial, np.ndarray]
 

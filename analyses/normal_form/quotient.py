@@ -20,6 +20,8 @@ import numpy as np
 
 from analyses.errors import AnalysisInputError
 
+__all__ = ["polar_quotient"]
+
 
 def polar_quotient(coefficients: dict, beta_L: float, beta_H: float, delta: float,
                    r_L, r_H, psi):

@@ -23,6 +23,8 @@ from aero.errors import AeroInputError
 from analyses.errors import AnalysisInputError
 from zfold_mbs.errors import InputError
 
+__all__ = ["USER_ERRORS", "build_parser", "main"]
+
 USER_ERRORS = (InputError, AeroInputError, AnalysisInputError)
 
 

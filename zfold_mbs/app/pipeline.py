@@ -23,6 +23,8 @@ from typing import Any, Callable
 
 from zfold_mbs import __version__, io
 
+__all__ = ["StageOutput", "Stage", "StudyResult", "code_digest", "run_study"]
+
 
 @dataclass(frozen=True)
 class StageOutput:

@@ -14,6 +14,17 @@ import numpy as np
 from zfold_mbs.card import load_card
 from zfold_mbs.app.pipeline import Stage, StageOutput
 
+__all__ = [
+    "REPO_MODELS",
+    "default_card",
+    "stage_structure",
+    "SHARPY_GOLAND",
+    "stage_goland",
+    "PAPER_VALLEY",
+    "stage_flutter_map",
+    "stages",
+]
+
 REPO_MODELS = Path(__file__).resolve().parents[2] / "models"
 
 

@@ -32,6 +32,16 @@ import exudyn.itemInterface as eii
 
 from zfold_mbs.card import Component
 
+__all__ = [
+    "SECTION_TO_NODE",
+    "ROTARY_FLOOR",
+    "RIGID_FACTOR",
+    "beam_section",
+    "lumped_mass_weights",
+    "add_component_nodes",
+    "add_component_beams",
+]
+
 #: columns of the Exudyn node frame in section-frame coordinates: (e_y, -e_x, e_z)
 SECTION_TO_NODE = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 #: chordwise-axis rotary inertia as a fraction of the polar inertia (thin plate ~ 0)

@@ -34,6 +34,8 @@ import exudyn.itemInterface as eii
 from zfold_mbs.structure.beams import ROTARY_FLOOR
 from zfold_mbs.card import Card
 
+__all__ = ["hinge_inertia", "hinge_stiffnesses", "add_hinge"]
+
 #: global joint frame, columns (-e_y, e_x, e_z): its free y axis is the hinge axis e_x
 _JOINT_FRAME = np.column_stack([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 #: global spring frame, columns (e_y, e_z, e_x): its z axis is the hinge axis e_x
