@@ -22,14 +22,11 @@ Targets: the whole Goland case 2 s or less (SHARPy ~20 s), one Z-fold
 configuration 1 s or less.
 """
 import argparse
-import sys
 import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 MODELS = HERE.parent / "models"
-# python puts this folder first on sys.path, where benchmarks/aero.py would shadow the aero package
-sys.path = [p for p in sys.path if Path(p or ".").resolve() != HERE]
 
 
 def _timed(f):

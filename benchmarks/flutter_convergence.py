@@ -13,7 +13,6 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-sys.path = [p for p in sys.path if Path(p or ".").resolve() != HERE]  # benchmarks/aero.py shadows aero
 
 ROWS = [
     ("card: 16 x 16 panels, 16 beam elements, wake 160 rows x c/16 (10 c), r_w 8, 2 vectors/family", {}, {}),

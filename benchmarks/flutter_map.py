@@ -9,13 +9,9 @@ the bisection needed.
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 import time
 from pathlib import Path
 
-# benchmarks/aero.py would shadow the aero package when this folder is first on sys.path
-sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
 
 from zfold_mbs.card import load_card  # noqa: E402
 from zfold_mbs.studies.flutter_map import MapGrid, analyse_point, flutter_map  # noqa: E402

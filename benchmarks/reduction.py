@@ -2,7 +2,7 @@
 
 Run:  OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/reduction.py [--dense]
 
-Wakes (same grids as benchmarks/aero.py):
+Wakes (same grids as benchmarks/uvlm_realization.py):
 * baseline  - Z-fold Table 2 at fold 30 deg: 3 x 8 spanwise x 6 chordwise panels, mirrored,
               24 rows at 0.30 c   -> 576 wake states, 144 panels;
 * reference - Eq. (24) at fold 0: 3 x 16 spanwise x 6 chordwise, 64 rows at 0.15 c
@@ -15,12 +15,8 @@ Gramians by the structured low-rank ADI (aero.gramians, tol 1e-10, rank_tol 1e-8
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 import time
 
-# benchmarks/aero.py would shadow the aero package: drop this folder from the path
-sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
 
 import numpy as np  # noqa: E402
 

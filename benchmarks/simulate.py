@@ -15,12 +15,8 @@ the default for fold manoeuvres).
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 import time
 
-# benchmarks/aero.py would shadow the aero package: drop this folder from the path
-sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
 
 import numpy as np  # noqa: E402
 

@@ -17,11 +17,8 @@ counterpart of ``aero.linear`` for any row/panel ratio
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 import time
 
-sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
 
 import numpy as np  # noqa: E402
 

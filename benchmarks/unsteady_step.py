@@ -11,12 +11,8 @@ cost of rebuilding the lattice from station positions.
 """
 from __future__ import annotations
 
-import os
-import sys
 import time
 
-# benchmarks/aero.py would shadow the aero package: drop this folder from the path
-sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
 
 import numpy as np  # noqa: E402
 

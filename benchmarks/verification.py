@@ -9,8 +9,6 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-# benchmarks/aero.py would shadow the `aero` package when this file is run as a script
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 
 from zfold_mbs.card import load_card  # noqa: E402
 from zfold_mbs.studies.verification import VerificationPlan, run_verification  # noqa: E402

@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from aero.lattice import Lattice, StationPositions, Stations, lattice_from_stations, station_coordinates
+from aero.lattice import Lattice, StationPositions, lattice_from_stations, station_coordinates
 from zfold_mbs.errors import InputError
 from zfold_mbs.rotations import hat
 

@@ -27,7 +27,6 @@ vector kept (converged to 0.1 %); ``crosscheck_card`` makes that copy.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np

@@ -66,7 +66,6 @@ clamp reaction [N m] (positive for upward lift).
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass, field
@@ -298,7 +297,6 @@ class Simulation:
     # ------------------------------------------------------------------ model
     def _setup_exudyn(self) -> None:
         st, s, mbs = self.structure, self.settings, self.structure.mbs
-        n = st.n_stations
         self._ref = np.array([np.asarray(mbs.GetNodeParameter(int(k), "referenceCoordinates")) for k in st.nodes])
         self._idx = st.ode2_index[:, None] + np.arange(7)[None, :]
         # loads
@@ -453,7 +451,7 @@ class Simulation:
         Lie-group generalized force (global force, node-local moment) is applied as node
         loads fixed in space; the loads are removed afterwards.
         """
-        st, mbs = self.structure, self.structure.mbs
+        mbs = self.structure.mbs
         lie = self.model.structure
         f = self.model.full.K @ self.model.full_vector(q)
         j = lie.ode2_index[:, None] + np.arange(6)[None, :]

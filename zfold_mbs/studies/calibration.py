@@ -50,7 +50,7 @@ import numpy as np
 
 from zfold_mbs.card import Card, Component
 from zfold_mbs.errors import InputError
-from zfold_mbs.studies.flutter_map import (PointAnalysis, PointCache, _Continuer, controlling,
+from zfold_mbs.studies.flutter_map import (PointCache, _Continuer, controlling,
                                            name_reference)
 
 __all__ = ["BOUNDS", "DESIGN_NAMES", "Design", "SliceEvaluation", "Targets", "apply_design", "calibrate",

@@ -463,7 +463,7 @@ class Verification:
             return (min(vals), max(vals)) if vals else None
 
         rows = []
-        p, b, r = self.plan, self.baseline, self.plan.reference
+        p, b = self.plan, self.baseline
         base = {"structure": (float(b.n_elements), f"Structural grid, N_e = N_v = {b.n_elements}", "structure_8"),
                 "wake_length": (b.wake_length, f"Wake length, L_w/c = {b.wake_length:g}", "wake_length_7.2"),
                 "wake_spacing": (b.wake_spacing, f"Wake spacing, dx_w/c = {b.wake_spacing:.2f}", "wake_spacing_0.30")}

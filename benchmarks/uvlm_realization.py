@@ -1,6 +1,6 @@
 """Timings of the aero core: influence matrices and the linear realization.
 
-Run:  OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/aero.py
+Run:  OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/uvlm_realization.py
 
 Grids:
 * baseline  - Z-fold Table 2: 3 components x 8 spanwise x 6 chordwise panels, chord 0.18 m,
@@ -12,12 +12,9 @@ The target is the Goland linear realization <= 1.5 s (SHARPy's linear UVLM assem
 """
 from __future__ import annotations
 
-import os
-import sys
 import time
 
 # this script is named like the package it times: drop its own folder from the path
-sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
 
 import numpy as np  # noqa: E402
 
