@@ -9,34 +9,20 @@ from __future__ import annotations
 
 import importlib
 
-_EXPORTS = {
-    "AeroInputError": "aero.errors",
-    "Surface": "aero.lattice",
-    "Lattice": "aero.lattice",
-    "Stations": "aero.lattice",
-    "build_lattice": "aero.lattice",
-    "flat_chart": "aero.lattice",
-    "SteadyResult": "aero.steady",
-    "solve_steady": "aero.steady",
-    "WakeSettings": "aero.linear",
-    "LinearUVLM": "aero.linear",
-    "build_linear": "aero.linear",
-    "UnsteadySettings": "aero.unsteady",
-    "UnsteadyUVLM": "aero.unsteady",
-    "theodorsen": "aero.theory",
-    "wagner_jones": "aero.theory",
-    "wagner_exact": "aero.theory",
-    "BalancedWake": "aero.reduction",
-    "CommonWakeBasis": "aero.reduction",
-    "reduce_wake": "aero.reduction",
-    "common_basis": "aero.reduction",
-    "transfer": "aero.reduction",
-    "frf_error": "aero.reduction",
+_EXPORTS = {  # module -> the public names re-exported here
+    "aero.errors": ("AeroInputError",),
+    "aero.lattice": ("Surface", "Lattice", "Stations", "build_lattice", "flat_chart"),
+    "aero.steady": ("SteadyResult", "solve_steady"),
+    "aero.linear": ("WakeSettings", "LinearUVLM", "build_linear"),
+    "aero.unsteady": ("UnsteadySettings", "UnsteadyUVLM"),
+    "aero.theory": ("theodorsen", "wagner_jones", "wagner_exact"),
+    "aero.reduction": ("BalancedWake", "CommonWakeBasis", "reduce_wake", "common_basis", "transfer", "frf_error"),
 }
-__all__ = sorted(_EXPORTS)
+_MODULE_OF = {name: mod for mod, names in _EXPORTS.items() for name in names}
+__all__ = sorted(_MODULE_OF)
 
 
 def __getattr__(name: str):  # PEP 562: imported on first use, so `import` stays light
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    if name in _MODULE_OF:
+        return getattr(importlib.import_module(_MODULE_OF[name]), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

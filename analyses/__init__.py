@@ -9,49 +9,26 @@ from __future__ import annotations
 
 import importlib
 
-_EXPORTS = {
-    "AnalysisInputError": "analyses.errors",
-    "StateBlocks": "analyses.descriptor",
-    "Primitives": "analyses.descriptor",
-    "Pencil": "analyses.descriptor",
-    "assemble": "analyses.descriptor",
-    "EigenResult": "analyses.eigen",
-    "eig_dense": "analyses.eigen",
-    "residuals": "analyses.eigen",
-    "NeutralPoint": "analyses.flutter",
-    "FlutterResult": "analyses.flutter",
-    "flutter_analysis": "analyses.flutter",
-    "vg_vf": "analyses.flutter",
-    "root_locus": "analyses.flutter",
-    "TrackedBranches": "analyses.tracking",
-    "track_branches": "analyses.tracking",
-    "Shares": "analyses.participation",
-    "energy_shares": "analyses.participation",
-    "eigenvalue_derivative": "analyses.sensitivity",
-    "dlambda_dspeed": "analyses.sensitivity",
-    "QuadraticChart": "analyses.chart",
-    "fit_chart_set": "analyses.chart",
-    "pencil_actions": "analyses.chart",
-    "ContinuationSettings": "analyses.continuation",
-    "continue_curve": "analyses.continuation",
-    "newton_scaled": "analyses.continuation",
-    "unfolding_singular_values": "analyses.continuation",
-    "HopfNormalForm": "analyses.normal_form",
-    "DoubleHopfNormalForm": "analyses.normal_form",
-    "hopf_normal_form": "analyses.normal_form",
-    "double_hopf_normal_form": "analyses.normal_form",
-    "integrate_descriptor": "analyses.orbits",
-    "reconstruct": "analyses.orbits",
-    "reconstruction_errors": "analyses.orbits",
-    "PeriodicOrbit": "analyses.shooting",
-    "shoot_periodic": "analyses.shooting",
-    "FloquetResult": "analyses.floquet",
-    "floquet_from_monodromy": "analyses.floquet",
+_EXPORTS = {  # module -> the public names re-exported here
+    "analyses.errors": ("AnalysisInputError",),
+    "analyses.descriptor": ("StateBlocks", "Primitives", "Pencil", "assemble"),
+    "analyses.eigen": ("EigenResult", "eig_dense", "residuals"),
+    "analyses.flutter": ("NeutralPoint", "FlutterResult", "flutter_analysis", "vg_vf", "root_locus"),
+    "analyses.tracking": ("TrackedBranches", "track_branches"),
+    "analyses.participation": ("Shares", "energy_shares"),
+    "analyses.sensitivity": ("eigenvalue_derivative", "dlambda_dspeed"),
+    "analyses.chart": ("QuadraticChart", "fit_chart_set", "pencil_actions"),
+    "analyses.continuation": ("ContinuationSettings", "continue_curve", "newton_scaled", "unfolding_singular_values"),
+    "analyses.normal_form": ("HopfNormalForm", "DoubleHopfNormalForm", "hopf_normal_form", "double_hopf_normal_form"),
+    "analyses.orbits": ("integrate_descriptor", "reconstruct", "reconstruction_errors"),
+    "analyses.shooting": ("PeriodicOrbit", "shoot_periodic"),
+    "analyses.floquet": ("FloquetResult", "floquet_from_monodromy"),
 }
-__all__ = sorted(_EXPORTS)
+_MODULE_OF = {name: mod for mod, names in _EXPORTS.items() for name in names}
+__all__ = sorted(_MODULE_OF)
 
 
 def __getattr__(name: str):  # PEP 562: imported on first use, so `import` stays light
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    if name in _MODULE_OF:
+        return getattr(importlib.import_module(_MODULE_OF[name]), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -10,34 +10,24 @@ import importlib
 
 __version__ = "0.1.0"
 
-_EXPORTS = {
-    "InputError": "zfold_mbs.errors",
-    "Card": "zfold_mbs.card",
-    "load_card": "zfold_mbs.card",
-    "parse_card": "zfold_mbs.card",
-    "Structure": "zfold_mbs.structure.builder",
-    "build_structure": "zfold_mbs.structure.builder",
-    "linearize": "zfold_mbs.structure.linearize",
-    "StructuralModel": "zfold_mbs.structure.basis",
-    "structural_model": "zfold_mbs.structure.basis",
-    "attach": "zfold_mbs.coupling.attachment",
-    "CoupledModel": "zfold_mbs.coupling.primitives",
-    "coupled_model": "zfold_mbs.coupling.primitives",
-    "FlutterStudy": "zfold_mbs.flutter.study",
-    "flutter_study": "zfold_mbs.flutter.study",
-    "RunSettings": "zfold_mbs.simulation.run",
-    "Simulation": "zfold_mbs.simulation.run",
-    "SimulationResult": "zfold_mbs.simulation.run",
-    "simulate": "zfold_mbs.simulation.run",
-    "FoldSchedule": "zfold_mbs.simulation.manoeuvre",
-    "InitialState": "zfold_mbs.simulation.manoeuvre",
-    "FlutterMap": "zfold_mbs.studies.flutter_map",
-    "flutter_map": "zfold_mbs.studies.flutter_map",
+_EXPORTS = {  # module -> the public names re-exported here
+    "zfold_mbs.errors": ("InputError",),
+    "zfold_mbs.card": ("Card", "load_card", "parse_card"),
+    "zfold_mbs.structure.builder": ("Structure", "build_structure"),
+    "zfold_mbs.structure.linearize": ("linearize",),
+    "zfold_mbs.structure.basis": ("StructuralModel", "structural_model"),
+    "zfold_mbs.coupling.attachment": ("attach",),
+    "zfold_mbs.coupling.primitives": ("CoupledModel", "coupled_model"),
+    "zfold_mbs.flutter.study": ("FlutterStudy", "flutter_study"),
+    "zfold_mbs.simulation.run": ("RunSettings", "Simulation", "SimulationResult", "simulate"),
+    "zfold_mbs.simulation.manoeuvre": ("FoldSchedule", "InitialState"),
+    "zfold_mbs.studies.flutter_map": ("FlutterMap", "flutter_map"),
 }
-__all__ = sorted(_EXPORTS)
+_MODULE_OF = {name: mod for mod, names in _EXPORTS.items() for name in names}
+__all__ = sorted(_MODULE_OF)
 
 
 def __getattr__(name: str):  # PEP 562: imported on first use, so `import` stays light
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(_EXPORTS[name]), name)
+    if name in _MODULE_OF:
+        return getattr(importlib.import_module(_MODULE_OF[name]), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
