@@ -12,8 +12,10 @@ gauge invariant, so the per-configuration wake basis does not matter for
 them; its eigenvectors are in that configuration's wake coordinates.
 
 The L and H pairs are followed by nearest eigenvalue (``pairs``): each call
-updates the reference to the pairs just found, so successive evaluations
-at nearby points (Newton, finite differences) stay on the same branches.
+updates the reference to the pairs just found when they moved by less than
+``FOLLOW_TOL`` omega_0 (``pairs.follows``), so successive evaluations at nearby
+points (Newton, finite differences) stay on the same branches and a wild
+trial point does not carry the reference away.
 Configurations are cached (the last few), so the finite-difference columns
 in V* reuse one linearization.
 """
@@ -27,7 +29,7 @@ import numpy as np
 
 from analyses.continuation import fd_jacobian
 from analyses.descriptor import assemble
-from zfold_mbs.bifurcation.pairs import BRANCHES, CriticalPairs, critical_pairs
+from zfold_mbs.bifurcation.pairs import BRANCHES, CriticalPairs, critical_pairs, follows
 from zfold_mbs.card import Card
 from zfold_mbs.coupling.primitives import CoupledModel, coupled_model
 from zfold_mbs.errors import InputError
@@ -83,7 +85,7 @@ class DirectDescriptor:
         cm = self.model(e, f)
         pen = assemble(cm.reduced, self.speed(v))
         got = critical_pairs(pen.E, pen.L, self.reference, self.omega0)
-        if update:
+        if update and follows(self.reference, got.eigenvalues, self.omega0):
             self.reference = dict(got.eigenvalues)
         return got
 

@@ -24,9 +24,10 @@ import numpy as np
 from analyses.eigen import eig_dense
 from zfold_mbs.errors import InputError
 
-__all__ = ["BRANCHES", "CriticalPairs", "critical_pairs"]
+__all__ = ["BRANCHES", "FOLLOW_TOL", "CriticalPairs", "critical_pairs", "follows"]
 
 BRANCHES = ("L", "H")
+FOLLOW_TOL = 0.02   # largest move |lam_new - lam_ref| / omega_0 that updates a followed reference
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,3 +96,9 @@ def critical_pairs(E: np.ndarray, L: np.ndarray, reference: Mapping[str, complex
                          right={b: res.right[:, k].copy() for b, k in picked.items()},
                          left={b: res.left[:, k].copy() for b, k in picked.items()},
                          others=rest, omega0=float(omega0))
+
+
+def follows(reference: Mapping[str, complex], new: Mapping[str, complex], omega0: float,
+            tol: float = FOLLOW_TOL) -> bool:
+    """True when every branch moved by at most tol * omega_0 from its reference (safe to follow)."""
+    return all(abs(complex(new[b]) - complex(reference[b])) <= tol * omega0 for b in BRANCHES)
