@@ -12,6 +12,7 @@ Modules (one concept each):
 * ``study``       the whole double-Hopf study and its JSON document
 * ``figures``     Figs. 13 and 15
 """
+from zfold_mbs.bifurcation.pairs import DoubleHopfError
 from zfold_mbs.bifurcation.resonant import ResonantPoint, resonant_point
 
-__all__ = ["ResonantPoint", "resonant_point"]
+__all__ = ["DoubleHopfError", "ResonantPoint", "resonant_point"]

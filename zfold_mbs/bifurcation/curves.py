@@ -27,7 +27,7 @@ import numpy as np
 
 from analyses.continuation import ContinuationSettings, continue_curve, newton_scaled
 from zfold_mbs.bifurcation.local_chart import ChartDescriptor, WingChart, wing_chart
-from zfold_mbs.bifurcation.pairs import BRANCHES
+from zfold_mbs.bifurcation.pairs import BRANCHES, DoubleHopfError
 from zfold_mbs.bifurcation.resonant import BOX_WIDTHS
 from zfold_mbs.card import Card
 from zfold_mbs.errors import InputError
@@ -178,13 +178,17 @@ def neutrality_curve(card: Card, seed_x, reference: Mapping[str, complex], *, na
     charts: list = []
     fwd, r1 = _trace(card, seed_x, reference, [1.0, 0.0, 0.0], domain, max_boxes, settings, charts, first_chart)
     if not fwd:
-        raise InputError(f"neutrality curve: continuation from {list(seed_x)} failed")
+        raise DoubleHopfError(f"neutrality curve: continuation from {list(seed_x)} failed")
     bwd, r2 = _trace(card, fwd[0][0], fwd[0][1], [-1.0, 0.0, 0.0], domain, max_boxes, settings, charts,
                      charts[0])
     seq = list(reversed(bwd[1:])) + fwd
+    resonances = []
+    for r in r1 + r2:   # one zero can be located in two overlapping charts: keep the first
+        if all(np.max(np.abs((r[0] - q[0]) / np.array(BOX_WIDTHS))) > 0.1 for q in resonances):
+            resonances.append(r)
     w0 = float(card.model.omega0)
     pts = tuple(CurvePoint(np.asarray(x, float), dict(ev), ci, w0) for x, ev, ci in seq)
-    return NeutralityCurve(name, pts, tuple(charts), tuple(r1 + r2))
+    return NeutralityCurve(name, pts, tuple(charts), tuple(resonances))
 
 
 def split_low_high(curve: NeutralityCurve) -> tuple[NeutralityCurve, NeutralityCurve]:

@@ -36,7 +36,7 @@ from aero.reduction import common_basis
 from analyses.chart import ChartBox, ChartSet, eigenvalue_action, fit_chart_set, pencil_actions, stencil
 from analyses.descriptor import PRIMITIVE_NAMES, Primitives, assemble, project_wake
 from zfold_mbs.bifurcation.direct import DirectDescriptor
-from zfold_mbs.bifurcation.pairs import BRANCHES, CriticalPairs, critical_pairs, follows
+from zfold_mbs.bifurcation.pairs import BRANCHES, CriticalPairs, DoubleHopfError, critical_pairs, follows
 from zfold_mbs.card import Card
 from zfold_mbs.coupling.primitives import coupled_model
 from zfold_mbs.errors import InputError
@@ -157,7 +157,7 @@ class ChartDescriptor:
         """Eq. (38) F at x; NaN when L and H cannot be told apart there (a rejected continuation step)."""
         try:
             return self.pairs(x).conditions
-        except InputError:
+        except DoubleHopfError:
             return np.full(3, np.nan)
 
     def neutrality(self, x) -> np.ndarray:

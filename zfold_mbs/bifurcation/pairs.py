@@ -22,11 +22,14 @@ from typing import Mapping
 import numpy as np
 
 from analyses.eigen import eig_dense
-from zfold_mbs.errors import InputError
 
-__all__ = ["BRANCHES", "FOLLOW_TOL", "CriticalPairs", "critical_pairs", "follows"]
+__all__ = ["BRANCHES", "FOLLOW_TOL", "CriticalPairs", "DoubleHopfError", "critical_pairs", "follows"]
 
 BRANCHES = ("L", "H")
+class DoubleHopfError(RuntimeError):
+    """Internal failure of the double-Hopf analysis (branches lost, Newton not converged); one line."""
+
+
 FOLLOW_TOL = 0.02   # largest move |lam_new - lam_ref| / omega_0 that updates a followed reference
 
 
@@ -78,7 +81,7 @@ def critical_pairs(E: np.ndarray, L: np.ndarray, reference: Mapping[str, complex
     reference : {'L': lam_L, 'H': lam_H} [1/s], upper half plane.
     omega0 : reference frequency [rad/s].
 
-    Raises InputError if both references pick the same eigenvalue.
+    Raises DoubleHopfError if both references pick the same eigenvalue.
     """
     res = eig_dense(E, L)
     lam = res.eigenvalues
@@ -88,7 +91,7 @@ def critical_pairs(E: np.ndarray, L: np.ndarray, reference: Mapping[str, complex
         ref = complex(reference[b])
         picked[b] = int(upper[np.argmin(np.abs(lam[upper] - ref))])
     if picked["L"] == picked["H"]:
-        raise InputError(f"critical pairs: L and H references {reference['L']:.4g}, {reference['H']:.4g} "
+        raise DoubleHopfError(f"critical pairs: L and H references {reference['L']:.4g}, {reference['H']:.4g} "
                          "select the same eigenvalue")
     conj = {int(np.argmin(np.abs(lam - np.conj(lam[k])))) for k in picked.values()}
     rest = np.array([lam[k] for k in range(lam.size) if k not in set(picked.values()) | conj])

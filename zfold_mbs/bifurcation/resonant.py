@@ -31,7 +31,7 @@ import numpy as np
 from analyses.continuation import newton_scaled
 from analyses.descriptor import Pencil, Primitives, assemble
 from zfold_mbs.bifurcation.direct import DirectDescriptor
-from zfold_mbs.bifurcation.pairs import BRANCHES, CriticalPairs
+from zfold_mbs.bifurcation.pairs import BRANCHES, CriticalPairs, DoubleHopfError
 from zfold_mbs.card import Card
 from zfold_mbs.coupling.primitives import CoupledModel
 from zfold_mbs.errors import InputError
@@ -147,7 +147,8 @@ def resonant_point(card: Card, start=None, *, reference: Mapping[str, complex] |
     direct : DirectDescriptor, optional
         Reuse an evaluator (its reference is then used unless ``reference`` is given).
 
-    Raises InputError when the branches cannot be named at the start or Newton does not converge.
+    Raises InputError when the branches cannot be named at the start, DoubleHopfError when Newton
+    does not converge.
     """
     from zfold_mbs.bifurcation.seeds import labelled_neutral
 
@@ -168,7 +169,7 @@ def resonant_point(card: Card, start=None, *, reference: Mapping[str, complex] |
     res = newton_scaled(direct.conditions, x0, jac=direct.jacobian, scale=np.array(BOX_WIDTHS),
                         ftol=ftol, xtol=1e-9, max_iter=max_iter)
     if not res.converged:
-        raise InputError(f"resonant point: Newton did not converge from {x0.tolist()} "
+        raise DoubleHopfError(f"resonant point: Newton did not converge from {x0.tolist()} "
                          f"(|F| = {res.residual:.3g} after {res.iterations} iterations)")
     pairs = direct.pairs(res.x)
     return point_from_pairs(direct, res.x, pairs, res.iterations)
