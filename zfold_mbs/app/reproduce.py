@@ -132,6 +132,7 @@ def stages() -> list[Stage]:
     """The stages of `zfold reproduce`, in order."""
     from zfold_mbs.studies.branch_figures import stage_branches
     from zfold_mbs.studies.verification_report import stage_verification
+    from zfold_mbs.bifurcation.report import stage_double_hopf
 
     return [
         Stage("structure", "Structure: natural frequencies (Sec. III A)", stage_structure),
@@ -141,4 +142,6 @@ def stages() -> list[Stage]:
               stage_branches),
         Stage("verification", "Spatial and reduced-order verification (Sec. III, Table 3, Figs. 3-7)",
               stage_verification),
+        Stage("double_hopf", "Double-Hopf localization: curves, 1:2 point, unfolding (Sec. V A, V C, Table 4, "
+              "Figs. 13, 15)", stage_double_hopf),
     ]

@@ -191,17 +191,19 @@ def neutrality_curve(card: Card, seed_x, reference: Mapping[str, complex], *, na
     return NeutralityCurve(name, pts, tuple(charts), tuple(resonances))
 
 
-def split_low_high(curve: NeutralityCurve) -> tuple[NeutralityCurve, NeutralityCurve]:
+def split_low_high(curve: NeutralityCurve, kind: str = "L->H") -> tuple[NeutralityCurve, NeutralityCurve]:
     """Split at the point of largest offset (the turning point in eps_A joining the two switch loci):
-    points with fold below it form 'low', above it 'high'; each ordered by offset. If the curve has no
-    interior offset maximum, the whole curve is returned as one of them by its mean fold relative to the
-    other (the other empty)."""
+    points with fold below it form 'low', above it 'high'; each ordered by offset. A curve without an
+    interior offset maximum is one locus only: 'low' if its seed was an H->L switch (`kind`), else
+    'high'; the other is returned empty."""
     X = curve.x
     k = int(np.argmax(X[:, 0]))
     ends = (0, len(X) - 1)
     if k in ends:
-        empty = NeutralityCurve("low", (), curve.charts)
-        return empty, NeutralityCurve("high", curve.points, curve.charts, curve.resonances)
+        pts = tuple(sorted(curve.points, key=lambda p: p.x[0]))
+        whole = NeutralityCurve("low" if kind == "H->L" else "high", pts, curve.charts, curve.resonances)
+        empty = NeutralityCurve("high" if kind == "H->L" else "low", (), curve.charts)
+        return (whole, empty) if kind == "H->L" else (empty, whole)
     a, b = curve.points[:k + 1], curve.points[k:]
     if np.mean([p.x[1] for p in a]) > np.mean([p.x[1] for p in b]):
         a, b = b, a

@@ -140,6 +140,13 @@ def with_vectors_per_family(card: Card, n: int) -> Card:
     return dataclasses.replace(card, reduction=red)
 
 
+def _passes(curve: NeutralityCurve, seed: Seed, tol_deg: float = 1.0) -> bool:
+    """The curve crosses the seed's offset within tol_deg of the seed's (interpolated) fold."""
+    if not curve.points:
+        return False
+    return any(abs(math.degrees(x[1] - seed.fold)) <= tol_deg for x in curve.at_offset(seed.offset))
+
+
 def double_hopf_study(card: Card, *, seed_offset: float = -0.25, seed_folds_deg: Sequence[float] = tuple(range(0, 35, 5)),
                       domain: Sequence[float] = OFFSET_DOMAIN, max_boxes: int = 8) -> DoubleHopfStudy:
     """Run the whole study (module docstring). Raises InputError if the seed slice has no switch."""
@@ -153,7 +160,16 @@ def double_hopf_study(card: Card, *, seed_offset: float = -0.25, seed_folds_deg:
     first = next((s for s in seeds if s.kind == "L->H"), seeds[0])
     t = time.perf_counter()
     curve = neutrality_curve(card, first.x, first.reference, domain=domain, max_boxes=max_boxes)
-    low, high = split_low_high(curve)
+    low, high = split_low_high(curve, first.kind)
+    other = next((s for s in seeds if s.kind != first.kind), None)
+    if other is not None and not _passes(low if other.kind == "H->L" else high, other):
+        # the two switch loci are not joined inside the domain: trace the other one on its own
+        c2 = neutrality_curve(card, other.x, other.reference, domain=domain, max_boxes=max_boxes)
+        got = split_low_high(c2, other.kind)
+        if other.kind == "H->L":
+            low = got[0] if got[0].points else low
+        else:
+            high = got[1] if got[1].points else high
     timings["curves"] = time.perf_counter() - t
     none = dict(point=None, chart_solution=None, chart_residuals=None, chart=None, chart_check=None,
                 actions_chart=None, actions_fd=None, unfolding=None)

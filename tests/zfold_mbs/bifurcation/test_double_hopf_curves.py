@@ -66,3 +66,15 @@ def test_split_low_high_turning_point():
     low, high = split_low_high(NeutralityCurve("c", pts, ()))
     assert [math.degrees(p.x[1]) for p in low.points] == pytest.approx([6, 7, 8, 9, 10])
     assert [math.degrees(p.x[1]) for p in high.points] == pytest.approx([14, 13, 12, 11, 10])
+
+
+def test_split_without_turning_point_follows_seed_kind():
+    """A monotone curve (no interior offset maximum) is the locus of its seed's switch."""
+    from zfold_mbs.bifurcation.curves import CurvePoint, NeutralityCurve
+
+    pts = tuple(CurvePoint(np.array([e, math.radians(6.0 + e), 2.0]), {"L": 1j, "H": 2j}, 0, 1.0)
+                for e in (-0.2, -0.3, -0.35))
+    low, high = split_low_high(NeutralityCurve("c", pts, ()), "H->L")
+    assert high.points == () and [p.x[0] for p in low.points] == [-0.35, -0.3, -0.2]
+    low, high = split_low_high(NeutralityCurve("c", pts, ()), "L->H")
+    assert low.points == () and len(high.points) == 3
