@@ -17,19 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from zfold_mbs.bifurcation.study import PAPER, DoubleHopfStudy
+from zfold_mbs.figures import subplots
 from zfold_mbs.io import save_figure
 
 __all__ = ["plot_fig13", "plot_fig15", "write_figures"]
 
 STYLE = {"low": dict(color="tab:blue", ls="-"), "high": dict(color="tab:red", ls="-")}
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
 
 
 def _curve_arrays(curve):
@@ -42,8 +35,7 @@ def _curve_arrays(curve):
 
 def plot_fig13(study: DoubleHopfStudy):
     """Fig. 13 (a) curves, (b) frequency branches, (c) detuning."""
-    plt = _plt()
-    fig, (a, b, c) = plt.subplots(1, 3, figsize=(13.5, 4.2))
+    fig, (a, b, c) = subplots(1, 3, figsize=(13.5, 4.2))
     for curve in (study.low, study.high):
         if not curve.points:
             continue
@@ -77,9 +69,8 @@ def plot_fig13(study: DoubleHopfStudy):
 
 def plot_fig15(study: DoubleHopfStudy):
     """Fig. 15 (a) singular values, (b) parameter samples. Needs a point."""
-    plt = _plt()
     u, p = study.unfolding, study.point
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
+    fig, (a, b) = subplots(1, 2, figsize=(10, 4.2))
     k = np.arange(1, 4)
     a.semilogy(k - 0.08, u.scaled, "ks", label="scaled (ours)")
     a.semilogy(k + 0.08, PAPER["singular_values_scaled"], "o", mfc="none", mec="k", label="scaled (paper)")
@@ -112,13 +103,7 @@ def plot_fig15(study: DoubleHopfStudy):
 
 def write_figures(study: DoubleHopfStudy, out_dir: str | Path) -> list[Path]:
     """Write fig13_double_hopf.png and (with a point) fig15_unfolding.png; returns the paths."""
-    plt = _plt()
-    out = []
-    fig = plot_fig13(study)
-    out.append(save_figure(fig, Path(out_dir) / "fig13_double_hopf.png", dpi=130))
-    plt.close(fig)
+    out = [save_figure(plot_fig13(study), Path(out_dir) / "fig13_double_hopf.png", dpi=130)]
     if study.point is not None:
-        fig = plot_fig15(study)
-        out.append(save_figure(fig, Path(out_dir) / "fig15_unfolding.png", dpi=130))
-        plt.close(fig)
+        out.append(save_figure(plot_fig15(study), Path(out_dir) / "fig15_unfolding.png", dpi=130))
     return out
