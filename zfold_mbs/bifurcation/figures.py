@@ -96,7 +96,7 @@ def plot_fig15(study: DoubleHopfStudy):
     b.set_ylabel(r"fold angle $\phi$ [deg]")
     b.set_title("b) parameter samples", fontsize=10)
     b.grid(alpha=0.3)
-    b.legend(fontsize=7, loc="lower left", framealpha=0.9)
+    b.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=4)
     fig.tight_layout()
     return fig
 
