@@ -58,7 +58,7 @@ def markdown(study: DoubleHopfStudy, variant: DoubleHopfStudy | None = None, var
     lines.append(f"| chart solution re-evaluated: (beta_L, beta_H) [1/s] | ({cr[0] * w0:.3g}, {cr[1] * w0:.3g}) | "
                  f"({PAPER['beta_L_per_s']:.3g}, {PAPER['beta_H_per_s']:.3g}) |")
     lines.append(f"| chart solution re-evaluated: Delta_12 | {cr[2]:.3g} | {PAPER['detuning']:.3g} |")
-    lines.append(f"| polished point: max |F| (units of omega_0) | {abs(p.conditions).max():.2g} | - |")
+    lines.append(f"| polished point: max abs(F) (units of omega_0) | {abs(p.conditions).max():.2g} | - |")
     lines.append(f"| both pairs simple: min distance to the rest / omega_0 | {p.separation:.4f} | yes |")
     lines.append(f"| largest real part of the remaining spectrum / omega_0 | {p.spectral_gap:.4f} | separated |")
     u = study.unfolding
