@@ -50,7 +50,7 @@ from aero.lattice import Lattice, StationPositions, lattice_from_stations, stati
 from zfold_mbs.errors import InputError
 from zfold_mbs.rotations import hat
 
-__all__ = ["StationMap", "AttachedLattice", "attach", "place_stations", "station_map"]
+__all__ = ["StationMap", "AttachedLattice", "attach", "attached_lattice", "place_stations", "station_map"]
 
 E_X = np.array([1.0, 0.0, 0.0])
 _KEYS = ("corners", "vertices", "collocation", "force_points")
@@ -200,12 +200,32 @@ def attach(model, chord_panels: int | None = None, span_panels: int | None = Non
         maps.append({key: station_map(getattr(st, key), own, geo.s[own], comp.length, comp.chord,
                                       model.axis_x) for key in _KEYS})
         stations.append(st)
-    lattice = lattice_from_stations(place_stations(maps, geo.r0, geo.R0), mirror=mirror)
+    return attached_lattice(stations, maps, geo.r0, geo.R0, model.du_dq, model.dtheta_dq, mirror)
+
+
+def attached_lattice(stations, maps, r0: np.ndarray, R0: np.ndarray, du_dq: np.ndarray,
+                     dtheta_dq: np.ndarray, mirror: bool) -> AttachedLattice:
+    """Reference lattice and linear maps (J, N_q1, N_v, P_out) of placed station maps.
+
+    The structure-independent half of :func:`attach`: any structure that gives its
+    beam (carrier) stations as reference poses and global first-order Jacobians can
+    use it (the Exudyn plugin does, ``zfold_mbs.plugin``).
+
+    Parameters
+    ----------
+    stations : sequence of aero.lattice.Stations, one per surface
+    maps : sequence of dict[str, StationMap], one per surface
+    r0 : (n, 3) reference station positions [m]; R0 : (n, 3, 3) section frames
+    du_dq, dtheta_dq : (n, 3, n_q) global displacement [m] / small-rotation [rad] Jacobians
+    mirror : bool   image about the plane y = 0
+    """
+    n_q = du_dq.shape[-1]
+    lattice = lattice_from_stations(place_stations(maps, r0, R0), mirror=mirror)
     Jcp, Jfp, Jcorners, Nq1, Nv = [], [], [], [], []
     for k, m in enumerate(maps):
-        jc = _jacobian(m["corners"], geo.R0, model.du_dq, model.dtheta_dq).reshape(m["corners"].shape + (3, model.n_q))
-        jcp = _jacobian(m["collocation"], geo.R0, model.du_dq, model.dtheta_dq)
-        jfp = _jacobian(m["force_points"], geo.R0, model.du_dq, model.dtheta_dq)
+        jc = _jacobian(m["corners"], R0, du_dq, dtheta_dq).reshape(m["corners"].shape + (3, n_q))
+        jcp = _jacobian(m["collocation"], R0, du_dq, dtheta_dq)
+        jfp = _jacobian(m["force_points"], R0, du_dq, dtheta_dq)
         sl = lattice.panel_index(k).ravel()
         nq1, nv_ = _normal_flow_maps(np.asarray(lattice.corners[k]), jc, lattice.normals[sl], jcp)
         Jcorners.append(jc)

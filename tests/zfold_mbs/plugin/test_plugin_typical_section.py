@@ -1,0 +1,177 @@
+"""Plugin check with rigid bodies: a pitch-plunge typical section built directly in Exudyn.
+
+Model: ``examples/plugin_typical_section.py`` (rigid wing on a plunge and a pitch
+spring, surface attached to two points of the body through ``zfold_mbs.plugin``).
+
+Reference: an independent 2-D flutter computation written here, the k method on
+Theodorsen's section loads (``aero.theory.theodorsen_section_loads``, Bisplinghoff,
+Ashley & Halfman Ch. 5-9), for the classical parameter set a = -1/5, e = -1/10,
+mu = 20, r^2 = 6/25, sigma = 2/5 (docs/references.md). It gives
+U_F / (b omega_theta) = 2.1839 at omega_F / omega_theta = 0.6490 (k = 0.2972).
+
+Error budget of the UVLM at 8 chordwise panels (rows one panel long, 20 chords of
+wake; docs/plugin.md): the finite span lowers the lift per span, which raises the
+flutter speed by roughly 1/AR (measured +2.5 % at AR 10, +0.8 % at AR 20), and the
+chordwise discretization lowers it by about 1.3 % (AR 10: 8 -> 16 panels moves it
+by +0.7 %, a first-order error) and raises the frequency by about 3 %.
+"""
+import importlib.util
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+
+from aero.theory import theodorsen_section_loads
+from zfold_mbs.plugin.flutter import flutter
+from zfold_mbs.plugin.time_domain import register_force_element, solve_dynamic
+from zfold_mbs.simulation.response_fit import matrix_pencil
+
+_PATH = pathlib.Path(__file__).resolve().parents[3] / "examples" / "plugin_typical_section.py"
+_spec = importlib.util.spec_from_file_location("plugin_typical_section", _PATH)
+ex = importlib.util.module_from_spec(_spec)
+sys.modules[_spec.name] = ex          # the example's dataclasses need their module registered
+_spec.loader.exec_module(ex)
+
+
+def theodorsen_flutter():
+    """k method: (K - omega^2 (M + A_hat(k))) x = 0 with artificial damping g,
+    K (1 + i g) x = omega^2 (M + A_hat) x; flutter where g of a branch crosses 0.
+
+    Per unit span, z up, pitch nose-up about the elastic axis; A_hat(k) are the
+    Theodorsen lift and moment per unit motion at omega = 1 (they scale with omega^2
+    at fixed k). Returns (U_F [m/s], omega_F [rad/s], k_F)."""
+    p = ex.section_properties()
+    b, rho = ex.B, ex.RHO
+    m, S, I = p["m"], p["m"] * p["x_theta"] * b, p["I_theta"]
+    M = np.array([[m, -S], [-S, I]])
+    K = np.diag([p["k_h"], p["k_theta"]])
+
+    def a_hat(k):
+        U = b / k
+        cols = [theodorsen_section_loads(k, speed=U, semichord=b, rho=rho, pitch_axis=ex.A, **{key: 1.0})
+                for key in ("heave", "pitch")]
+        return np.array([[cols[0][0], cols[1][0]], [cols[0][1], cols[1][1]]], dtype=complex)
+
+    def branches(k):
+        lam = np.linalg.eigvals(np.linalg.solve(K, M + a_hat(k)))   # (1 + i g) / omega^2
+        o = np.argsort(lam.real)[::-1]                               # ascending omega
+        lam = lam[o]
+        return 1.0 / np.sqrt(lam.real), lam.imag / lam.real
+
+    ks = np.linspace(0.05, 2.0, 200)
+    g = np.array([branches(k)[1] for k in ks])
+    hits = [(j, i) for j in range(2) for i in range(ks.size - 1) if g[i, j] * g[i + 1, j] < 0]
+    assert len(hits) == 1, hits            # one flutter crossing in 0.05 <= k <= 2
+    j, i = hits[0]
+    kf = brentq(lambda k: branches(k)[1][j], ks[i], ks[i + 1], xtol=1e-14)
+    wf = branches(kf)[0][j]
+    return wf * b / kf, wf, kf
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return theodorsen_flutter()
+
+
+def test_k_method_reference_is_a_neutral_harmonic_solution(reference):
+    """The reference satisfies det(K - w^2 M - A(w, U)) = 0 with Theodorsen's loads at (U_F, w_F)."""
+    U, w, k = reference
+    p = ex.section_properties()
+    b = ex.B
+    M = np.array([[p["m"], -p["m"] * p["x_theta"] * b], [-p["m"] * p["x_theta"] * b, p["I_theta"]]])
+    K = np.diag([p["k_h"], p["k_theta"]])
+    L1, M1 = theodorsen_section_loads(k, speed=U, semichord=b, rho=ex.RHO, heave=1.0, pitch_axis=ex.A)
+    L2, M2 = theodorsen_section_loads(k, speed=U, semichord=b, rho=ex.RHO, pitch=1.0, pitch_axis=ex.A)
+    D = K - w**2 * M - np.array([[L1, L2], [M1, M2]])
+    assert abs(np.linalg.det(D)) < 1e-9 * abs(np.linalg.det(K))
+    assert U / (b * ex.OMEGA_THETA) == pytest.approx(2.1839, abs=1e-4)
+
+
+@pytest.fixture(scope="module")
+def uvlm_by_aspect_ratio():
+    out = {}
+    for ar, nv in ((10, 10), (20, 14), (40, 20)):
+        res = flutter(ex.model(ex.build(ar, span_panels=nv)), np.linspace(30.0, 55.0, 6))
+        out[ar] = (res.flutter_speed, res.flutter_frequency, res)
+    return out
+
+
+def test_uvlm_flutter_approaches_theodorsen_as_aspect_ratio_grows(reference, uvlm_by_aspect_ratio):
+    U_T, w_T, _ = reference
+    err = {ar: v[0] / U_T - 1.0 for ar, v in uvlm_by_aspect_ratio.items()}
+    # the finite-span excess falls monotonically with AR (lift per span -> 2-D)
+    assert err[10] > err[20] > err[40]
+    assert abs(err[10]) > abs(err[20]) > abs(err[40])
+    # AR 40: 3-D excess (~0.4 %) and chordwise discretization (~ -1.3 %) both within 2 %
+    assert abs(err[40]) < 0.02
+    # 1/AR extrapolation of AR 20 and 40 removes the finite span: only the discretization is left
+    U_inf = 2.0 * uvlm_by_aspect_ratio[40][0] - uvlm_by_aspect_ratio[20][0]
+    assert abs(U_inf / U_T - 1.0) < 0.02
+    # frequency: about +3 % from 8 chordwise panels (module docstring), trend towards 2-D
+    w = {ar: v[1] for ar, v in uvlm_by_aspect_ratio.items()}
+    assert w[10] > w[20] > w[40] > w_T
+    assert w[40] / w_T - 1.0 < 0.04
+
+
+def test_flutter_branch_is_the_pitch_branch_with_plunge_share(uvlm_by_aspect_ratio):
+    """Classical bending-torsion coalescence: the pitch-descended branch goes unstable,
+    with a sizeable plunge share; the plunge branch stays stable (Eq. 33-34 shares sum to 1)."""
+    res = uvlm_by_aspect_ratio[40][2]
+    crossing = [b for b in res.branches if b.status == "crossing"]
+    assert [b.ancestor for b in crossing] == ["pitch"]
+    b = crossing[0]
+    assert sum(b.participation.values()) == pytest.approx(1.0, abs=1e-12)
+    assert sum(b.energy.values()) == pytest.approx(1.0, abs=1e-12)
+    assert 0.2 < b.energy["plunge"] < 0.5 and b.energy["pitch"] > 0.5
+    assert [x.status for x in res.branches if x.ancestor == "plunge"] == ["stable"]
+
+
+def _free_response(ts, speed, n_steps, pitch_rate=0.05):
+    w = ex.wake(8)
+    el = register_force_element(ts.mbs, ts.attachment, speed=speed, density=ex.RHO, dt=w.row_length / speed,
+                                wake_rows=w.n_rows)
+    sensor = ts.mbs.AddSensor(eii.SensorNode(nodeNumber=ts.node, storeInternal=True,
+                                             outputVariableType=exu.OutputVariableType.Coordinates))
+    ts.mbs.Assemble()
+    v0 = np.zeros(6)
+    v0[4] = pitch_rate
+    ts.mbs.systemData.SetODE2Coordinates_t(list(v0), configuration=exu.ConfigurationType.Initial)
+    ss = exu.SimulationSettings()            # the user's own settings
+    ss.timeIntegration.numberOfSteps = n_steps
+    ss.timeIntegration.endTime = n_steps * el.dt
+    ss.timeIntegration.adaptiveStep = False
+    ss.timeIntegration.verboseMode = 0
+    ss.timeIntegration.generalizedAlpha.spectralRadius = 1.0
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = el.dt
+    ss.show.computationTime = False
+    ss.show.statistics = False
+    solve_dynamic(ts.mbs, el, ss)
+    d = ts.mbs.GetSensorStoredData(sensor)
+    return d[:, 0], d[:, [3, 5]], el
+
+
+@pytest.mark.parametrize("factor", [0.95, 1.05])
+def test_time_domain_grows_above_and_decays_below_the_flutter_speed(factor, uvlm_by_aspect_ratio):
+    """AR 10, the model's own linear flutter speed U_F: the free response (user's SolveDynamic,
+    plugin pre-step loads) at 0.95 U_F decays and at 1.05 U_F grows, at the rate of the descriptor
+    eigenvalue of the same model (matrix-pencil fit after the first 0.25 s of transients).
+    Tolerance: the staggered coupling and the lagged-Kutta time marching differ from the
+    continuous-time linear model by O(dt) per period (measured 6 % and 2 % on Re lam)."""
+    U_F = uvlm_by_aspect_ratio[10][0]
+    U = factor * U_F
+    lm = uvlm_by_aspect_ratio[10][2].model
+    lam = complex(flutter(lm, [0.9 * U, U]).result.tracked.eigenvalues[:, -1][1])
+    ts = ex.build(10, span_panels=10)
+    t, y, el = _free_response(ts, U, 450)
+    keep = t > 0.25
+    s = matrix_pencil(t[keep], y[keep], 6).nearest(lam)
+    assert np.sign(s.real) == np.sign(factor - 1.0)
+    assert s.real == pytest.approx(lam.real, rel=0.12)
+    assert s.imag == pytest.approx(lam.imag, rel=0.01)
+    assert el.steps == 450

@@ -1,0 +1,23 @@
+"""The UVLM force element as an Exudyn plugin for a user's own ``MainSystem`` (paper Sec. II B-C, Eq. 12-21).
+
+``surface``      lifting surfaces (planform, panels, spacing) and their carriers (nodes, markers, bodies)
+``attach``       carriers -> stations on the user's nodes; the attachment map and the load pullback
+``linear``       Exudyn's linearization + attachment Jacobians -> coupled primitives (Eq. 19-21)
+``flutter``      flutter speeds, tracked branches and shares of any attached model (Eq. 22, 30-34)
+``time_domain``  the UVLM force element registered in the user's system (pre-step loads)
+
+Typical use (docs/plugin.md)::
+
+    att = attach_surfaces(mbs, SurfaceAttachment(LiftingSurface(...), carriers=[body(b, ...), ...]))
+    model = linear_model(mbs, att, density=1.225, wake=WakeSettings(n_rows, dx))
+    result = flutter(model, speeds)
+    element = register_force_element(mbs, att, speed=U, density=1.225, dt=dx / U, wake_rows=n_rows)
+    mbs.SolveDynamic(my_settings)
+"""
+from zfold_mbs.plugin.attach import Attachment, attach_surfaces, node_states, station_states
+from zfold_mbs.plugin.linear import LinearModel, UserStructure, linear_model, linearize_structure
+from zfold_mbs.plugin.surface import Carrier, LiftingSurface, SurfaceAttachment, body, marker, node
+
+__all__ = ["Attachment", "Carrier", "LiftingSurface", "LinearModel", "SurfaceAttachment", "UserStructure",
+           "attach_surfaces", "body", "linear_model", "linearize_structure", "marker", "node",
+           "node_states", "station_states"]

@@ -1,0 +1,140 @@
+"""Flutter analysis of an attached user model: tracked branches, neutral speeds, shares (paper Eq. 22, 30-34, 37).
+
+The primitive set of :func:`zfold_mbs.plugin.linear.linear_model` goes to the
+generic machinery of ``analyses`` unchanged: branches are tracked over the
+speed grid by biorthogonal overlap (``analyses.tracking``), each branch's first
+destabilizing neutral speed Re lam_j(V_j0) = 0 is refined by Newton on the
+analytic d lam/dU (Eq. 31, 37; ``analyses.flutter``), and the flutter speed is
+the lowest one (Eq. 31). With the full-order wake the targeted solver works on
+the structural Schur complement with the structured wake generator (no dense
+n_w x n_w array); with a reduced wake it uses the Schur form of the reduced A1.
+
+Shares at each branch's evaluation point (its neutral point, else the speed
+of its largest damping ratio Re lam / |lam|): the Eq. (33) left-right
+participation over the user's q groups and the wake, and the Eq. (34)
+energy shares over the same groups (K_s restricted to each group).
+
+A branch whose damping ratio stays below ``INERT_DAMPING`` over the sweep is
+'inert' (no normal wash, e.g. in-plane motion of a flat surface): its round-off
+sign changes are not crossings, as in ``zfold_mbs.flutter.study``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from analyses.eigen import TargetedSolver
+from analyses.flutter import FlutterResult, flutter_analysis
+from analyses.participation import energy_shares, participation, state_groups
+from analyses.tracking import Stepper
+from zfold_mbs.errors import InputError
+from zfold_mbs.flutter.study import INERT_DAMPING
+from zfold_mbs.plugin.linear import LinearModel
+
+__all__ = ["PluginBranch", "PluginFlutter", "flutter"]
+
+
+@dataclass(frozen=True)
+class PluginBranch:
+    """One tracked branch.
+
+    branch : index into ``PluginFlutter.result.tracked``
+    ancestor : q label with the largest strain-energy share at the first speed
+    status : 'crossing', 'stable' or 'inert'
+    frequency_first : Im lam at the first speed [rad/s]
+    neutral_speed [m/s], neutral_frequency [rad/s] : first destabilizing crossing or None
+    evaluation_speed [m/s] : where the shares are taken
+    participation : Eq. (33) shares {group.., wake}; energy : Eq. (34) shares {group..}
+    """
+
+    branch: int
+    ancestor: str
+    status: str
+    frequency_first: float
+    neutral_speed: float | None
+    neutral_frequency: float | None
+    evaluation_speed: float
+    participation: Mapping[str, float]
+    energy: Mapping[str, float]
+
+
+@dataclass(frozen=True, eq=False)
+class PluginFlutter:
+    """Result of :func:`flutter`.
+
+    model : LinearModel; full_order : bool; result : analyses.flutter.FlutterResult
+    branches : tuple[PluginBranch]; flutter_speed [m/s] and flutter_frequency [rad/s] or None
+    """
+
+    model: LinearModel
+    full_order: bool
+    result: FlutterResult
+    branches: tuple
+    flutter_speed: float | None
+    flutter_frequency: float | None
+
+    def to_dict(self) -> dict:
+        """Machine-readable summary (JSON-ready)."""
+        return {"flutter_speed_m_s": self.flutter_speed, "flutter_frequency_rad_s": self.flutter_frequency,
+                "branches": [{"ancestor": b.ancestor, "status": b.status, "neutral_speed_m_s": b.neutral_speed,
+                              "neutral_frequency_rad_s": b.neutral_frequency,
+                              "participation": dict(b.participation), "energy": dict(b.energy)}
+                             for b in self.branches]}
+
+
+def flutter(model: LinearModel, speeds, *, full_order: bool = True, n_branches: int | None = None,
+            **track_kw) -> PluginFlutter:
+    """Track branches over ``speeds`` [m/s] and find neutral speeds and the flutter speed.
+
+    Parameters
+    ----------
+    model : LinearModel
+    speeds : increasing speeds [m/s], > 0
+    full_order : bool   full-order wake (structured) or the model's reduced wake
+    n_branches : keep the n lowest structural modes (default all)
+    track_kw : passed to ``analyses.tracking.track_branches`` (overlap_min, max_halvings)
+    """
+    speeds = np.asarray(speeds, dtype=float).ravel()
+    if speeds.size < 2 or np.any(np.diff(speeds) <= 0) or speeds[0] <= 0 or not np.all(np.isfinite(speeds)):
+        raise InputError("speeds: need at least 2 finite, positive, strictly increasing speeds [m/s]")
+    if not full_order and model.reduced is None:
+        raise InputError("full_order: the model has no reduced wake (build it with wake_order=...)")
+    prims = model.primitives(full_order)
+    gen = model.wake_generator if full_order else None
+    solver = TargetedSolver(prims, gen)
+    result = flutter_analysis(prims, speeds, method="targeted", solver=solver, generator=gen,
+                              n_branches=n_branches, **track_kw)
+    tracked = result.tracked
+    stepper = Stepper(prims, "targeted", solver, generator=gen)
+    us = model.structure
+    groups = state_groups(prims.blocks, us.groups, wake=prims.n_w > 0)
+    stiff = us.block_stiffness
+    branches, fastest = [], None
+    for j in range(tracked.n_branches):
+        lam0, v0, _ = tracked.pair(j, 0)
+        q0 = v0[: prims.n_q]
+        anc = us.labels[int(np.argmax(np.real(np.conj(q0) * (us.K_s @ q0))))]
+        zeta = tracked.eigenvalues[j].real / np.abs(tracked.eigenvalues[j])
+        inert = bool(np.nanmax(np.abs(zeta)) < INERT_DAMPING)
+        p = result.neutral.get(j)
+        if p is not None and not inert:
+            U, v, w = p.speed, p.right, p.left
+            status = "crossing"
+            if fastest is None or p.speed < fastest.speed:
+                fastest = p
+        else:
+            k = int(np.nanargmax(zeta))
+            U = float(tracked.speeds[k])
+            _, v, w = tracked.pair(j, k)
+            status = "inert" if inert else "stable"
+        part = participation(stepper.E, v, w, groups).as_dict()
+        energy = energy_shares(v[: prims.n_q], stiff).as_dict()
+        branches.append(PluginBranch(branch=j, ancestor=anc, status=status, frequency_first=float(lam0.imag),
+                                     neutral_speed=p.speed if status == "crossing" else None,
+                                     neutral_frequency=abs(p.frequency) if status == "crossing" else None,
+                                     evaluation_speed=float(U), participation=part, energy=energy))
+    return PluginFlutter(model=model, full_order=full_order, result=result, branches=tuple(branches),
+                         flutter_speed=None if fastest is None else fastest.speed,
+                         flutter_frequency=None if fastest is None else abs(fastest.frequency))

@@ -1,0 +1,328 @@
+"""Coupled descriptor of a user's Exudyn model about its reference configuration (paper Eq. 13, 16, 19-21, 35).
+
+Structure. ``mbs.ComputeLinearizedSystem`` gives M, K, D and the constraint
+Jacobian C of the user's system in Exudyn's ODE2 (tangent) coordinates at the
+``Initial`` configuration (joints, coordinate constraints and the Euler-parameter
+normalization are all in C). The structural coordinates q enter through a basis
+x = Phi q of the constraint nullspace N (C N = 0, orthonormal, from Exudyn):
+
+* ``modes=r`` (default: all): Phi = N X, the r lowest mass-normalized modes of
+  (N^T K N, N^T M N), labels ``mode1``, ``mode2``, ...;
+* ``coordinates=[...]``: Phi = N (S N)^-1, S selecting the named ODE2 coordinates,
+  so q_j *is* the j-th selected coordinate (e.g. plunge and pitch of a rigid
+  section) and every other coordinate follows through the constraints;
+* ``basis=Phi``: the user's own matrix (its columns must satisfy C Phi = 0).
+
+Then M_s = Phi^T M Phi, K_s = Phi^T K Phi, C_s = Phi^T D Phi (Eq. 23 with the
+user's damping).
+
+Attachment Jacobians. The first variation of every carrier node, du_n = J_u q and
+dtheta_n = J_th q (global small rotation: R_n(q) = (I + hat(dtheta_n)) R_n0), is
+taken by central differences of Exudyn's own node outputs (``Position``,
+``RotationMatrix``) along each basis column, x = +-h Phi_j (h such that the largest
+coordinate change is ``fd_step``). For Euler-parameter nodes the rotation matrix is
+quadratic in the coordinates, so the central difference is exact up to round-off;
+for Lie-group nodes the rotation part is applied as the increment
+R_ref exp(h dtheta~) in which Exudyn linearizes them. Station i (offset d_i in its
+node frame, ``zfold_mbs.plugin.attach``) moves as
+
+    du_i = du_n + dtheta_n x (R_n0 d_i),   dtheta_i = dtheta_n,
+
+and the card wing's ``attached_lattice`` turns these into N_q1, N_v (Eq. 13) and
+P_out (Eq. 16-17). With the speed-free linear UVLM of the reference lattice
+(``aero.linear``) they form the primitive set P of ``analyses.descriptor``
+(C1 <- P_out C1, D1 <- P_out D1, Ddot1 <- P_out Ddot1), whose pencil is Eq. (20-21).
+
+Wake. Full order keeps every transported-wake state (use ``wake_generator`` with
+the targeted solver: no dense n_w x n_w work); ``wake_order=r_w`` adds the
+balanced Petrov-Galerkin reduction of Eq. (35) on the structural ports, as for a card.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Mapping, Sequence
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.spatial.transform import Rotation
+
+import exudyn as exu
+
+from aero.gramians import SparsePlusLowRank
+from aero.linear import LinearUVLM, WakeSettings, build_linear
+from aero.reduction import BalancedWake, balanced_truncation
+from analyses.descriptor import Primitives, project_wake
+from analyses.structured import StructuredGenerator
+from zfold_mbs.coupling.attachment import AttachedLattice, attached_lattice
+from zfold_mbs.rotations import hat
+from zfold_mbs.errors import InputError
+from zfold_mbs.plugin.attach import Attachment, node_states
+
+__all__ = ["LinearModel", "UserStructure", "linear_model", "linearize_structure"]
+
+_LG_TYPES = ("RigidBodyRotVecLG", "RigidBodyRotVecDataLG")
+
+
+@dataclass(frozen=True, eq=False)
+class UserStructure:
+    """Linearized user structure in the coordinates q, x = Phi q (module docstring).
+
+    Attributes
+    ----------
+    M, K, D : (n, n)        Exudyn's full-order matrices at the reference (ODE2 coordinates)
+    C : (n_c, n)            constraint Jacobian; N : (n, n_f) orthonormal nullspace basis
+    Phi : (n, n_q)          basis; labels : tuple[str] names of q
+    M_s, C_s, K_s : (n_q, n_q)   reduced mass, damping, stiffness
+    frequencies_hz : (n_q,) undamped natural frequencies of (K_s, M_s), ascending
+    du_dq, dtheta_dq : (n_st, 3, n_q)   global station Jacobians [m, rad per unit q]
+    groups : dict[str, (k,) int]   named q index sets for shares (default one per label)
+    """
+
+    M: np.ndarray
+    K: np.ndarray
+    D: np.ndarray
+    C: np.ndarray
+    N: np.ndarray
+    Phi: np.ndarray
+    labels: tuple
+    M_s: np.ndarray
+    C_s: np.ndarray
+    K_s: np.ndarray
+    frequencies_hz: np.ndarray
+    du_dq: np.ndarray
+    dtheta_dq: np.ndarray
+    groups: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def n_q(self) -> int:
+        return self.Phi.shape[1]
+
+    @property
+    def block_stiffness(self) -> dict[str, np.ndarray]:
+        """K_s restricted to each group (Eq. 34 energy shares; cross-group terms dropped)."""
+        out = {}
+        for name, idx in self.groups.items():
+            K = np.zeros_like(self.K_s)
+            K[np.ix_(idx, idx)] = self.K_s[np.ix_(idx, idx)]
+            out[name] = K
+        return out
+
+
+def _linearized(mbs, simulation_settings):
+    kw = {} if simulation_settings is None else {"simulationSettings": simulation_settings}
+    try:
+        M, K, D, C, N = mbs.ComputeLinearizedSystem(projectIntoConstraintNullspace=False,
+                                                    returnConstraintJacobian=True,
+                                                    returnConstraintNullspace=True, **kw)
+    except Exception as exc:  # noqa: BLE001
+        raise RuntimeError(f"Exudyn linearization of the MainSystem failed: {str(exc).splitlines()[0]}") from None
+    M, K, D = (np.asarray(a, dtype=float) for a in (M, K, D))
+    n = M.shape[0]
+    C = np.asarray(C, dtype=float)
+    C = C.T if C.size else np.zeros((0, n))
+    N = np.asarray(N, dtype=float)
+    N = N.T if N.size else np.eye(n)
+    return M, K, D, C, N
+
+
+def _global_index(mbs, item) -> int:
+    if isinstance(item, (tuple, list)) and len(item) == 2:
+        node, local = int(item[0]), int(item[1])
+        ltg = list(mbs.systemData.GetNodeLTGODE2(node))
+        if not 0 <= local < len(ltg):
+            raise InputError(f"coordinates: node {node} has {len(ltg)} ODE2 coordinates, got index {local}")
+        return int(ltg[local])
+    return int(item)
+
+
+def _basis(mbs, M, K, C, N, modes, coordinates, basis, labels):
+    given = sum(x is not None for x in (modes, coordinates, basis))
+    if given > 1:
+        raise InputError("basis: give at most one of modes, coordinates, basis")
+    n = M.shape[0]
+    if coordinates is not None:
+        idx = [_global_index(mbs, c) for c in coordinates]
+        if any(not 0 <= i < n for i in idx) or len(set(idx)) != len(idx):
+            raise InputError(f"coordinates: need distinct ODE2 indices in 0..{n - 1}, got {idx}")
+        SN = N[idx]
+        if SN.shape[0] != N.shape[1]:
+            raise InputError(f"coordinates: the constrained system has {N.shape[1]} degrees of freedom, "
+                             f"{len(idx)} coordinates were selected")
+        if np.linalg.cond(SN) > 1e10:
+            raise InputError("coordinates: the selected coordinates do not parametrize the constrained motion")
+        Phi = N @ np.linalg.inv(SN)
+        Phi[np.abs(Phi) < 1e-13 * np.abs(Phi).max()] = 0.0
+        names = labels or tuple(f"x{i}" for i in idx)
+    elif basis is not None:
+        Phi = np.asarray(basis, dtype=float)
+        if Phi.ndim != 2 or Phi.shape[0] != n:
+            raise InputError(f"basis: expected shape ({n}, n_q), got {Phi.shape}")
+        if C.size and np.abs(C @ Phi).max() > 1e-8 * max(1.0, np.abs(C).max() * np.abs(Phi).max()):
+            raise InputError("basis: columns violate the constraints (C Phi != 0)")
+        names = labels or tuple(f"q{j + 1}" for j in range(Phi.shape[1]))
+    else:
+        Mf, Kf = N.T @ M @ N, N.T @ K @ N
+        lam, X = sla.eigh(0.5 * (Kf + Kf.T), 0.5 * (Mf + Mf.T))
+        r = X.shape[1] if modes is None else int(modes)
+        if not 1 <= r <= X.shape[1]:
+            raise InputError(f"modes: must be in 1..{X.shape[1]}, got {modes}")
+        Phi = N @ X[:, :r]
+        names = labels or tuple(f"mode{j + 1}" for j in range(r))
+    if len(names) != Phi.shape[1]:
+        raise InputError(f"labels: expected {Phi.shape[1]} names, got {len(names)}")
+    return Phi, tuple(names)
+
+
+def _node_jacobians(mbs, att: Attachment, Phi: np.ndarray, fd_step: float):
+    cur, init = exu.ConfigurationType.Current, exu.ConfigurationType.Initial
+    sd = mbs.systemData
+    c_init = np.asarray(sd.GetODE2Coordinates(configuration=init), dtype=float)
+    c_cur = np.asarray(sd.GetODE2Coordinates(configuration=cur), dtype=float)
+    # Lie-group nodes: rotation coordinates as total rotation vectors (reference + coordinate)
+    lg_idx, lg_ref = [], []
+    for n in att.nodes:
+        if mbs.GetNode(int(n))["nodeType"] in _LG_TYPES:
+            ltg = list(sd.GetNodeLTGODE2(int(n)))
+            lg_idx.append(np.array(ltg[3:6]))
+            lg_ref.append(np.asarray(mbs.GetNodeParameter(int(n), "referenceCoordinates"), dtype=float)[3:6])
+    base = node_states(mbs, att, init)
+    nn, nq = att.nodes.size, Phi.shape[1]
+    du = np.zeros((nn, 3, nq))
+    dth = np.zeros((nn, 3, nq))
+    try:
+        for j in range(nq):
+            h = fd_step / max(np.abs(Phi[:, j]).max(), 1e-300)
+            out = []
+            for sgn in (1.0, -1.0):
+                c = c_init + sgn * h * Phi[:, j]
+                for idx, ref in zip(lg_idx, lg_ref):
+                    R = (Rotation.from_rotvec(ref + c_init[idx]).as_matrix()
+                         @ Rotation.from_rotvec(sgn * h * Phi[idx, j]).as_matrix())
+                    c[idx] = Rotation.from_matrix(R).as_rotvec() - ref
+                sd.SetODE2Coordinates(list(c), configuration=cur)
+                out.append(node_states(mbs, att, cur))
+            p, m = out
+            du[:, :, j] = (p.positions - m.positions) / (2 * h)
+            A = np.einsum("nij,nkj->nik", p.frames - m.frames, base.frames) / (2 * h)
+            dth[:, :, j] = 0.5 * np.stack([A[:, 2, 1] - A[:, 1, 2], A[:, 0, 2] - A[:, 2, 0],
+                                           A[:, 1, 0] - A[:, 0, 1]], -1)
+    finally:
+        sd.SetODE2Coordinates(list(c_cur), configuration=cur)
+    return du, dth, base
+
+
+def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
+                        coordinates: Sequence | None = None, basis: np.ndarray | None = None,
+                        labels: Sequence[str] | None = None, groups: Mapping[str, Sequence] | None = None,
+                        simulation_settings=None, fd_step: float = 1e-6) -> UserStructure:
+    """Linearize the user's MainSystem and the attachment about the reference (module docstring).
+
+    Parameters
+    ----------
+    mbs : exudyn MainSystem (assembled, e.g. by :func:`~zfold_mbs.plugin.attach.attach_surfaces`)
+    att : Attachment
+    modes : int, optional          keep the ``modes`` lowest modes (default: all)
+    coordinates : sequence, optional   ODE2 coordinates as global indices or (node, local index)
+    basis : (n, n_q) array, optional   the user's basis of the constrained motion
+    labels : names of q (default mode1.., x<index>.., q1..)
+    groups : {name: labels or indices of q} for participation/energy shares (default: one per label)
+    simulation_settings : exu.SimulationSettings passed to ``ComputeLinearizedSystem``
+    fd_step : largest coordinate change of the attachment differences [m or rad]
+    """
+    M, K, D, C, N = _linearized(mbs, simulation_settings)
+    Phi, names = _basis(mbs, M, K, C, N, modes, coordinates, basis, None if labels is None else tuple(labels))
+    du_n, dth_n, base = _node_jacobians(mbs, att, Phi, fd_step)
+    j = att.station_node
+    arm = np.einsum("nij,nj->ni", base.frames[j], att.offsets)
+    du = du_n[j] - hat(arm) @ dth_n[j]          # dtheta x arm = -hat(arm) dtheta
+    Ms, Ks, Cs = Phi.T @ M @ Phi, Phi.T @ K @ Phi, Phi.T @ D @ Phi
+    lam = sla.eigh(0.5 * (Ks + Ks.T), 0.5 * (Ms + Ms.T), eigvals_only=True)
+    freqs = np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
+    if groups is None:
+        grp = {name: np.array([i]) for i, name in enumerate(names)}
+    else:
+        grp = {}
+        for gname, items in groups.items():
+            idx = [names.index(it) if isinstance(it, str) else int(it) for it in items]
+            if any(not 0 <= i < len(names) for i in idx):
+                raise InputError(f"groups[{gname!r}]: indices outside 0..{len(names) - 1}")
+            grp[str(gname)] = np.array(idx, dtype=int)
+    return UserStructure(M=M, K=K, D=D, C=C, N=N, Phi=Phi, labels=names, M_s=Ms, C_s=Cs, K_s=Ks,
+                         frequencies_hz=freqs, du_dq=du, dtheta_dq=dth_n[j].copy(), groups=grp)
+
+
+@dataclass(frozen=True, eq=False)
+class LinearModel:
+    """Everything the linear analysis of an attached user model needs.
+
+    Attributes
+    ----------
+    attachment : Attachment
+    structure : UserStructure
+    attached : AttachedLattice       reference lattice, station Jacobians, N_q1, N_v, P_out
+    aero : LinearUVLM                panel-level speed-free blocks
+    wake : WakeSettings
+    full : Primitives                full-order wake, generalized ports
+    reduced : Primitives or None     balanced wake of order r_w (Eq. 35), if requested
+    wake_basis : BalancedWake or None
+    semichord : float [m]            b = c / 2 of the first surface
+    """
+
+    attachment: Attachment
+    structure: UserStructure
+    attached: AttachedLattice
+    aero: LinearUVLM
+    wake: WakeSettings
+    full: Primitives
+    reduced: Primitives | None
+    wake_basis: BalancedWake | None
+    semichord: float
+
+    @cached_property
+    def wake_generator(self) -> StructuredGenerator:
+        """Structured A1 = S1 + L R, B1 = L_in R_in of :attr:`full` (for the targeted solver)."""
+        S1, L, R = self.aero.wake_generator_factors()
+        return StructuredGenerator(S1, L, R, self.aero.input_left, self.aero.input_right)
+
+    def primitives(self, full_order: bool = True) -> Primitives:
+        """The full-order primitive set, or the reduced one when it exists and full_order is False."""
+        if full_order or self.reduced is None:
+            return self.full
+        return self.reduced
+
+
+def linear_model(mbs, att: Attachment, *, density: float, wake: WakeSettings,
+                 structure: UserStructure | None = None, wake_order: int | None = None,
+                 **basis_kw) -> LinearModel:
+    """Coupled primitives (Eq. 19-21) of the user's system with its attached surfaces.
+
+    Parameters
+    ----------
+    mbs : exudyn MainSystem; att : Attachment
+    density : float [kg/m^3]
+    wake : aero.linear.WakeSettings   transported rows N_w and row length dx [m]
+    structure : UserStructure, optional   reuse a linearization (else :func:`linearize_structure`
+        with ``basis_kw``: modes, coordinates, basis, labels, groups, simulation_settings)
+    wake_order : int, optional        also build the balanced reduced wake of this order
+    """
+    if not (np.isfinite(density) and density > 0):
+        raise InputError(f"density: must be > 0 kg/m^3, got {density!r}")
+    if not isinstance(wake, WakeSettings):
+        raise InputError(f"wake: must be aero.linear.WakeSettings, got {type(wake).__name__}")
+    us = structure if structure is not None else linearize_structure(mbs, att, **basis_kw)
+    al = attached_lattice(att.stations, att.maps, att.r0, att.R0, us.du_dq, us.dtheta_dq, att.mirror)
+    lin = build_linear(al.lattice, wake, density=float(density), keep_operators=False)
+    P = al.P_out
+    full = Primitives(A1=lin.A1, B1=lin.B1, C1=P @ lin.C1, D1=P @ lin.D1, Ddot1=P @ lin.Ddot1,
+                      Nq1=al.N_q1, Nv=al.N_v, Ms=us.M_s, Cs=us.C_s, Ks=us.K_s, partitions=dict(us.groups))
+    b = 0.5 * att.reference_chord
+    reduced, wb = None, None
+    if wake_order is not None:
+        if int(wake_order) < 1:
+            raise InputError(f"wake_order: must be >= 1, got {wake_order}")
+        b_in = lin.B1 @ np.hstack([al.N_q1, al.N_v / b])
+        wb = balanced_truncation(SparsePlusLowRank(*lin.wake_generator_factors()), b_in, full.C1, int(wake_order))
+        reduced = project_wake(full, wb.V, wb.W)
+    return LinearModel(attachment=att, structure=us, attached=al, aero=lin, wake=wake, full=full,
+                       reduced=reduced, wake_basis=wb, semichord=b)

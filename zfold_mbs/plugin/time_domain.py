@@ -1,0 +1,213 @@
+"""The UVLM force element registered in a user's MainSystem (paper Eq. 12-17; the chain of Fig. 2b).
+
+:func:`register_force_element` adds, for every carrier node, a
+``MarkerNodeRigid`` with one ``LoadForceVector`` and one ``LoadTorqueVector``
+(global frame), and installs a pre-step user function
+(``mbs.SetPreStepUserFunction``) that once per aerodynamic step
+
+1. reads the carrier-node states from Exudyn (``GetNodeOutput``: position,
+   rotation matrix, velocity, angular velocity and, for the predictor, their
+   rates) and *predicts* them to the load time t_n + tau,
+   r* = r + tau v + tau^2/2 a, R* = exp(hat(tau omega + tau^2/2 alpha)) R,
+   v* = v + tau a, omega* = omega + tau alpha;
+2. forms the station poses and rates (``zfold_mbs.plugin.attach``) and advances
+   the card wing's UVLM force element
+   (``zfold_mbs.coupling.force_element.UVLMForceElement``: attachment map,
+   lagged-Kutta time marching with the quarter-row prescribed flat wake,
+   unsteady Bernoulli pressure, virtual-work pullback to the stations);
+3. passes the station loads to the nodes (F_n = sum F_i,
+   M_n = sum M_i + (R_n d_i) x F_i) and writes them with ``SetLoadParameter``;
+   they stay constant over the step.
+
+This is the staggered scheme of ``zfold_mbs.simulation.run`` (same predictor,
+same tau): with ``substeps`` = m structural steps per aerodynamic step,
+tau = dt (m + 1) / (2 m). The user keeps their own ``SolveDynamic`` settings
+(integrator, Newton tolerances, sensors), with two requirements:
+``timeIntegration.adaptiveStep = False`` (a retried step would advance the UVLM
+twice) and a structural step of ``dt / substeps``. Both are checked in every
+call; a violation stops the integration (the pre-step function returns False)
+and :meth:`PluginForceElement.check` (called by :func:`solve_dynamic`) raises it.
+
+Wake rows are |U_inf| dt long; ``dt = dx / U`` reproduces the wake of the
+linear model of the same ``WakeSettings`` (``wake_rows`` = its N_w).
+
+What the element assumes: a prescribed flat wake convected with the
+freestream (no free-wake roll-up), attached flow, a flat reference surface;
+``geometry="linear"`` keeps the reference lattice's influence (exact to first
+order in the motion, with the current normals and velocities in the boundary
+condition), ``"exact"`` re-lattices the placed surface every step (large motion).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+import exudyn as exu
+import exudyn.itemInterface as eii
+
+from zfold_mbs.coupling.force_element import AeroLoads, UVLMForceElement
+from zfold_mbs.errors import InputError
+from zfold_mbs.plugin.attach import Attachment, NodeStates, node_states, station_states
+
+__all__ = ["PluginForceElement", "register_force_element", "solve_dynamic"]
+
+
+def _predict(ns: NodeStates, tau: float) -> NodeStates:
+    if tau == 0.0:
+        return ns
+    rot = Rotation.from_rotvec(tau * ns.omegas + 0.5 * tau**2 * ns.alphas).as_matrix()
+    return NodeStates(positions=ns.positions + tau * ns.velocities + 0.5 * tau**2 * ns.accelerations,
+                      frames=rot @ ns.frames, velocities=ns.velocities + tau * ns.accelerations,
+                      omegas=ns.omegas + tau * ns.alphas)
+
+
+class PluginForceElement:
+    """UVLM loads on the carrier nodes of a user's MainSystem (module docstring).
+
+    Build with :func:`register_force_element`. Attributes after a run: ``steps``
+    (aerodynamic steps taken), ``last`` (the last :class:`AeroLoads`), ``history``
+    (t [s], total force (3,) [N], total moment about the origin (3,) [N m] of the
+    modelled half, per aerodynamic step, if ``record``), ``error`` (or None).
+    """
+
+    def __init__(self, mbs, att: Attachment, freestream, density: float, dt: float, wake_rows: int,
+                 geometry: str = "linear", substeps: int = 1, predictor: bool = True, record: bool = True):
+        if not (math.isfinite(dt) and dt > 0):
+            raise InputError(f"dt: must be > 0 s, got {dt!r}")
+        if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
+            raise InputError(f"substeps: must be an integer >= 1, got {substeps!r}")
+        if isinstance(wake_rows, bool) or int(wake_rows) != wake_rows or wake_rows < 1:
+            raise InputError(f"wake_rows: must be an integer >= 1, got {wake_rows!r}")
+        fs = np.asarray(freestream, dtype=float)
+        if fs.shape != (3,) or not np.all(np.isfinite(fs)) or np.linalg.norm(fs) == 0:
+            raise InputError(f"freestream: must be a finite non-zero 3-vector [m/s], got {freestream!r}")
+        self.mbs, self.attachment = mbs, att
+        self.dt, self.substeps = float(dt), int(substeps)
+        self.dt_struct = self.dt / self.substeps
+        self.tau = self.dt * (self.substeps + 1) / (2 * self.substeps) if predictor else 0.0
+        self.element = UVLMForceElement(att, att.n_stations, fs, self.dt, float(density), int(wake_rows),
+                                        geometry=geometry)
+        self.record = bool(record)
+        self.history: list = []
+        self.steps = 0
+        self.last: AeroLoads | None = None
+        self.error: Exception | None = None
+        self._calls = 0
+        self._t_prev: float | None = None
+        self.force_loads, self.torque_loads = [], []
+        for n in att.nodes:
+            mk = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=int(n)))
+            self.force_loads.append(mbs.AddLoad(eii.LoadForceVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0])))
+            self.torque_loads.append(mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0])))
+
+    # ------------------------------------------------------------------
+    def loads_at(self, ns: NodeStates) -> tuple[np.ndarray, np.ndarray, AeroLoads]:
+        """One aerodynamic step at node states ``ns``: node forces, moments (n_n, 3) and the AeroLoads."""
+        pos, frames, vel, om = station_states(self.attachment, ns)
+        loads = self.element.step(pos, frames, vel, om)
+        F, M = self.attachment.to_nodes(ns.frames, loads.node_forces, loads.node_moments)
+        return F, M, loads
+
+    def set_loads(self, F: np.ndarray, M: np.ndarray) -> None:
+        """Write node forces and moments (n_n, 3) [N, N m] into the Exudyn loads."""
+        for k in range(len(self.force_loads)):
+            self.mbs.SetLoadParameter(self.force_loads[k], "loadVector", list(map(float, F[k])))
+            self.mbs.SetLoadParameter(self.torque_loads[k], "loadVector", list(map(float, M[k])))
+
+    def prestep(self, mbs, t_end: float) -> bool:
+        """The pre-step user function (call it from your own pre-step function if you have one)."""
+        try:
+            if self._t_prev is not None:
+                h = t_end - self._t_prev
+                if not math.isclose(h, self.dt_struct, rel_tol=1e-6, abs_tol=1e-12):
+                    raise InputError(f"step size: the UVLM force element needs fixed structural steps of "
+                                     f"dt / substeps = {self.dt_struct:.6g} s, got {h:.6g} s "
+                                     "(set timeIntegration.numberOfSteps and adaptiveStep = False)")
+            self._t_prev = t_end
+            if self._calls % self.substeps == 0:
+                ns = node_states(mbs, self.attachment, exu.ConfigurationType.Current,
+                                 accelerations=self.tau > 0)
+                ns = _predict(ns, self.tau)
+                F, M, loads = self.loads_at(ns)
+                self.set_loads(F, M)
+                self.last = loads
+                self.steps += 1
+                if self.record:
+                    X = loads.force_points
+                    self.history.append((t_end - self.dt_struct, loads.panel_forces.sum(axis=0),
+                                         np.cross(X, loads.panel_forces).sum(axis=0)))
+            self._calls += 1
+            return True
+        except Exception as exc:  # noqa: BLE001 - re-raised by check() after the solver returns
+            self.error = exc
+            return False
+
+    def check(self) -> None:
+        """Raise the error that stopped the integration, if any."""
+        if self.error is not None:
+            raise RuntimeError(f"UVLM force element stopped the integration after {self.steps} "
+                               f"aerodynamic steps: {self.error}") from self.error
+
+    def histories(self) -> dict[str, np.ndarray]:
+        """Recorded t (k,) [s], force (k, 3) [N], moment (k, 3) [N m] (modelled half, global frame)."""
+        if not self.history:
+            return {"t": np.zeros(0), "force": np.zeros((0, 3)), "moment": np.zeros((0, 3))}
+        t, f, m = zip(*self.history)
+        return {"t": np.array(t), "force": np.array(f), "moment": np.array(m)}
+
+
+def register_force_element(mbs, att: Attachment, *, speed: float, density: float, dt: float,
+                           wake_rows: int, alpha: float = 0.0, freestream=None, geometry: str = "linear",
+                           substeps: int = 1, predictor: bool = True, record: bool = True,
+                           set_prestep: bool = True) -> PluginForceElement:
+    """Register the UVLM force element in the user's MainSystem and assemble it.
+
+    Parameters
+    ----------
+    mbs : exudyn MainSystem (complete: add your own items first)
+    att : Attachment of the same system
+    speed : float [m/s]          freestream speed U, freestream U (cos alpha, 0, sin alpha)
+    density : float [kg/m^3]
+    dt : float [s]               aerodynamic step (wake rows U dt long; dx / U matches the linear model)
+    wake_rows : int              time-marching wake rows (the linear model's N_w)
+    alpha : float [rad]          angle of attack; or give ``freestream`` (3,) [m/s] directly
+    geometry : "linear" or "exact"  (module docstring)
+    substeps : int               structural steps per aerodynamic step (your step size: dt / substeps)
+    predictor : bool             second-order prediction of the load-time state
+    record : bool                keep the total force and moment per aerodynamic step
+    set_prestep : bool           install ``element.prestep`` as the system's pre-step function;
+                                 False if you call it from your own pre-step function
+
+    Notes
+    -----
+    Exudyn has one pre-step function per system. ``mbs.Assemble()`` is called here;
+    set initial coordinates/velocities of the ``Initial`` configuration afterwards.
+    """
+    if freestream is None:
+        if not (math.isfinite(speed) and speed > 0):
+            raise InputError(f"speed: must be > 0 m/s, got {speed!r}")
+        freestream = float(speed) * np.array([math.cos(alpha), 0.0, math.sin(alpha)])
+    el = PluginForceElement(mbs, att, freestream, density, dt, wake_rows, geometry=geometry, substeps=substeps,
+                            predictor=predictor, record=record)
+    if set_prestep:
+        mbs.SetPreStepUserFunction(el.prestep)
+    mbs.Assemble()
+    return el
+
+
+def solve_dynamic(mbs, element: PluginForceElement, settings: exu.SimulationSettings,
+                  solver_type=exu.DynamicSolverType.GeneralizedAlpha) -> None:
+    """``mbs.SolveDynamic(settings, solver_type)`` with the element's step rule enforced and its
+    errors raised (adaptive steps off; numberOfSteps from endTime and the structural step)."""
+    ti = settings.timeIntegration
+    if ti.adaptiveStep:
+        raise InputError("timeIntegration.adaptiveStep: must be False with the UVLM force element")
+    n = ti.numberOfSteps
+    h = (ti.endTime - ti.startTime) / n
+    if not math.isclose(h, element.dt_struct, rel_tol=1e-9):
+        raise InputError(f"timeIntegration: step (endTime - startTime) / numberOfSteps = {h:.6g} s, "
+                         f"the force element needs dt / substeps = {element.dt_struct:.6g} s")
+    mbs.SolveDynamic(settings, solver_type)
+    element.check()
