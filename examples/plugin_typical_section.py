@@ -117,16 +117,59 @@ def model(ts: TypicalSection, chord_panels: int = 8, wake_chords: float = 20.0):
                         coordinates=ts.coordinates, labels=("plunge", "pitch"))
 
 
-def main() -> None:  # pragma: no cover - printed figures
+SPANWISE_PANELS = {10: 10, 20: 14, 40: 20}   # tip-clustered panels per half span
+
+
+def flutter_trend(aspect_ratios=(10, 20, 40), speeds=np.linspace(30.0, 55.0, 6)) -> dict:
+    """{AR: PluginFlutter} for the typical section at each full-span aspect ratio."""
     from zfold_mbs.plugin.flutter import flutter
 
-    for ar in (10, 20, 40):
-        ts = build(ar)
-        lm = model(ts)
-        res = flutter(lm, np.linspace(20.0, 60.0, 9))
+    return {ar: flutter(model(build(ar, span_panels=SPANWISE_PANELS.get(ar, 20))), speeds) for ar in aspect_ratios}
+
+
+def free_response(aspect_ratio: float, speed: float, n_steps: int, pitch_rate: float = 0.05):
+    """Time-domain free response with the UVLM force element in the user's own SolveDynamic.
+
+    Starts from rest in the pitch-rate ``pitch_rate`` [rad/s]; returns t (k,) [s],
+    (z [m], theta [rad]) (k, 2) and the force element."""
+    from zfold_mbs.plugin.time_domain import register_force_element, solve_dynamic
+
+    ts = build(aspect_ratio, span_panels=SPANWISE_PANELS.get(aspect_ratio, 20))
+    w = wake()
+    el = register_force_element(ts.mbs, ts.attachment, speed=speed, density=RHO, dt=w.row_length / speed,
+                                wake_rows=w.n_rows)
+    sensor = ts.mbs.AddSensor(eii.SensorNode(nodeNumber=ts.node, storeInternal=True,
+                                             outputVariableType=exu.OutputVariableType.Coordinates))
+    ts.mbs.Assemble()
+    v0 = np.zeros(6)
+    v0[4] = pitch_rate
+    ts.mbs.systemData.SetODE2Coordinates_t(list(v0), configuration=exu.ConfigurationType.Initial)
+    ss = exu.SimulationSettings()            # the user's own settings
+    ss.timeIntegration.numberOfSteps = n_steps
+    ss.timeIntegration.endTime = n_steps * el.dt
+    ss.timeIntegration.adaptiveStep = False  # required by the force element
+    ss.timeIntegration.verboseMode = 0
+    ss.timeIntegration.generalizedAlpha.spectralRadius = 1.0
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = el.dt
+    ss.show.computationTime = False
+    ss.show.statistics = False
+    solve_dynamic(ts.mbs, el, ss)
+    d = ts.mbs.GetSensorStoredData(sensor)
+    return d[:, 0], d[:, [3, 5]], el
+
+
+def main() -> None:  # pragma: no cover - printed figures
+    trend = flutter_trend()
+    for ar, res in trend.items():
         print(f"AR {ar:3d}: U_F = {res.flutter_speed:.3f} m/s, U_F / (b omega_theta) = "
               f"{res.flutter_speed / (B * OMEGA_THETA):.4f}, omega_F / omega_theta = "
               f"{res.flutter_frequency / OMEGA_THETA:.4f}")
+    U_F = trend[10].flutter_speed
+    for factor in (0.95, 1.05):
+        t, y, _ = free_response(10, factor * U_F, 450)
+        late = np.abs(y[t > t[-1] - 0.25, 1]).max() / np.abs(y[(t > 0.25) & (t < 0.5), 1]).max()
+        print(f"AR 10 at {factor:.2f} U_F: pitch amplitude ratio (last 0.25 s / 0.25-0.5 s) {late:.3f}")
 
 
 if __name__ == "__main__":

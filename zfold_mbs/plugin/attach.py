@@ -47,6 +47,9 @@ _OUT = exu.OutputVariableType
 
 
 def _node_pose(mbs, n: int, configuration) -> tuple[np.ndarray, np.ndarray]:
+    kind = mbs.GetNode(n)["nodeType"]
+    if not kind.startswith("RigidBody") or kind == "RigidBody2D":
+        raise InputError(f"carrier node {n}: type {kind!r} is not a rigid (position and rotation) 3-D node")
     try:
         r = np.asarray(mbs.GetNodeOutput(n, _OUT.Position, configuration=configuration), dtype=float)
         R = np.asarray(mbs.GetNodeOutput(n, _OUT.RotationMatrix, configuration=configuration),

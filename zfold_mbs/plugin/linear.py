@@ -76,6 +76,7 @@ class UserStructure:
     M_s, C_s, K_s : (n_q, n_q)   reduced mass, damping, stiffness
     frequencies_hz : (n_q,) undamped natural frequencies of (K_s, M_s), ascending
     du_dq, dtheta_dq : (n_st, 3, n_q)   global station Jacobians [m, rad per unit q]
+    node_du_dq, node_dtheta_dq : (n_n, 3, n_q)   the same for the carrier nodes (``Attachment.nodes``)
     groups : dict[str, (k,) int]   named q index sets for shares (default one per label)
     """
 
@@ -92,6 +93,8 @@ class UserStructure:
     frequencies_hz: np.ndarray
     du_dq: np.ndarray
     dtheta_dq: np.ndarray
+    node_du_dq: np.ndarray
+    node_dtheta_dq: np.ndarray
     groups: Mapping[str, np.ndarray] = field(default_factory=dict)
 
     @property
@@ -244,12 +247,16 @@ def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
     else:
         grp = {}
         for gname, items in groups.items():
+            unknown = [it for it in items if isinstance(it, str) and it not in names]
+            if unknown:
+                raise InputError(f"groups[{gname!r}]: unknown labels {unknown} (have {list(names)})")
             idx = [names.index(it) if isinstance(it, str) else int(it) for it in items]
             if any(not 0 <= i < len(names) for i in idx):
                 raise InputError(f"groups[{gname!r}]: indices outside 0..{len(names) - 1}")
             grp[str(gname)] = np.array(idx, dtype=int)
     return UserStructure(M=M, K=K, D=D, C=C, N=N, Phi=Phi, labels=names, M_s=Ms, C_s=Cs, K_s=Ks,
-                         frequencies_hz=freqs, du_dq=du, dtheta_dq=dth_n[j].copy(), groups=grp)
+                         frequencies_hz=freqs, du_dq=du, dtheta_dq=dth_n[j].copy(), node_du_dq=du_n,
+                         node_dtheta_dq=dth_n, groups=grp)
 
 
 @dataclass(frozen=True, eq=False)

@@ -23,12 +23,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-import exudyn as exu
-import exudyn.itemInterface as eii
-
 from aero.theory import theodorsen_section_loads
 from zfold_mbs.plugin.flutter import flutter
-from zfold_mbs.plugin.time_domain import register_force_element, solve_dynamic
 from zfold_mbs.simulation.response_fit import matrix_pencil
 
 _PATH = pathlib.Path(__file__).resolve().parents[3] / "examples" / "plugin_typical_section.py"
@@ -94,11 +90,7 @@ def test_k_method_reference_is_a_neutral_harmonic_solution(reference):
 
 @pytest.fixture(scope="module")
 def uvlm_by_aspect_ratio():
-    out = {}
-    for ar, nv in ((10, 10), (20, 14), (40, 20)):
-        res = flutter(ex.model(ex.build(ar, span_panels=nv)), np.linspace(30.0, 55.0, 6))
-        out[ar] = (res.flutter_speed, res.flutter_frequency, res)
-    return out
+    return {ar: (res.flutter_speed, res.flutter_frequency, res) for ar, res in ex.flutter_trend().items()}
 
 
 def test_uvlm_flutter_approaches_theodorsen_as_aspect_ratio_grows(reference, uvlm_by_aspect_ratio):
@@ -131,31 +123,6 @@ def test_flutter_branch_is_the_pitch_branch_with_plunge_share(uvlm_by_aspect_rat
     assert [x.status for x in res.branches if x.ancestor == "plunge"] == ["stable"]
 
 
-def _free_response(ts, speed, n_steps, pitch_rate=0.05):
-    w = ex.wake(8)
-    el = register_force_element(ts.mbs, ts.attachment, speed=speed, density=ex.RHO, dt=w.row_length / speed,
-                                wake_rows=w.n_rows)
-    sensor = ts.mbs.AddSensor(eii.SensorNode(nodeNumber=ts.node, storeInternal=True,
-                                             outputVariableType=exu.OutputVariableType.Coordinates))
-    ts.mbs.Assemble()
-    v0 = np.zeros(6)
-    v0[4] = pitch_rate
-    ts.mbs.systemData.SetODE2Coordinates_t(list(v0), configuration=exu.ConfigurationType.Initial)
-    ss = exu.SimulationSettings()            # the user's own settings
-    ss.timeIntegration.numberOfSteps = n_steps
-    ss.timeIntegration.endTime = n_steps * el.dt
-    ss.timeIntegration.adaptiveStep = False
-    ss.timeIntegration.verboseMode = 0
-    ss.timeIntegration.generalizedAlpha.spectralRadius = 1.0
-    ss.solution.file.write = False
-    ss.solution.sensors.writePeriod = el.dt
-    ss.show.computationTime = False
-    ss.show.statistics = False
-    solve_dynamic(ts.mbs, el, ss)
-    d = ts.mbs.GetSensorStoredData(sensor)
-    return d[:, 0], d[:, [3, 5]], el
-
-
 @pytest.mark.parametrize("factor", [0.95, 1.05])
 def test_time_domain_grows_above_and_decays_below_the_flutter_speed(factor, uvlm_by_aspect_ratio):
     """AR 10, the model's own linear flutter speed U_F: the free response (user's SolveDynamic,
@@ -167,8 +134,7 @@ def test_time_domain_grows_above_and_decays_below_the_flutter_speed(factor, uvlm
     U = factor * U_F
     lm = uvlm_by_aspect_ratio[10][2].model
     lam = complex(flutter(lm, [0.9 * U, U]).result.tracked.eigenvalues[:, -1][1])
-    ts = ex.build(10, span_panels=10)
-    t, y, el = _free_response(ts, U, 450)
+    t, y, el = ex.free_response(10, U, 450)
     keep = t > 0.25
     s = matrix_pencil(t[keep], y[keep], 6).nearest(lam)
     assert np.sign(s.real) == np.sign(factor - 1.0)
