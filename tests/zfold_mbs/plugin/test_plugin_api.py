@@ -4,6 +4,11 @@ Reference for the placement: the lattice that ``aero.lattice.build_lattice`` mak
 from the surface's own chart (the attachment must reproduce the planform exactly
 at the reference configuration, for any carrier pose, sweep and spacing).
 """
+import importlib.util
+import pathlib
+import re
+import sys
+
 import numpy as np
 import pytest
 
@@ -121,3 +126,26 @@ def test_time_domain_step_rule_is_enforced():
         el.check()
     with pytest.raises(InputError, match="wake_rows"):
         register_force_element(mbs, att, speed=10.0, density=1.2, dt=0.01, wake_rows=0)
+
+
+def test_docs_snippet_runs_on_the_typical_section():
+    """docs/plugin.md's code, run on examples/plugin_typical_section.py's MainSystem (AR 10): it finds
+    the example's flutter speed (same model, attached a second time) and runs the user's solver."""
+    root = pathlib.Path(__file__).resolve().parents[3]
+    spec = importlib.util.spec_from_file_location("plugin_typical_section_docs", root / "examples"
+                                                  / "plugin_typical_section.py")
+    ex = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = ex
+    spec.loader.exec_module(ex)
+    code = re.search(r"```python\n(.*?)```", (root / "docs" / "plugin.md").read_text(), re.S).group(1)
+    ts = ex.build(10, span_panels=10)
+    ns = {"mbs": ts.mbs, "b": ts.body, "node": ts.node}
+    exec(compile(code, "docs/plugin.md", "exec"), ns)
+    reference = ex.flutter_trend((10,))[10].flutter_speed
+    assert ns["result"].flutter_speed == pytest.approx(reference, rel=1e-9)
+    assert ns["element"].steps == 100 and ns["element"].error is None
+    # the same run as the example's free response (same model, settings and start): same loads
+    _, _, el = ex.free_response(10, 0.95 * reference, 100)
+    f_doc, f_ex = ns["element"].histories()["force"], el.histories()["force"]
+    assert np.abs(f_ex).max() > 1.0
+    np.testing.assert_allclose(f_doc, f_ex, rtol=0, atol=1e-9 * np.abs(f_ex).max())

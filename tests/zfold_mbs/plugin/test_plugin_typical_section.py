@@ -141,3 +141,20 @@ def test_time_domain_grows_above_and_decays_below_the_flutter_speed(factor, uvlm
     assert s.real == pytest.approx(lam.real, rel=0.12)
     assert s.imag == pytest.approx(lam.imag, rel=0.01)
     assert el.steps == 450
+
+
+def test_chordwise_refinement_moves_the_uvlm_towards_theodorsen(reference, uvlm_by_aspect_ratio):
+    """The error budget of the module docstring: 8 -> 16 chordwise panels (AR 10, rows of two
+    panels so the wake keeps its 1600 states) raises U_F by about 0.7 % and lowers the
+    frequency towards the 2-D value (first-order discretization error of the frequency)."""
+    from aero.linear import WakeSettings
+    from zfold_mbs.plugin import linear_model
+
+    ts = ex.build(10, chord_panels=16, span_panels=10)
+    lm = linear_model(ts.mbs, ts.attachment, density=ex.RHO, wake=WakeSettings(160, ex.CHORD / 8),
+                      coordinates=ts.coordinates, labels=("plunge", "pitch"))
+    res = flutter(lm, np.linspace(30.0, 55.0, 6))
+    U8, w8, _ = uvlm_by_aspect_ratio[10]
+    U_T, w_T, _ = reference
+    assert 0.0 < res.flutter_speed / U8 - 1.0 < 0.015
+    assert abs(res.flutter_frequency - w_T) < 0.75 * abs(w8 - w_T)
