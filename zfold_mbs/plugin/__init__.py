@@ -5,6 +5,7 @@
 ``linear``       Exudyn's linearization + attachment Jacobians -> coupled primitives (Eq. 19-21)
 ``flutter``      flutter speeds, tracked branches and shares of any attached model (Eq. 22, 30-34)
 ``time_domain``  the UVLM force element registered in the user's system (pre-step loads)
+``card_wing``    a model card's wing written as surfaces on its own MainSystem (the card path as a user)
 
 Typical use (docs/plugin.md)::
 

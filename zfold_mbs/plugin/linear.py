@@ -14,7 +14,7 @@ x = Phi q of the constraint nullspace N (C N = 0, orthonormal, from Exudyn):
 * ``basis=Phi``: the user's own matrix (its columns must satisfy C Phi = 0).
 
 Then M_s = Phi^T M Phi, K_s = Phi^T K Phi, C_s = Phi^T D Phi (Eq. 23 with the
-user's damping).
+user's damping; ``damping=`` adds a matrix in q, e.g. modal damping).
 
 Attachment Jacobians. The first variation of every carrier node, du_n = J_u q and
 dtheta_n = J_th q (global small rotation: R_n(q) = (I + hat(dtheta_n)) R_n0), is
@@ -218,7 +218,8 @@ def _node_jacobians(mbs, att: Attachment, Phi: np.ndarray, fd_step: float):
 def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
                         coordinates: Sequence | None = None, basis: np.ndarray | None = None,
                         labels: Sequence[str] | None = None, groups: Mapping[str, Sequence] | None = None,
-                        simulation_settings=None, fd_step: float = 1e-6) -> UserStructure:
+                        damping: np.ndarray | None = None, simulation_settings=None,
+                        fd_step: float = 1e-6) -> UserStructure:
     """Linearize the user's MainSystem and the attachment about the reference (module docstring).
 
     Parameters
@@ -230,6 +231,7 @@ def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
     basis : (n, n_q) array, optional   the user's basis of the constrained motion
     labels : names of q (default mode1.., x<index>.., q1..)
     groups : {name: labels or indices of q} for participation/energy shares (default: one per label)
+    damping : (n_q, n_q) array, optional   added to Phi^T D Phi (e.g. modal damping in q)
     simulation_settings : exu.SimulationSettings passed to ``ComputeLinearizedSystem``
     fd_step : largest coordinate change of the attachment differences [m or rad]
     """
@@ -240,6 +242,11 @@ def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
     arm = np.einsum("nij,nj->ni", base.frames[j], att.offsets)
     du = du_n[j] - hat(arm) @ dth_n[j]          # dtheta x arm = -hat(arm) dtheta
     Ms, Ks, Cs = Phi.T @ M @ Phi, Phi.T @ K @ Phi, Phi.T @ D @ Phi
+    if damping is not None:
+        extra = np.asarray(damping, dtype=float)
+        if extra.shape != Cs.shape or not np.all(np.isfinite(extra)):
+            raise InputError(f"damping: expected a finite ({Phi.shape[1]}, {Phi.shape[1]}) matrix, got {extra.shape}")
+        Cs = Cs + extra
     lam = sla.eigh(0.5 * (Ks + Ks.T), 0.5 * (Ms + Ms.T), eigvals_only=True)
     freqs = np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
     if groups is None:

@@ -1,0 +1,70 @@
+"""The card-built Z-fold wing as one user of the plugin API.
+
+Reference: the card path, ``zfold_mbs.coupling.primitives.coupled_model`` (its own
+analytic station Jacobians from the component basis, its own attachment). The
+plugin gets the same primitives from the card's Exudyn MainSystem through
+``card_surfaces`` + ``attach_surfaces`` + ``linear_model(basis=Phi)``, with
+finite-difference node Jacobians of Lie-group nodes (folded components: the
+reference node rotations are far from identity) and Exudyn's own linearization.
+Tolerance 1e-8 relative: the central differences (step 1e-6) are exact to
+about 1e-10 here (measured 1e-10 on N_q1).
+"""
+import numpy as np
+import pytest
+
+from analyses.descriptor import PRIMITIVE_NAMES
+from zfold_mbs.card import load_card
+from zfold_mbs.coupling.primitives import coupled_model, wake_settings
+from zfold_mbs.plugin import attach_surfaces, linear_model
+from zfold_mbs.plugin.card_wing import card_surfaces
+
+
+@pytest.mark.parametrize("fold_deg", [0.0, 30.0])
+def test_plugin_reproduces_the_card_primitives(fold_deg):
+    card = load_card("models/zfold_baseline.toml").with_configuration(fold_deg=fold_deg, offset=-0.25)
+    cm = coupled_model(card, reduce=False)
+    sm = cm.structure
+    st = sm.structure
+    att = attach_surfaces(st.mbs, card_surfaces(st), mirror=card.air.symmetry_plane)
+    lm = linear_model(st.mbs, att, density=card.air.density, wake=wake_settings(card), basis=sm.Phi,
+                      labels=sm.labels, damping=sm.C_s)     # the card's modal damping is not in Exudyn's D
+    for k in range(card.n_components):
+        np.testing.assert_allclose(att.lattice.corners[k], cm.attached.lattice.corners[k], rtol=0, atol=1e-13)
+    for name in PRIMITIVE_NAMES:
+        a, b = getattr(cm.full, name), getattr(lm.full, name)
+        assert np.abs(a - b).max() <= 1e-8 * np.abs(a).max(), name
+    np.testing.assert_allclose(lm.structure.du_dq, sm.du_dq, rtol=0, atol=1e-8 * np.abs(sm.du_dq).max())
+    np.testing.assert_allclose(lm.structure.dtheta_dq, sm.dtheta_dq, rtol=0, atol=1e-8 * np.abs(sm.dtheta_dq).max())
+
+
+def test_plugin_force_element_equals_the_card_simulation_element():
+    """Time domain: the plugin's force element on the card's Euler-parameter MainSystem gives the
+    node loads of the card simulation's element (same attachment maps, same UVLM) for the same
+    states, here three steps at the reference state at 2 deg incidence (lift builds up)."""
+    import exudyn as exu
+
+    from zfold_mbs.coupling.attachment import attach
+    from zfold_mbs.coupling.force_element import UVLMForceElement
+    from zfold_mbs.plugin import node_states
+    from zfold_mbs.plugin.time_domain import PluginForceElement
+    from zfold_mbs.structure.basis import structural_model
+    from zfold_mbs.structure.builder import build_structure
+
+    card = load_card("models/zfold_baseline.toml").with_configuration(fold_deg=20.0, offset=-0.25)
+    model = structural_model(card)
+    ep = build_structure(card, flavour="ep")
+    fs = 5.0 * np.array([np.cos(0.035), 0.0, np.sin(0.035)])
+    card_el = UVLMForceElement(attach(model), ep.n_stations, fs, 0.02, card.air.density, 10)
+    att = attach_surfaces(ep.mbs, card_surfaces(ep), mirror=card.air.symmetry_plane)
+    plug = PluginForceElement(ep.mbs, att, fs, card.air.density, 0.02, 10)
+    ep.mbs.Assemble()
+    ns = node_states(ep.mbs, att, exu.ConfigurationType.Initial)
+    pos, frames = ep.node_poses(exu.ConfigurationType.Initial)
+    order = [list(att.nodes).index(int(n)) for n in ep.nodes]      # station order of the card
+    zero = np.zeros_like(pos)
+    for _ in range(3):
+        ref = card_el.step(pos, frames, zero, zero)
+        F, M, _ = plug.loads_at(ns)
+    assert np.abs(ref.node_forces[:, 2]).sum() > 1e-3              # a real load
+    np.testing.assert_allclose(F[order], ref.node_forces, rtol=0, atol=1e-12 * np.abs(ref.node_forces).max())
+    np.testing.assert_allclose(M[order], ref.node_moments, rtol=0, atol=1e-12 * np.abs(ref.node_moments).max())
