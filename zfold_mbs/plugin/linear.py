@@ -190,6 +190,14 @@ def _node_jacobians(mbs, att: Attachment, Phi: np.ndarray, fd_step: float):
             lg_idx.append(np.array(ltg[3:6]))
             lg_ref.append(np.asarray(mbs.GetNodeParameter(int(n), "referenceCoordinates"), dtype=float)[3:6])
     base = node_states(mbs, att, init)
+    j = att.station_node
+    moved = np.abs(base.positions[j] + np.einsum("nij,nj->ni", base.frames[j], att.offsets) - att.r0).max()
+    turned = np.abs(base.frames[j] @ att.axes - att.R0).max()
+    scale = max(1.0, float(np.abs(att.r0).max()))
+    if moved > 1e-9 * scale or turned > 1e-9:
+        raise InputError("configuration: the Initial configuration of the MainSystem is not the one the "
+                         f"surfaces were attached in (stations moved by {moved:.3g} m, turned by {turned:.3g}); "
+                         "attach the surfaces again after changing it")
     nn, nq = att.nodes.size, Phi.shape[1]
     du = np.zeros((nn, 3, nq))
     dth = np.zeros((nn, 3, nq))

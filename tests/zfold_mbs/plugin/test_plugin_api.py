@@ -92,6 +92,14 @@ def test_basis_options_are_checked():
         linearize_structure(mbs, att, groups={"heave": ["nope"]})
     with pytest.raises(InputError, match="wake"):
         linear_model(mbs, att, density=1.2, wake=None)
+    # the reference is the Initial configuration the surfaces were attached in
+    c = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
+    moved = c.copy()
+    moved[2] += 0.01
+    mbs.systemData.SetODE2Coordinates(list(moved), configuration=exu.ConfigurationType.Initial)
+    with pytest.raises(InputError, match="attach the surfaces again"):
+        linearize_structure(mbs, att)
+    mbs.systemData.SetODE2Coordinates(list(c), configuration=exu.ConfigurationType.Initial)
     # a free rigid body: 6 modes, all rigid (zero stiffness), mass matrix of the body
     us = linearize_structure(mbs, att)
     assert us.n_q == 6
