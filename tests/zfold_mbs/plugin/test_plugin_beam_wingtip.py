@@ -98,23 +98,47 @@ def test_pullback_equals_exudyn_generalized_force(wing):
     np.testing.assert_allclose(Q, P_f, rtol=0, atol=1e-8 * np.abs(P_f).max())
 
 
-@pytest.mark.parametrize("factor", [0.9, 1.1])
-def test_time_domain_grows_above_and_decays_below(factor, wing):
-    """Free response from a velocity along the flutter-branch ancestor mode; matrix-pencil
-    exponent after 0.3 s against the descriptor eigenvalue of the flutter branch (measured
-    6 % and 3 % on Re lam: staggered coupling, lagged Kutta; frequency 0.4 %)."""
+FACTORS = (0.9, 1.1)
+
+
+@pytest.fixture(scope="module")
+def responses(wing):
+    """Free responses from a velocity along the flutter-branch ancestor mode at FACTORS x U_F:
+    {factor: (matrix-pencil exponent of the wingtip heave after 0.3 s, descriptor eigenvalue of
+    the flutter branch, element)}."""
     _, lm, res = wing
-    U = factor * res.flutter_speed
     j = [b.branch for b in res.branches if b.status == "crossing" and b.neutral_speed == res.flutter_speed][0]
-    lam = complex(flutter(lm, [0.9 * U, U]).result.tracked.eigenvalues[j, -1])
     mode = lm.structure.Phi[:, lm.structure.labels.index(res.branches[j].ancestor)]
-    t, x, el = ex.simulate(U, mode, n_steps=300)
-    z = x[:, 2]
-    keep = t > 0.3
-    s = matrix_pencil(t[keep], z[keep, None], 8).nearest(lam)
+    out = {}
+    for factor in FACTORS:
+        U = factor * res.flutter_speed
+        lam = complex(flutter(lm, [0.9 * U, U]).result.tracked.eigenvalues[j, -1])
+        t, x, el = ex.simulate(U, mode, n_steps=300)
+        keep = t > 0.3
+        out[factor] = (matrix_pencil(t[keep], x[keep, 2, None], 8).nearest(lam), lam, el)
+    return out
+
+
+@pytest.mark.parametrize("factor", FACTORS)
+def test_time_domain_grows_above_and_decays_below(factor, responses):
+    """Growth rate and frequency against the descriptor (measured 6 % and 3 % on Re lam:
+    staggered coupling, lagged Kutta; frequency 0.4 %)."""
+    s, lam, el = responses[factor]
     assert np.sign(s.real) == np.sign(factor - 1.0)
     assert s.real == pytest.approx(lam.real, rel=0.12)
     assert s.imag == pytest.approx(lam.imag, rel=0.01)
-    # lift of the modelled half is carried: the recorded total force is finite and oscillating
     h = el.histories()
     assert h["t"].size == 300 and np.all(np.isfinite(h["force"]))
+
+
+def test_time_domain_neutral_speed_matches_the_descriptor(responses):
+    """Re s interpolated between 0.9 and 1.1 U_F against the same interpolation of the descriptor's
+    Re lam (curvature error cancels): within 1 % (measured 0.45 %; a 0.1 1/s bias of Re s is
+    about 0.6 % in speed at dRe/dU = 0.48 1/m)."""
+    (sa, la, _), (sb, lb, _) = responses[FACTORS[0]], responses[FACTORS[1]]
+    fa, fb = FACTORS
+
+    def zero(ga, gb):
+        return fa + (fb - fa) * (-ga) / (gb - ga)
+
+    assert zero(sa.real, sb.real) == pytest.approx(zero(la.real, lb.real), rel=1e-2)

@@ -123,24 +123,51 @@ def test_flutter_branch_is_the_pitch_branch_with_plunge_share(uvlm_by_aspect_rat
     assert [x.status for x in res.branches if x.ancestor == "plunge"] == ["stable"]
 
 
-@pytest.mark.parametrize("factor", [0.95, 1.05])
-def test_time_domain_grows_above_and_decays_below_the_flutter_speed(factor, uvlm_by_aspect_ratio):
-    """AR 10, the model's own linear flutter speed U_F: the free response (user's SolveDynamic,
-    plugin pre-step loads) at 0.95 U_F decays and at 1.05 U_F grows, at the rate of the descriptor
-    eigenvalue of the same model (matrix-pencil fit after the first 0.25 s of transients).
-    Tolerance: the staggered coupling and the lagged-Kutta time marching differ from the
-    continuous-time linear model by O(dt) per period (measured 6 % and 2 % on Re lam)."""
+FACTORS = (0.95, 1.05)
+
+
+@pytest.fixture(scope="module")
+def responses(uvlm_by_aspect_ratio):
+    """AR 10 free responses at FACTORS x the model's own linear U_F (user's SolveDynamic, plugin
+    pre-step loads): {factor: (fitted exponent, descriptor eigenvalue, element)}; the exponent is
+    the matrix-pencil fit after the first 0.25 s of transients."""
     U_F = uvlm_by_aspect_ratio[10][0]
-    U = factor * U_F
     lm = uvlm_by_aspect_ratio[10][2].model
-    lam = complex(flutter(lm, [0.9 * U, U]).result.tracked.eigenvalues[:, -1][1])
-    t, y, el = ex.free_response(10, U, 450)
-    keep = t > 0.25
-    s = matrix_pencil(t[keep], y[keep], 6).nearest(lam)
+    out = {}
+    for factor in FACTORS:
+        U = factor * U_F
+        lam = complex(flutter(lm, [0.9 * U, U]).result.tracked.eigenvalues[1, -1])
+        t, y, el = ex.free_response(10, U, 450)
+        keep = t > 0.25
+        out[factor] = (matrix_pencil(t[keep], y[keep], 6).nearest(lam), lam, el)
+    return out
+
+
+@pytest.mark.parametrize("factor", FACTORS)
+def test_time_domain_grows_above_and_decays_below_the_flutter_speed(factor, responses):
+    """At 0.95 U_F the response decays, at 1.05 U_F it grows, at the rate of the descriptor
+    eigenvalue of the same model. Tolerance: the staggered coupling and the lagged-Kutta time
+    marching differ from the continuous-time linear model by O(dt) per period (measured 6 %
+    and 2 % on Re lam, 0.1 % on Im lam)."""
+    s, lam, el = responses[factor]
     assert np.sign(s.real) == np.sign(factor - 1.0)
     assert s.real == pytest.approx(lam.real, rel=0.12)
     assert s.imag == pytest.approx(lam.imag, rel=0.01)
     assert el.steps == 450
+
+
+def test_time_domain_neutral_speed_matches_the_descriptor(responses, uvlm_by_aspect_ratio):
+    """Re s interpolated linearly between 0.95 and 1.05 U_F gives the time-domain neutral speed;
+    the same interpolation of the descriptor's Re lam (its curvature error cancels) agrees within
+    0.5 % (measured 0.18 %: a bias of 0.06 1/s in Re s is 0.3 % in speed at dRe/dU = 0.5 1/m)."""
+    (sa, la, _), (sb, lb, _) = responses[FACTORS[0]], responses[FACTORS[1]]
+    fa, fb = FACTORS
+
+    def zero(ga, gb):
+        return fa + (fb - fa) * (-ga) / (gb - ga)
+
+    assert zero(sa.real, sb.real) == pytest.approx(zero(la.real, lb.real), rel=5e-3)
+    assert zero(la.real, lb.real) == pytest.approx(1.0, abs=5e-3)      # the refined neutral speed
 
 
 def test_chordwise_refinement_moves_the_uvlm_towards_theodorsen(reference, uvlm_by_aspect_ratio):
