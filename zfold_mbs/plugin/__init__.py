@@ -15,10 +15,15 @@ Typical use (docs/plugin.md)::
     element = register_force_element(mbs, att, speed=U, density=1.225, dt=dx / U, wake_rows=n_rows)
     mbs.SolveDynamic(my_settings)
 """
-from zfold_mbs.plugin.attach import Attachment, attach_surfaces, node_states, station_states
+from zfold_mbs.plugin.attach import Attachment, NodeStates, attach_surfaces, node_states, station_states
+from zfold_mbs.plugin.card_wing import card_surfaces
+# the function zfold_mbs.plugin.flutter.flutter is not re-exported: it would shadow its module
+from zfold_mbs.plugin.flutter import PluginBranch, PluginFlutter
 from zfold_mbs.plugin.linear import LinearModel, UserStructure, linear_model, linearize_structure
 from zfold_mbs.plugin.surface import Carrier, LiftingSurface, SurfaceAttachment, body, marker, node
+from zfold_mbs.plugin.time_domain import PluginForceElement, register_force_element, solve_dynamic
 
-__all__ = ["Attachment", "Carrier", "LiftingSurface", "LinearModel", "SurfaceAttachment", "UserStructure",
-           "attach_surfaces", "body", "linear_model", "linearize_structure", "marker", "node",
-           "node_states", "station_states"]
+__all__ = ["Attachment", "Carrier", "LiftingSurface", "LinearModel", "NodeStates", "PluginBranch", "PluginFlutter",
+           "PluginForceElement", "SurfaceAttachment", "UserStructure", "attach_surfaces", "body", "card_surfaces",
+           "linear_model", "linearize_structure", "marker", "node", "node_states",
+           "register_force_element", "solve_dynamic", "station_states"]
