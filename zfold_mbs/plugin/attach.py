@@ -36,7 +36,7 @@ import numpy as np
 import exudyn as exu
 
 from aero.lattice import Lattice, StationPositions, Stations, lattice_from_stations, station_coordinates
-from zfold_mbs.coupling.attachment import StationMap, place_stations, station_map
+from zfold_mbs.coupling.attachment import place_stations, station_map
 from zfold_mbs.errors import InputError
 from zfold_mbs.plugin.surface import Carrier, SurfaceAttachment
 

@@ -21,7 +21,6 @@ from zfold_mbs.errors import InputError
 from zfold_mbs.plugin import (LiftingSurface, SurfaceAttachment, attach_surfaces, body, linear_model,
                               linearize_structure, marker, node)
 from zfold_mbs.plugin.time_domain import register_force_element, solve_dynamic
-from aero.linear import WakeSettings
 
 
 def _rigid_wing(rotation=np.eye(3), node_type=exu.NodeType.RotationEulerParameters):
