@@ -8,11 +8,27 @@ from the nearer bracket end, so the root finder never switches branch. The
 flutter envelope is the minimum neutral speed (Eq. 31); the branch that
 attains it is the controlling branch. V-g and V-f data follow Eq. (32):
 g_j = Re lam_j / |Im lam_j|, f_j = |Im lam_j| (divided by omega_0 if given).
+
+The crossing rule (one definition, :class:`CrossingRule`): a sign change of
+Re lam_j between two sweep speeds is a flutter crossing when it is
+destabilizing, the branch is not inert (its damping ratio |Re lam| / |lam|
+stays above a round-off floor somewhere in the sweep, and one bracket end
+lies above it), the refined neutral root is oscillatory (|Im lam| above a
+divergence threshold; a real root through zero is static divergence) and,
+when a wake row length is given, the shed wavelength 2 pi U / |omega| spans
+at least ``rows_per_wavelength`` wake rows. The resolution test is applied
+to the bracket ends *before* the Newton refinement, so clearly unresolved
+high-frequency sign changes cost nothing (:func:`first_crossings`).
+L/H naming (one definition, :func:`name_low_high`): of the crossing
+branches the two with the lowest neutral speeds, L the lower neutral
+frequency; with one crossing its partner is the candidate branch closest to
+neutrality, compared at the crossing's neutral speed.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import Callable, Mapping
 
 import numpy as np
 import scipy.linalg as sla
@@ -26,8 +42,12 @@ from analyses.tracking import TrackedBranches, Stepper, march, track_branches
 __all__ = [
     "NeutralPoint",
     "FlutterResult",
+    "CrossingRule",
+    "first_crossings",
     "refine_neutral",
     "neutral_points",
+    "name_low_high",
+    "tracked_frequency",
     "label_low_high",
     "flutter_analysis",
     "divergence_speeds",
@@ -77,6 +97,120 @@ class FlutterResult:
     controlling_branch: int | None
     labels: Mapping[str, int] = field(default_factory=dict)
     divergence_speed: float | None = None
+
+
+@dataclass(frozen=True)
+class CrossingRule:
+    """Which sign changes of Re lam are flutter crossings (module docstring).
+
+    Attributes
+    ----------
+    inert_damping : float
+        Damping-ratio floor [-]. A branch with |Re lam| / |lam| below it over the
+        whole sweep is inert (round-off sign flips, no crossing); a bracket is
+        accepted only if one of its ends lies above it. 0 disables the test.
+    divergence_frequency : float
+        [rad/s] a refined neutral root with |Im lam| at or below it is static
+        divergence, never a flutter crossing.
+    row_length : float or None
+        Wake row length dx_w [m] of a transported wake with a per-row lag
+        (Eq. 73); None disables the resolution test.
+    rows_per_wavelength : float
+        Minimum wake rows per shed wavelength 2 pi U / |omega| of an accepted crossing.
+    frequency_slack : float
+        Relative change of |omega| allowed between a bracket end and the neutral
+        root in the pre-refinement resolution test: a bracket is skipped unrefined
+        only when even (1 - slack) min |omega_end| at the faster end is unresolved.
+    """
+
+    inert_damping: float = 0.0
+    divergence_frequency: float = 1e-8
+    row_length: float | None = None
+    rows_per_wavelength: float = 10.0
+    frequency_slack: float = 0.25
+
+    def __post_init__(self):
+        for name in ("inert_damping", "divergence_frequency"):
+            if not (math.isfinite(getattr(self, name)) and getattr(self, name) >= 0):
+                raise AnalysisInputError(f"{name}: must be finite and >= 0, got {getattr(self, name)}")
+        if self.row_length is not None and not (math.isfinite(self.row_length) and self.row_length > 0):
+            raise AnalysisInputError(f"row_length: must be > 0 or None, got {self.row_length}")
+        if not (math.isfinite(self.rows_per_wavelength) and self.rows_per_wavelength > 0):
+            raise AnalysisInputError(f"rows_per_wavelength: must be > 0, got {self.rows_per_wavelength}")
+        if not 0.0 <= self.frequency_slack < 1.0:
+            raise AnalysisInputError(f"frequency_slack: must lie in [0, 1), got {self.frequency_slack}")
+
+    @staticmethod
+    def damping_ratio(tracked: TrackedBranches, j: int) -> np.ndarray:
+        """Re lam / |lam| of branch j over the sweep, (k,) (NaN where it is no longer tracked)."""
+        lam = tracked.eigenvalues[j]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return lam.real / np.abs(lam)
+
+    def is_inert(self, tracked: TrackedBranches, j: int) -> bool:
+        """|Re lam| / |lam| < inert_damping over the whole sweep (never with inert_damping = 0)."""
+        return bool(np.nanmax(np.abs(self.damping_ratio(tracked, j))) < self.inert_damping)
+
+    def brackets(self, tracked: TrackedBranches, j: int) -> list[int]:
+        """Indices k with a destabilizing sign change of Re lam_j between speeds k and k+1
+        (Re lam_k < 0 <= Re lam_k+1), one end above the floor (NaN entries never bracket)."""
+        zeta = self.damping_ratio(tracked, j)
+        return [k for k in range(zeta.size - 1)
+                if zeta[k] < 0 <= zeta[k + 1] and max(-zeta[k], zeta[k + 1]) > self.inert_damping]
+
+    def resolved(self, speed: float, omega: float) -> bool:
+        """Wake rows per shed wavelength 2 pi U / |omega| >= rows_per_wavelength (True without row_length)."""
+        if self.row_length is None:
+            return True
+        return 2.0 * math.pi * speed / max(abs(omega), 1e-300) >= self.rows_per_wavelength * self.row_length
+
+    def bracket_resolvable(self, tracked: TrackedBranches, j: int, k: int) -> bool:
+        """False when the neutral root between speeds k, k+1 cannot be resolved (checked before refining):
+        the faster end's speed with the bracket's lowest |omega| reduced by frequency_slack is unresolved."""
+        if self.row_length is None:
+            return True
+        w = np.abs(tracked.eigenvalues[j, k:k + 2].imag)
+        return self.resolved(float(tracked.speeds[k + 1]), (1.0 - self.frequency_slack) * float(w.min()))
+
+    def classify(self, p: "NeutralPoint") -> str:
+        """'crossing', 'divergence' (|Im lam| <= divergence_frequency) or 'unresolved' for a refined root."""
+        if abs(p.eigenvalue.imag) <= self.divergence_frequency:
+            return "divergence"
+        return "crossing" if self.resolved(p.speed, p.frequency) else "unresolved"
+
+
+def first_crossings(prims: Primitives, tracked: TrackedBranches, rule: CrossingRule | None = None, *,
+                    stepper: Stepper | None = None, generator=None,
+                    **refine_kw) -> tuple[dict[int, NeutralPoint], dict[int, str]]:
+    """Each branch's first flutter crossing under `rule` and each branch's status.
+
+    Returns (neutral, status): neutral maps branch -> its first accepted
+    (destabilizing, resolved, oscillatory) NeutralPoint; status maps every
+    branch to 'crossing', 'stable' (no accepted crossing), 'inert' or
+    'unresolved' (only unresolved sign changes). Brackets that the rule finds
+    unresolvable from the sweep are not refined. Keywords go to :func:`refine_neutral`.
+    """
+    rule = rule or CrossingRule()
+    stepper = stepper or Stepper(prims, tracked.method, generator=generator)
+    neutral: dict[int, NeutralPoint] = {}
+    status: dict[int, str] = {}
+    for j in range(tracked.n_branches):
+        if rule.is_inert(tracked, j):
+            status[j] = "inert"
+            continue
+        status[j] = "stable"
+        for k in rule.brackets(tracked, j):
+            if not rule.bracket_resolvable(tracked, j, k):
+                status[j] = "unresolved"
+                continue
+            p = refine_neutral(prims, tracked, j, k, stepper=stepper, **refine_kw)
+            kind = rule.classify(p)
+            if kind == "crossing":
+                neutral[j], status[j] = p, "crossing"
+                break
+            if kind == "unresolved":
+                status[j] = "unresolved"
+    return neutral, status
 
 
 def _bracket_indices(tracked: TrackedBranches, j: int) -> list[tuple[int, int]]:
@@ -171,49 +305,100 @@ def neutral_points(prims: Primitives, tracked: TrackedBranches, *,
     return tuple(sorted(pts, key=lambda p: p.speed))
 
 
-def label_low_high(neutral: Mapping[int, NeutralPoint], tracked: TrackedBranches) -> dict[str, int]:
-    """L/H labels (Sec. IV A): a documented, deterministic rule.
+def name_low_high(neutral_speed, neutral_frequency, closeness, compare_frequency: Callable[[float], np.ndarray],
+                  candidates=None) -> dict[str, int]:
+    """L/H naming (Sec. IV A), the one rule; arrays are per branch, (nb,).
 
-    Of the branches that reach neutrality in the sweep, the two with the lowest
-    neutral speeds are labelled by their frequency at neutrality: 'L' the lower,
-    'H' the higher. If only one branch reaches neutrality, its partner is the
-    other tracked branch that comes closest to neutrality (largest max Re lam
-    over the sweep), compared by frequency at the neutral speed (linear
-    interpolation of the tracked Im lam). No neutral branch: no labels.
+    Of the branches with a finite `neutral_speed` the two lowest are named by
+    |neutral_frequency|: 'L' the lower, 'H' the higher. With one crossing
+    branch a, its partner b is the candidate (default: every other branch) of
+    largest `closeness` (how near it comes to neutrality), and the two are
+    compared by ``compare_frequency(V_a0)`` (nb,), the branch frequencies at
+    a's neutral speed. No crossing: {}. No partner: {'L': a}.
     """
-    if not neutral:
+    vs = np.asarray(neutral_speed, dtype=float)
+    crossing = sorted((j for j in range(vs.size) if np.isfinite(vs[j])), key=lambda j: vs[j])
+    if not crossing:
         return {}
-    order = sorted(neutral, key=lambda j: neutral[j].speed)
-    if len(order) >= 2:
-        a, b = order[0], order[1]
-        fa, fb = neutral[a].frequency, neutral[b].frequency
+    if len(crossing) >= 2:
+        a, b = crossing[:2]
+        fa, fb = abs(neutral_frequency[a]), abs(neutral_frequency[b])
     else:
-        a = order[0]
-        others = [j for j in range(tracked.n_branches) if j != a]
+        a = crossing[0]
+        pool = range(vs.size) if candidates is None else candidates
+        others = [j for j in pool if j != a]
         if not others:
             return {"L": a}
-        b = max(others, key=lambda j: np.nanmax(tracked.eigenvalues[j].real))
-        fa = neutral[a].frequency
-        ok = tracked.active(b)
-        fb = float(np.interp(neutral[a].speed, tracked.speeds[ok], tracked.eigenvalues[b, ok].imag))
+        b = max(others, key=lambda j: closeness[j])
+        f = compare_frequency(float(vs[a]))
+        fa, fb = abs(f[a]), abs(f[b])
     return {"L": a, "H": b} if fa <= fb else {"L": b, "H": a}
 
 
-def flutter_analysis(prims: Primitives, speeds, **track_kw) -> FlutterResult:
+def tracked_frequency(tracked: TrackedBranches) -> Callable[[float], np.ndarray]:
+    """U -> (nb,) |Im lam_j(U)| [rad/s] by linear interpolation of each branch's tracked samples."""
+    def at(U: float) -> np.ndarray:
+        out = np.full(tracked.n_branches, np.nan)
+        for j in range(tracked.n_branches):
+            ok = np.isfinite(tracked.eigenvalues[j])
+            if ok.any():
+                out[j] = float(np.interp(U, tracked.speeds[ok], np.abs(tracked.eigenvalues[j, ok].imag)))
+        return out
+    return at
+
+
+def label_low_high(neutral: Mapping[int, NeutralPoint], tracked: TrackedBranches, *,
+                   exclude=(), closeness: str = "real_part") -> dict[str, int]:
+    """L/H labels of tracked branches by :func:`name_low_high`.
+
+    `closeness` measures how near a non-crossing branch comes to neutrality:
+    'real_part' (max Re lam over the sweep) or 'damping_ratio' (max Re lam /
+    |lam|, scale-free, so a high-frequency branch does not win by its size).
+    Branches in `exclude` (e.g. inert ones) are never partners. A lone crossing
+    is compared with its partner at its neutral speed: its own neutral frequency
+    against the partner's interpolated tracked frequency.
+    """
+    nb = tracked.n_branches
+    speed, freq = np.full(nb, np.nan), np.full(nb, np.nan)
+    for j, p in neutral.items():
+        speed[j], freq[j] = p.speed, p.frequency
+    lam = tracked.eigenvalues
+    if closeness == "real_part":
+        score = np.nanmax(lam.real, axis=1)
+    elif closeness == "damping_ratio":
+        with np.errstate(divide="ignore", invalid="ignore"):
+            score = np.nanmax(lam.real / np.abs(lam), axis=1)
+    else:
+        raise AnalysisInputError(f"closeness: expected 'real_part' or 'damping_ratio', got {closeness!r}")
+    interp = tracked_frequency(tracked)
+
+    def compare(U):
+        f = interp(U)
+        f[np.isfinite(speed)] = np.abs(freq[np.isfinite(speed)])
+        return f
+    return name_low_high(speed, freq, score, compare, candidates=[j for j in range(nb) if j not in set(exclude)])
+
+
+def flutter_analysis(prims: Primitives, speeds, *, rule: CrossingRule | None = None, **track_kw) -> FlutterResult:
     """Track branches over `speeds` [m/s], find neutral speeds, the envelope and L/H labels.
 
-    Keyword arguments go to :func:`analyses.tracking.track_branches` (e.g.
-    method='targeted', generator=<StructuredGenerator> for a full-order wake).
+    ``crossings`` holds every refined sign change of every branch; ``neutral`` each
+    branch's first one that `rule` accepts (default :class:`CrossingRule`: destabilizing
+    and oscillatory). Other keyword arguments go to :func:`analyses.tracking.track_branches`
+    (e.g. method='targeted', generator=<StructuredGenerator> for a full-order wake).
     """
+    rule = rule or CrossingRule()
     if track_kw.get("method") == "targeted" and track_kw.get("solver") is None:
         # one Schur form (or one structured wake) for both stages
         track_kw = dict(track_kw, solver=TargetedSolver(prims, track_kw.get("generator")))
     tracked = track_branches(prims, speeds, **track_kw)
     ref_kw = {k: track_kw[k] for k in ("overlap_min", "max_halvings", "solver", "generator") if k in track_kw}
     crossings = neutral_points(prims, tracked, **ref_kw)
+    inert = {j for j in range(tracked.n_branches) if rule.is_inert(tracked, j)}
     neutral = {}
     for p in crossings:
-        if p.direction > 0 and p.kind == "flutter" and p.branch not in neutral:
+        if (p.direction > 0 and p.branch not in neutral and p.branch not in inert
+                and rule.classify(p) == "crossing"):
             neutral[p.branch] = p
     div = divergence_speeds(prims, track_kw["solver"].generator if track_kw.get("solver") else None)
     div = div[(div >= tracked.speeds[0]) & (div <= tracked.speeds[-1])]
@@ -224,7 +409,7 @@ def flutter_analysis(prims: Primitives, speeds, **track_kw) -> FlutterResult:
         j, Vf, wf = None, None, None
     return FlutterResult(tracked=tracked, crossings=crossings, neutral=neutral, flutter_speed=Vf,
                          flutter_frequency=wf, controlling_branch=j,
-                         labels=label_low_high(neutral, tracked),
+                         labels=label_low_high(neutral, tracked, exclude=inert),
                          divergence_speed=float(div[0]) if div.size else None)
 
 

@@ -19,6 +19,7 @@ _EXPORTS = {  # module -> the public names re-exported here
     "zfold_mbs.coupling.attachment": ("attach",),
     "zfold_mbs.coupling.primitives": ("CoupledModel", "coupled_model"),
     "zfold_mbs.flutter.study": ("FlutterStudy", "flutter_study"),
+    "zfold_mbs.flutter.rule": ("crossing_rule",),
     "zfold_mbs.simulation.run": ("RunSettings", "Simulation", "SimulationResult", "simulate"),
     "zfold_mbs.simulation.manoeuvre": ("FoldSchedule", "InitialState"),
     "zfold_mbs.studies.flutter_map": ("FlutterMap", "flutter_map"),

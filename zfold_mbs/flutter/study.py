@@ -13,23 +13,12 @@ comes closest to neutrality when it does not cross) the study reports the
 left-right block participation over {B1.., J12.., wake} (Eq. 33) and the
 structural energy shares over {B1.., J12..} (Eq. 34).
 
-Which sign changes count as crossings (docs/flutter.md, "Branch rules")
-----------------------------------------------------------------------
-* **Inert branches.** A branch whose damping ratio |Re lam| / |lam| stays
-  below ``INERT_DAMPING`` = 1e-9 over the whole sweep has neither
-  aerodynamic nor structural damping: on a flat wing with zero structural
-  damping the in-plane vectors (IP) produce no normal wash (Eq. 13), so their
-  Re lam is round-off (~1e-13 |lam|) and its sign flips are not crossings.
-  Such branches are reported with status 'inert' and no neutral speed.
-  Likewise a bracket is accepted only if one end lies above that floor.
-* **Unresolved crossings.** The linear UVLM transports wake rows by the
-  first-order lag of Eq. (73), 1 / (1 + s dx_w / U) per row instead of the
-  exact delay exp(-s dx_w / U). The per-row phase theta = omega dx_w / U must
-  stay small: a crossing with fewer than ``ROWS_PER_WAVELENGTH`` = 10 wake
-  rows per shed wavelength 2 pi U / omega (theta > 2 pi / 10 = 0.63; the
-  per-row transfer is then off by > 15 %) is outside the validity of the
-  aerodynamic model. It is reported (status 'unresolved') but excluded from
-  the envelope.
+Which sign changes count as crossings, and L/H naming
+-----------------------------------------------------
+One rule for every study of the wing: ``zfold_mbs.flutter.rule`` (inert
+branches, wake resolution checked before refinement, divergence, L/H names;
+docs/flutter.md, "Branch rules"). ``INERT_DAMPING`` and
+``ROWS_PER_WAVELENGTH`` are re-exported here from that module.
 
 Full-order wake
 ---------------
@@ -65,21 +54,20 @@ import numpy as np
 from analyses.descriptor import Primitives, assemble, project_wake
 from analyses.eigen import TargetedSolver
 from analyses.eigen import residuals as pair_residuals
-from analyses.flutter import FlutterResult, NeutralPoint, label_low_high, refine_neutral
+from analyses.flutter import CrossingRule, FlutterResult, NeutralPoint
 from analyses.participation import energy_shares, participation, state_groups
 from analyses.sensitivity import branch_tangent, dlambda_dprimitive
 from analyses.tracking import Stepper, TrackedBranches, track_branches
 from zfold_mbs.card import Card
 from zfold_mbs.coupling.primitives import CoupledModel, coupled_model
 from zfold_mbs.errors import InputError
+from zfold_mbs.flutter.rule import INERT_DAMPING, ROWS_PER_WAVELENGTH, crossings, name_branches
 from zfold_mbs.io import to_json
 
-__all__ = ["BranchSummary", "FlutterStudy", "INERT_DAMPING", "ROWS_PER_WAVELENGTH", "check_card", "flutter_study",
-           "full_order_neutral",
-           "primitive_derivatives"]
+__all__ = ["BranchSummary", "DENSE_REFINE_MAX", "FlutterStudy", "INERT_DAMPING", "ROWS_PER_WAVELENGTH", "check_card",
+           "flutter_study", "full_order_neutral", "primitive_derivatives"]
 
-INERT_DAMPING = 1e-9
-ROWS_PER_WAVELENGTH = 10.0
+DENSE_REFINE_MAX = 120  # descriptor states above which a reduced-wake refinement uses Newton (targeted)
 
 
 @dataclass(frozen=True)
@@ -214,43 +202,6 @@ def _speed_grid(card: Card, speeds) -> np.ndarray:
     return s
 
 
-def _damping_ratio(tracked: TrackedBranches, j: int) -> np.ndarray:
-    """Re lam / |lam| of branch j over the sweep (NaN where the branch is no longer tracked)."""
-    lam = tracked.eigenvalues[j]
-    return lam.real / np.abs(lam)
-
-
-def _is_inert(tracked: TrackedBranches, j: int) -> bool:
-    return bool(np.nanmax(np.abs(_damping_ratio(tracked, j))) < INERT_DAMPING)
-
-
-def _brackets(tracked: TrackedBranches, j: int) -> list[int]:
-    """Indices k with a destabilizing sign change of Re lam_j between speeds k and k+1,
-    one end above the round-off floor INERT_DAMPING |lam| (NaN entries never bracket)."""
-    zeta = _damping_ratio(tracked, j)
-    return [k for k in range(zeta.size - 1)
-            if zeta[k] < 0 <= zeta[k + 1] and max(-zeta[k], zeta[k + 1]) > INERT_DAMPING]
-
-
-def _label_low_high(neutral: Mapping[int, NeutralPoint], tracked: TrackedBranches,
-                    inert: set) -> dict[str, int]:
-    """L/H labels (Sec. IV A): ``analyses.flutter.label_low_high`` when two or more
-    branches cross; with one crossing its partner is the non-inert branch that
-    comes closest to neutrality by damping ratio max Re lam / |lam| (scale-free,
-    so a high-frequency branch does not win by its size), compared by frequency
-    at the neutral speed."""
-    if len(neutral) != 1:
-        return label_low_high(neutral, tracked)
-    (a,) = neutral
-    others = [j for j in range(tracked.n_branches) if j != a and j not in inert]
-    if not others:
-        return {"L": a}
-    b = max(others, key=lambda j: np.nanmax(_damping_ratio(tracked, j)))
-    ok = np.isfinite(tracked.eigenvalues[b])
-    fb = float(np.interp(neutral[a].speed, tracked.speeds[ok], np.abs(tracked.eigenvalues[b, ok].imag)))
-    return {"L": a, "H": b} if abs(neutral[a].frequency) <= fb else {"L": b, "H": a}
-
-
 def _divergence(prims: Primitives, grid: np.ndarray, generator=None) -> dict:
     """{'divergence_speed': lowest static divergence speed in the sweep or None} when
     ``analyses.flutter`` provides it (lam = 0 of Eq. 21; never part of the flutter envelope).
@@ -262,12 +213,6 @@ def _divergence(prims: Primitives, grid: np.ndarray, generator=None) -> dict:
     div = af.divergence_speeds(prims, generator)
     div = div[(div >= grid[0]) & (div <= grid[-1])]
     return {"divergence_speed": float(div[0]) if div.size else None}
-
-
-def _resolved(card: Card, speed: float, omega: float) -> bool:
-    """Wake rows per shed wavelength 2 pi U / omega >= ROWS_PER_WAVELENGTH (Eq. 73 validity)."""
-    dx = card.grid.wake_spacing * card.components[0].chord
-    return 2.0 * math.pi * speed / max(abs(omega), 1e-300) >= ROWS_PER_WAVELENGTH * dx
 
 
 # ----------------------------------------------------------------------------
@@ -390,6 +335,25 @@ def flutter_study(card: Card, *, full_order: bool = False, speeds=None, coupled:
     -------
     FlutterStudy
     """
+    coupled, grid = _linearized(card, full_order, speeds, coupled)
+    prims, stepper, generator, tracked = _tracked(coupled, grid, full_order)
+    neutral, status = crossings(prims, tracked, card, stepper=_refinement_stepper(stepper))
+    labels = name_branches(neutral, tracked, status)
+    jf, Vf, wf = _envelope(neutral)
+    result = FlutterResult(tracked=tracked, crossings=tuple(sorted(neutral.values(), key=lambda p: p.speed)),
+                           neutral=neutral, flutter_speed=Vf, flutter_frequency=wf, controlling_branch=jf,
+                           labels=labels, **_divergence(prims, grid, generator))
+    dP = _parameter_derivatives(coupled, full_order) if tangents and neutral else {}
+    summaries, neutral_res = _summaries(coupled, stepper, result, status, dP)
+    label_of = {j: lab for lab, j in labels.items()}
+    return FlutterStudy(coupled=coupled, primitives=prims, full_order=full_order, result=result,
+                        branches=summaries, residuals=_residual_summary(tracked, neutral_res),
+                        flutter_speed=Vf, flutter_frequency=wf,
+                        controlling_label=None if jf is None else label_of.get(jf, summaries[jf].label))
+
+
+def _linearized(card: Card, full_order: bool, speeds, coupled: CoupledModel | None):
+    """Step 1: check the card, the speed grid and the linearized model (built unless given)."""
     # a given coupled model may carry its own reduced wake (coupled_model(..., wake_order=r))
     check_card(card, full_order=full_order or (coupled is not None and coupled.reduced is not None))
     grid = _speed_grid(card, speeds)
@@ -399,44 +363,53 @@ def flutter_study(card: Card, *, full_order: bool = False, speeds=None, coupled:
         raise InputError("coupled: the linearized model was built for a different configuration than the card")
     if not full_order and coupled.reduced is None:
         raise InputError("reduction.wake_order: the reduced study needs a wake order (card or coupled model)")
+    return coupled, grid
+
+
+def _tracked(coupled: CoupledModel, grid: np.ndarray, full_order: bool):
+    """Step 2: the primitive set, its stepper (targeted with the structured wake in full order,
+    dense on the reduced wake) and every oscillatory branch tracked over the grid."""
     prims = coupled.primitives(full_order=full_order)
     method = "targeted" if full_order else "dense"
     generator = coupled.wake_generator if full_order and prims.n_w else None
     stepper = Stepper(prims, method, generator=generator)
-    tracked = track_branches(prims, grid, method=method, solver=stepper.targeted)
+    return prims, stepper, generator, track_branches(prims, grid, method=method, solver=stepper.targeted)
 
-    neutral: dict[int, NeutralPoint] = {}
-    status: dict[int, str] = {}
-    for j in range(tracked.n_branches):
-        if _is_inert(tracked, j):
-            status[j] = "inert"
-            continue
-        status[j] = "stable"
-        for k in _brackets(tracked, j):
-            p = refine_neutral(prims, tracked, j, k, stepper=stepper)
-            if getattr(p, "kind", "flutter") != "flutter":
-                continue  # a real root through zero: static divergence, not a flutter crossing
-            if _resolved(card, p.speed, p.frequency):
-                neutral[j], status[j] = p, "crossing"
-                break
-            status[j] = "unresolved"
-    if neutral:
-        jf = min(neutral, key=lambda b: neutral[b].speed)
-        Vf, wf = neutral[jf].speed, abs(neutral[jf].frequency)
-    else:
-        jf, Vf, wf = None, None, None
-    labels = _label_low_high(neutral, tracked, {j for j, st in status.items() if st == 'inert'})
-    result = FlutterResult(tracked=tracked, crossings=tuple(sorted(neutral.values(), key=lambda p: p.speed)),
-                           neutral=neutral, flutter_speed=Vf, flutter_frequency=wf, controlling_branch=jf,
-                           labels=labels, **_divergence(prims, grid, generator))
 
-    dP = {}
-    if tangents and neutral:
-        dP["offset"] = primitive_derivatives(coupled, "offset", full_order=full_order)
-        if card.hinges:
-            dP["fold"] = primitive_derivatives(coupled, "fold", full_order=full_order)
-    label_of = {j: lab for lab, j in labels.items()}
-    summaries, neutral_res, used = [], [], set(labels)
+def _refinement_stepper(stepper: Stepper) -> Stepper:
+    """The stepper of the neutral-speed refinement: the tracking stepper, except for a dense
+    pencil larger than ``DENSE_REFINE_MAX`` states (a full structural basis), where each trial
+    speed is solved by Newton on the structural Schur complement (``analyses.eigen.TargetedSolver``,
+    one pair instead of every eigenpair; the same Eq. 21 root to round-off)."""
+    prims = stepper.prims
+    if stepper.method != "dense" or 2 * prims.n_q + prims.n_w <= DENSE_REFINE_MAX:
+        return stepper
+    return Stepper(prims, "targeted")
+
+
+def _envelope(neutral: Mapping[int, NeutralPoint]):
+    """Step 3: (controlling branch, flutter speed [m/s], |omega_f| [rad/s]) of Eq. (31), or Nones."""
+    if not neutral:
+        return None, None, None
+    jf = min(neutral, key=lambda b: neutral[b].speed)
+    return jf, neutral[jf].speed, abs(neutral[jf].frequency)
+
+
+def _parameter_derivatives(coupled: CoupledModel, full_order: bool) -> dict:
+    """Step 4 (``tangents=True``): dP/d eps_A and, with hinges, dP/d phi."""
+    dP = {"offset": primitive_derivatives(coupled, "offset", full_order=full_order)}
+    if coupled.card.hinges:
+        dP["fold"] = primitive_derivatives(coupled, "fold", full_order=full_order)
+    return dP
+
+
+def _summaries(coupled: CoupledModel, stepper: Stepper, result: FlutterResult, status: Mapping[int, str],
+               dP: Mapping[str, Mapping]) -> tuple[tuple, list]:
+    """Step 5: one BranchSummary per tracked branch (labels, shares at the evaluation point, tangents)
+    and the Eq. (22) residuals of the neutral pairs."""
+    prims, tracked, neutral = stepper.prims, result.tracked, result.neutral
+    label_of = {j: lab for lab, j in result.labels.items()}
+    summaries, neutral_res, used = [], [], set(result.labels)
     for j in range(tracked.n_branches):
         lam0, v0, _ = tracked.pair(j, 0)
         anc = _ancestor(coupled, v0, prims.n_q)
@@ -444,35 +417,42 @@ def flutter_study(card: Card, *, full_order: bool = False, speeds=None, coupled:
         if label is None:  # the ancestor names the branch; a repeated ancestor gets its index
             label = anc if anc not in used else f"{anc}#{j}"
             used.add(label)
-        if j in neutral:
-            p = neutral[j]
+        p = neutral.get(j)
+        if p is not None:
             U, v, w = p.speed, p.right, p.left
             neutral_res.append(_neutral_residuals(stepper, p))
         else:
-            k = int(np.nanargmax(_damping_ratio(tracked, j)))
+            k = int(np.nanargmax(CrossingRule.damping_ratio(tracked, j)))
             U = float(tracked.speeds[k])
             _, v, w = tracked.pair(j, k)
         part, energy = _shares(stepper, coupled, v, w)
-        tan = {}
-        if j in neutral and dP:
-            dl_dU = stepper.dlambda_dspeed(U, p.eigenvalue, v, w)
-            for name, d in dP.items():
-                dl = dlambda_dprimitive(prims, U, p.eigenvalue, v, w, d)
-                tan[name] = float(branch_tangent(dl, dl_dU)[0])
+        tan = _tangents(stepper, p, dP) if p is not None else {}
         summaries.append(BranchSummary(
             label=label, branch=j, ancestor=anc, status=status[j],
             frequency_first=float(lam0.imag),
-            neutral_speed=neutral[j].speed if j in neutral else None,
-            neutral_frequency=abs(neutral[j].frequency) if j in neutral else None,
+            neutral_speed=None if p is None else p.speed,
+            neutral_frequency=None if p is None else abs(p.frequency),
             evaluation_speed=float(U), participation=part, energy=energy,
             tangent_offset=tan.get("offset"), tangent_fold=tan.get("fold")))
+    return tuple(summaries), neutral_res
 
+
+def _tangents(stepper: Stepper, p: NeutralPoint, dP: Mapping[str, Mapping]) -> dict[str, float]:
+    """dV_j0/d mu = -Re(d lam/d mu) / Re(d lam/dU) at a neutral point (equation after Eq. 31, Eq. 37)."""
+    if not dP:
+        return {}
+    dl_dU = stepper.dlambda_dspeed(p.speed, p.eigenvalue, p.right, p.left)
+    return {name: float(branch_tangent(dlambda_dprimitive(stepper.prims, p.speed, p.eigenvalue, p.right, p.left,
+                                                           d), dl_dU)[0])
+            for name, d in dP.items()}
+
+
+def _residual_summary(tracked: TrackedBranches, neutral_res: list) -> dict[str, float]:
+    """Step 6: max Eq. (22) residuals over the sweep ('right', 'left', 'biorth'), the neutral pairs, and 'max'."""
     res = {key: max(getattr(r, key) for r in tracked.residuals) for key in ("right", "left", "biorth")}
     res["neutral"] = max((r.max() for r in neutral_res), default=0.0)
     res["max"] = max(res.values())
-    return FlutterStudy(coupled=coupled, primitives=prims, full_order=full_order, result=result,
-                        branches=tuple(summaries), residuals=res, flutter_speed=Vf, flutter_frequency=wf,
-                        controlling_label=None if jf is None else label_of.get(jf, summaries[jf].label))
+    return res
 
 
 # ----------------------------------------------------------------------------

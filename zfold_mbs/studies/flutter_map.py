@@ -2,10 +2,11 @@
 
 At every configuration mu = (eps_A, phi) of a grid the reduced coupled model
 (``zfold_mbs.coupling.primitives``) is swept over the card's speed range; each tracked
-oscillatory branch gets its first destabilizing *oscillatory* neutral speed
-V_j0 (Re lam_j = 0 with |Im lam_j| > 0; a real root through zero is static
-divergence and is not a flutter crossing). The envelope of Eq. (31) is taken
-over the two continued branches L and H:
+oscillatory branch gets its first flutter crossing V_j0 under the wing's one
+crossing rule (``zfold_mbs.flutter.rule``, the rule of ``zfold flutter``:
+destabilizing, not inert, resolved by the wake, oscillatory; a real root
+through zero is static divergence). The envelope of Eq. (31) is taken over
+the two continued branches L and H:
 
     V_f*(eps_A, phi) = min(V_L0*, V_H0*),    f_f* = |omega_f| / omega_0.
 
@@ -17,11 +18,12 @@ given once, at a reference configuration, and then *continued* by the
 content of the low-speed ancestors:
 
 1. Reference: the grid offset nearest the card's ``[configuration] offset``,
-   at the first fold angle. Of the branches with an oscillatory crossing the
-   two with the lowest neutral speeds are named by their neutral frequency,
-   'L' the lower and 'H' the higher. With only one crossing branch, its
-   partner is the tracked branch that comes closest to neutrality (largest
-   max Re lam / |lam| over the sweep), named by the ancestor frequencies.
+   at the first fold angle, named by the wing's L/H rule
+   (``zfold_mbs.flutter.rule.name_branches``, as ``zfold flutter`` names
+   them): of the crossing branches the two with the lowest neutral speeds,
+   'L' the lower neutral frequency; with only one crossing branch, its
+   partner is the non-inert branch that comes closest to neutrality (largest
+   max Re lam / |lam| over the sweep), compared at the crossing's speed.
 2. Continuation: the ancestor of branch j is the displacement part a_j (n_q,)
    of its right eigenvector at the first sweep speed (V* ~ 0.4, where the
    coupled roots stay close to their structural progenitors). The q
@@ -67,7 +69,6 @@ __all__ = ["BRANCHES", "BranchValue", "FlutterMap", "MapGrid", "MapPoint", "Poin
            "analyse_point", "ancestor_overlaps", "continue_labels", "flutter_map", "name_reference"]
 
 BRANCHES = ("L", "H")
-DIVERGENCE_FREQ_RATIO = 1e-6  # |Im lam| / omega0 below this at neutrality: a real root (divergence)
 
 
 # ----------------------------------------------------------------------------
@@ -122,6 +123,7 @@ class PointAnalysis:
     neutral_frequency : (nb,)       |Im lam| / omega0 there (NaN: none)
     max_growth : (nb,)              max over the sweep of Re lam / |lam|
     hinge_share : (nb,)             largest hinge energy share (Eq. 34) of the neutral root (NaN: none)
+    names : {'L': j, 'H': k} or None  L/H by the wing's rule at this configuration (``zfold_mbs.flutter.rule``)
     """
 
     offset: float
@@ -133,6 +135,7 @@ class PointAnalysis:
     neutral_frequency: np.ndarray
     max_growth: np.ndarray
     hinge_share: np.ndarray
+    names: Mapping[str, int] | None = None
 
     @property
     def n_branches(self) -> int:
@@ -241,12 +244,14 @@ def _speeds(card: Card) -> np.ndarray:
 def analyse_point(card: Card, offset: float, fold_deg: float, n_branches: int = 6) -> PointAnalysis:
     """Track the `n_branches` lowest structural branches of one configuration over the card's speeds.
 
-    Uses the reduced-wake primitives (card ``[reduction]``) and dense tracking
-    (``analyses.flutter.flutter_analysis``); see the module docstring for the crossing rule.
+    Uses the reduced-wake primitives (card ``[reduction]``), dense tracking and the
+    wing's crossing rule and L/H naming (``zfold_mbs.flutter.rule``, the same as
+    ``zfold flutter``); see the module docstring.
     """
-    from analyses.flutter import flutter_analysis
     from analyses.participation import energy_shares
+    from analyses.tracking import Stepper, track_branches
     from zfold_mbs.coupling import primitives as _coupled
+    from zfold_mbs.flutter.rule import crossings, name_branches
 
     conf = card.with_configuration(offset=offset, fold_deg=fold_deg)
     w0 = conf.model.omega0
@@ -254,17 +259,16 @@ def analyse_point(card: Card, offset: float, fold_deg: float, n_branches: int = 
         raise InputError("model.reference_frequency_hz: the flutter map needs omega0 for V* and f*")
     cm = _coupled.coupled_model(conf)
     sm = cm.structure
-    res = flutter_analysis(cm.primitives(), _speeds(conf), method="dense", n_branches=n_branches)
-    tr = res.tracked
+    prims = cm.primitives()
+    stepper = Stepper(prims, "dense")
+    tr = track_branches(prims, _speeds(conf), method="dense", n_branches=n_branches)
+    neutral, status = crossings(prims, tr, conf, stepper=stepper)
     nq, nb = sm.n_q, tr.n_branches
     vstar = np.full(nb, np.nan)
     freq = np.full(nb, np.nan)
     hinge = np.full(nb, np.nan)
     hinge_k = {g: K for g, K in sm.block_stiffness.items() if g.startswith("J")}
-    for p in res.crossings:  # ordered by speed: keep each branch's first oscillatory destabilizing one
-        j = p.branch
-        if p.direction <= 0 or not np.isnan(vstar[j]) or abs(p.frequency) <= DIVERGENCE_FREQ_RATIO * w0:
-            continue
+    for j, p in neutral.items():
         vstar[j] = cm.vstar(p.speed)
         freq[j] = abs(p.frequency) / w0
         if hinge_k:
@@ -275,30 +279,34 @@ def analyse_point(card: Card, offset: float, fold_deg: float, n_branches: int = 
         growth = np.nanmax(np.where(np.abs(lam) > 0, lam.real / np.abs(lam), np.nan), axis=1)
     return PointAnalysis(offset=float(offset), fold_deg=float(fold_deg), ancestors=tr.right[0, :nq, :].copy(),
                          mass=np.array(sm.M_s), ancestor_frequency=lam[:, 0].imag / w0,
-                         neutral_vstar=vstar, neutral_frequency=freq, max_growth=growth, hinge_share=hinge)
+                         neutral_vstar=vstar, neutral_frequency=freq, max_growth=growth, hinge_share=hinge,
+                         names=name_branches(neutral, tr, status))
 
 
 # ----------------------------------------------------------------------------
 # labels
 # ----------------------------------------------------------------------------
 def name_reference(p: PointAnalysis) -> dict[str, int]:
-    """L/H at the reference configuration (module docstring, rule 1). Raises if nothing crosses."""
-    crossing = [j for j in range(p.n_branches) if np.isfinite(p.neutral_vstar[j])]
-    if not crossing:
+    """L/H at the reference configuration (module docstring, rule 1). Raises if nothing crosses.
+
+    A point from :func:`analyse_point` carries the names of the wing's rule
+    (``zfold_mbs.flutter.rule.name_branches``, as ``zfold flutter`` names them);
+    a point built without tracking data (``names=None``) is named by the same
+    ``analyses.flutter.name_low_high`` from its arrays, a lone crossing compared
+    with its partner by ancestor frequency.
+    """
+    if not np.any(np.isfinite(p.neutral_vstar)):
         raise InputError(f"reference configuration (offset {p.offset:g}, fold {p.fold_deg:g} deg): no branch "
                          "has a flutter crossing in the speed range; widen [flutter] speed_max")
-    crossing.sort(key=lambda j: p.neutral_vstar[j])
-    if len(crossing) >= 2:
-        a, b = crossing[:2]
-        fa, fb = p.neutral_frequency[a], p.neutral_frequency[b]
-    else:
-        a = crossing[0]
-        others = [j for j in range(p.n_branches) if j != a]
-        if not others:
-            raise InputError("reference configuration: only one tracked branch; cannot name L and H")
-        b = max(others, key=lambda j: p.max_growth[j])
-        fa, fb = p.ancestor_frequency[a], p.ancestor_frequency[b]
-    return {"L": a, "H": b} if fa <= fb else {"L": b, "H": a}
+    names = p.names
+    if names is None:
+        from analyses.flutter import name_low_high
+
+        names = name_low_high(p.neutral_vstar, p.neutral_frequency, p.max_growth,
+                              lambda U: p.ancestor_frequency)
+    if "H" not in names:
+        raise InputError("reference configuration: only one tracked branch; cannot name L and H")
+    return dict(names)
 
 
 def ancestor_overlaps(prev: PointAnalysis, new: PointAnalysis) -> np.ndarray:
