@@ -85,13 +85,15 @@ class FlutterReference:
 
 
 def flutter_reference(model, speeds=None) -> FlutterReference:
-    """Flutter speed and controlling branch of the card's linear model (card damping)."""
+    """Flutter speed and controlling branch of the card's linear model (card damping), full-order
+    wake, under the wing's crossing rule (``zfold_mbs.flutter.rule``)."""
     from analyses.flutter import flutter_analysis
+    from zfold_mbs.flutter.rule import crossing_rule
 
     c = model.card.flutter
     if speeds is None:
         speeds = np.linspace(c.speed_min, c.speed_max, c.speed_count)
-    res = flutter_analysis(model.full, speeds)
+    res = flutter_analysis(model.full, speeds, rule=crossing_rule(model.card))
     if res.flutter_speed is None:
         raise ValueError("no flutter crossing in the card's speed range")
     j = res.controlling_branch

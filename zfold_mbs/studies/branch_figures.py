@@ -3,7 +3,9 @@
 At one structural-axis offset (default -0.25) and a few fold angles around the
 switches of the controlling branch (default the paper's 6.25, 12.5 and
 13.125 deg, the H -> L -> H sequence) each configuration gets a flutter study
-(``zfold_mbs.flutter.study``; reduced wake of the card). From it:
+(``zfold_mbs.flutter.study``; reduced wake of the card; crossings and L/H names
+by the wing's one rule, ``zfold_mbs.flutter.rule``, as in ``zfold flutter`` and
+the map). From it:
 
 * Fig. 9 -- root loci: every tracked positive-imaginary branch over the
   speed sweep in the (Re lam, Im lam) / omega0 plane, L and H highlighted,

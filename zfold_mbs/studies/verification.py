@@ -25,7 +25,8 @@ the modelled transported-wake length.
 Full-order wakes. The reference wake has 3 x 16 x 64 = 3072 states. Each
 grid point is first tracked with a balanced reduced wake of order
 ``spatial_wake_order`` (default 32, Eq. 26), and the neutral point of every
-crossing branch is then recomputed with the *full-order* wake
+crossing branch (the wing's crossing rule, ``zfold_mbs.flutter.rule``, as in
+``zfold flutter``) is then recomputed with the *full-order* wake
 (``zfold_mbs.flutter.study.full_order_neutral``: Newton on the bordered
 structural Schur complement with sparse resolvent solves, secant on U). The
 reported values and errors are the full-order ones; the reduced values are

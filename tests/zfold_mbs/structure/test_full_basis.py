@@ -145,9 +145,9 @@ def test_goland_flutter_speed_full_vs_family_basis():
     from zfold_mbs.flutter.study import flutter_study
 
     card = load_card(MODELS / "goland.toml")
-    # zeta_s = 1e-3 on both: at zeta_s = 0 (the card) the full basis has ~14 branches above
+    # zeta_s = 1e-3 on both: at zeta_s = 0 (the card) the full basis has ~15 branches above
     # 1000 rad/s whose Re lam changes sign outside the wake resolution ('unresolved', excluded
-    # from the envelope, but each refined by Newton: minutes). This damping removes them and
+    # from the envelope; test_goland_full_basis_at_zero_damping). This damping removes them and
     # moves U_f by +0.2 % for both bases (measured at zeta_s = 0: 167.152 vs 167.171 m/s).
     card = dataclasses.replace(card, damping=dataclasses.replace(card.damping, modal_ratio=1e-3))
     family = flutter_study(card)
@@ -159,6 +159,24 @@ def test_goland_flutter_speed_full_vs_family_basis():
     assert full.flutter_frequency == pytest.approx(family.flutter_frequency, rel=0.01)
     # and both within 1 % of SHARPy's 166 m/s... plus the 1 % of our wake (docs/references.md Sec. 4)
     assert full.flutter_speed == pytest.approx(166.0, rel=0.02)
+
+
+@pytest.mark.slow
+def test_goland_full_basis_at_zero_damping():
+    # the card's zeta_s = 0: the full basis has ~15 branches whose Re lam changes sign outside the
+    # wake resolution; the crossing rule discards them from the bracket ends, before any Newton
+    # refinement (docs/flutter.md, "Branch rules"), so this runs in seconds instead of minutes
+    from zfold_mbs.flutter.study import flutter_study
+
+    card = load_card(MODELS / "goland.toml")
+    family, full = flutter_study(card), flutter_study(_with_basis(card, "full"))
+    assert full.primitives.n_q == 96
+    assert sum(b.status == "unresolved" for b in full.branches) >= 1
+    # same bending-torsion flutter in both bases within 1 % (measured 167.1519 vs 167.1707 m/s, -0.011 %)
+    assert full.flutter_speed == pytest.approx(family.flutter_speed, rel=0.01)
+    assert full.flutter_frequency == pytest.approx(family.flutter_frequency, rel=0.01)
+    f_hz = full.coupled.structure.frequencies_hz
+    assert 2 * np.pi * f_hz[0] < full.flutter_frequency < 2 * np.pi * f_hz[1]  # between B1 and T1
 
 
 def test_cli_structure_flag_reaches_the_study(monkeypatch):
