@@ -18,14 +18,10 @@ Newton refinement. Also printed: the flutter speed and how many branches are
 """
 import argparse
 import dataclasses
-import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
-# python puts this folder first on sys.path, where benchmarks/aero.py would shadow the aero package
-sys.path = [p for p in sys.path if Path(p or ".").resolve() != HERE]
+ROOT = Path(__file__).resolve().parents[1]
 
 CASES = (("kinked wing, full basis, zeta_s = 0", ROOT / "tests" / "data" / "kinked_wing.toml"),
          ("Goland, full basis, zeta_s = 0", ROOT / "models" / "goland.toml"))
