@@ -16,7 +16,8 @@ energy shares over the same groups (K_s restricted to each group).
 
 A branch whose damping ratio stays below ``INERT_DAMPING`` over the sweep is
 'inert' (no normal wash, e.g. in-plane motion of a flat surface): its round-off
-sign changes are not crossings, as in ``zfold_mbs.flutter.study``.
+sign changes are not crossings: the same ``analyses.flutter.CrossingRule`` as the
+card studies (``zfold_mbs.flutter.rule``), with the wing's inert floor.
 """
 from __future__ import annotations
 
@@ -26,7 +27,7 @@ from typing import Mapping
 import numpy as np
 
 from analyses.eigen import TargetedSolver
-from analyses.flutter import FlutterResult, flutter_analysis
+from analyses.flutter import CrossingRule, FlutterResult, flutter_analysis
 from analyses.participation import energy_shares, participation, state_groups
 from analyses.tracking import Stepper
 from zfold_mbs.errors import InputError
@@ -104,7 +105,8 @@ def flutter(model: LinearModel, speeds, *, full_order: bool = True, n_branches: 
     prims = model.primitives(full_order)
     gen = model.wake_generator if full_order else None
     solver = TargetedSolver(prims, gen)
-    result = flutter_analysis(prims, speeds, method="targeted", solver=solver, generator=gen,
+    rule = CrossingRule(inert_damping=INERT_DAMPING)   # the wing's inert floor; no wake-resolution test
+    result = flutter_analysis(prims, speeds, rule=rule, method="targeted", solver=solver, generator=gen,
                               n_branches=n_branches, **track_kw)
     tracked = result.tracked
     stepper = Stepper(prims, "targeted", solver, generator=gen)
@@ -117,7 +119,7 @@ def flutter(model: LinearModel, speeds, *, full_order: bool = True, n_branches: 
         q0 = v0[: prims.n_q]
         anc = us.labels[int(np.argmax(np.real(np.conj(q0) * (us.K_s @ q0))))]
         zeta = tracked.eigenvalues[j].real / np.abs(tracked.eigenvalues[j])
-        inert = bool(np.nanmax(np.abs(zeta)) < INERT_DAMPING)
+        inert = rule.is_inert(tracked, j)
         p = result.neutral.get(j)
         if p is not None and not inert:
             U, v, w = p.speed, p.right, p.left
