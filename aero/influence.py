@@ -17,8 +17,9 @@ from typing import Sequence
 
 import numpy as np
 
+from aero._compiled import COMPILED, grid_ring_normalwash_compiled
 from aero.errors import AeroInputError
-from aero.kernels import grid_ring_normalwash, segment_normalwash, semi_infinite_normalwash
+from aero.kernels import CORE_RELATIVE, grid_ring_normalwash, segment_normalwash, semi_infinite_normalwash
 from aero.lattice import Lattice, mirror_grid, reflect
 
 __all__ = [
@@ -43,6 +44,9 @@ def grid_influence(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray
     -------
     (N, nr, nc) array [m/s per m^2/s]
     """
+    if COMPILED:
+        return grid_ring_normalwash_compiled(points, normals, vertices, mirror_grid(vertices) if mirror else None,
+                                             CORE_RELATIVE)
     w = grid_ring_normalwash(points, normals, vertices)
     if mirror:
         w = w + grid_ring_normalwash(points, normals, mirror_grid(vertices))[:, :, ::-1]

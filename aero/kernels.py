@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from aero._compiled import COMPILED, segment_normalwash_compiled
 from aero.errors import AeroInputError
 
 __all__ = [
@@ -57,6 +58,17 @@ CHUNK_PAIRS = 1_000_000
 """Upper bound on point-segment pairs per chunk in the normal-wash kernels."""
 
 _FOUR_PI = 4.0 * np.pi
+
+
+def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Cross product of (..., 3) arrays (broadcasting), the same arithmetic as ``np.cross``
+    (u1 v2 - u2 v1, ...) without its axis handling: ~10x faster on the small arrays of one
+    time step."""
+    u = np.asarray(u, dtype=float)
+    v = np.asarray(v, dtype=float)
+    u0, u1, u2 = u[..., 0], u[..., 1], u[..., 2]
+    v0, v1, v2 = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack([u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0], axis=-1)
 
 
 def _finite_components(p, a, b):
@@ -228,6 +240,18 @@ def segment_normalwash(points: np.ndarray, normals: np.ndarray, a: np.ndarray, b
     -------
     (N, M) array [m/s per m^2/s]: ``normals[i] . v(points[i]; segment k)``.
     """
+    a = _as_points(a, "a")
+    b = _as_points(b, "b")
+    if COMPILED:
+        points, normals = _as_points(points, "points"), _as_points(normals, "normals")
+        if normals.shape != points.shape:
+            raise AeroInputError(f"normals must have shape {points.shape}, got {normals.shape}")
+        return segment_normalwash_compiled(points, normals, a, b, CORE_RELATIVE)
+    return segment_normalwash_numpy(points, normals, a, b)
+
+
+def segment_normalwash_numpy(points: np.ndarray, normals: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`segment_normalwash` in numpy (the reference of the compiled kernel, and its fallback)."""
     a = _as_points(a, "a")[None]
     b = _as_points(b, "b")[None]
     return _chunked_normalwash(points, normals, a.shape[1], lambda p: _finite_components(p, a, b))

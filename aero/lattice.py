@@ -51,6 +51,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from aero.errors import AeroInputError
+from aero.kernels import cross
 
 __all__ = [
     "Surface",
@@ -399,7 +400,7 @@ def lattice_from_stations(positions: Sequence[StationPositions], mirror: bool = 
                 raise AeroInputError(f"surface {s}: {key} contain NaN or infinite coordinates")
         d1 = c[1:, 1:] - c[:-1, :-1]
         d2 = c[:-1, 1:] - c[1:, :-1]
-        cr = np.cross(d1, d2)
+        cr = cross(d1, d2)
         a = 0.5 * np.linalg.norm(cr, axis=-1)
         chord_edges = np.linalg.norm(c[1:] - c[:-1], axis=-1)
         span_edges = np.linalg.norm(c[:, 1:] - c[:, :-1], axis=-1)

@@ -120,7 +120,9 @@ from typing import Literal
 import numpy as np
 from scipy import linalg
 
+from aero._compiled import warm_up
 from aero.errors import AeroInputError
+from aero.kernels import cross
 from aero.influence import bound_influence, grid_influence, wake_grids, wake_influence
 from aero.lattice import Lattice
 from aero.wake import WakeSheet, WakeSnapshot
@@ -327,6 +329,7 @@ class UnsteadyUVLM:
         if lattice.mirror and abs(settings.freestream[1]) > 1e-12 * np.linalg.norm(settings.freestream):
             raise AeroInputError(f"a mirrored lattice needs a freestream in the plane y = 0, got "
                                  f"freestream {settings.freestream!r} (sideslip breaks the symmetry)")
+        warm_up()
         self.settings = settings
         self.reference = lattice
         self._lattice = lattice
@@ -603,7 +606,7 @@ class UnsteadyUVLM:
         ``Delta p = -rho (dGamma/dt + returned)``.
         """
         up = np.where(self._up >= 0, gamma[np.maximum(self._up, 0)], 0.0)
-        kj = (gamma - up) * np.einsum("pk,pk->p", lat.normals, np.cross(u_m, lat.bound_vectors))
+        kj = (gamma - up) * np.einsum("pk,pk->p", lat.normals, cross(u_m, lat.bound_vectors))
         off = lat.panel_offsets
         grids = [gamma[off[s]:off[s + 1]].reshape(nu, nv) for s, (nu, nv) in enumerate(lat.shapes)]
         for s, (nu, nv) in enumerate(lat.shapes):
@@ -617,7 +620,7 @@ class UnsteadyUVLM:
             side = v[1:] - v[:-1]                                                  # (nu, nv+1, 3)
             idx = lat.panel_index(s)
             um, nrm = u_m[idx], lat.normals[idx]
-            f_l = np.einsum("ijk,ijk->ij", nrm, np.cross(um, side[:, :-1])) * jump[:, :-1]
-            f_r = np.einsum("ijk,ijk->ij", nrm, np.cross(um, side[:, 1:])) * jump[:, 1:]
+            f_l = np.einsum("ijk,ijk->ij", nrm, cross(um, side[:, :-1])) * jump[:, :-1]
+            f_r = np.einsum("ijk,ijk->ij", nrm, cross(um, side[:, 1:])) * jump[:, 1:]
             kj[idx] += 0.5 * (f_l + f_r)
         return -kj / lat.areas

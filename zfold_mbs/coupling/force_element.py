@@ -61,6 +61,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aero.kernels import cross
 from aero.lattice import Lattice, StationPositions, lattice_from_stations
 from aero.unsteady import StepResult, UnsteadySettings, UnsteadyUVLM
 from zfold_mbs.coupling.attachment import AttachedLattice
@@ -94,8 +95,8 @@ def _exp_so3_column(v: np.ndarray, R: np.ndarray, col: int) -> np.ndarray:
     e = np.zeros(3)
     e[col] = 1.0
     # exp(hat v) e = e + a v x e + b v x (v x e)
-    vxe = np.cross(v, e)
-    c = e + a[:, None] * vxe + b[:, None] * np.cross(v, vxe)
+    vxe = cross(v, e)
+    c = e + a[:, None] * vxe + b[:, None] * cross(v, vxe)
     return np.einsum("nij,nj->ni", R, c)
 
 
@@ -170,7 +171,7 @@ def station_kinematics(m: MergedMap, positions: np.ndarray, frames: np.ndarray,
     V = None
     if velocities is not None:
         w = (1.0 - al) * omegas[m.a] + al * omegas[m.b]
-        V = (1.0 - al) * velocities[m.a] + al * velocities[m.b] + np.cross(w, rho)
+        V = (1.0 - al) * velocities[m.a] + al * velocities[m.b] + cross(w, rho)
     return X, rho, V
 
 
@@ -187,7 +188,7 @@ def pullback(n_stations: int, a: np.ndarray, b: np.ndarray, alpha: np.ndarray, r
     -------
     node_forces, node_moments : (n_stations, 3) [N], [N m], global frame
     """
-    m = np.cross(rho, forces)
+    m = cross(rho, forces)
     wa, wb = (1.0 - alpha)[:, None], alpha[:, None]
     f = np.zeros((n_stations, 3))
     t = np.zeros((n_stations, 3))
@@ -266,7 +267,7 @@ class UVLMForceElement:
         nrm, area = [], []
         for s in range(self.n_surfaces):
             c = self.map.take(X, s, "corners")
-            cr = np.cross(c[1:, 1:] - c[:-1, :-1], c[:-1, 1:] - c[1:, :-1])
+            cr = cross(c[1:, 1:] - c[:-1, :-1], c[:-1, 1:] - c[1:, :-1])
             a = 0.5 * np.linalg.norm(cr, axis=-1)
             nrm.append((cr / (2.0 * a[..., None])).reshape(-1, 3))
             area.append(a.ravel())

@@ -240,9 +240,16 @@ def _matrix_to_quat(R: np.ndarray) -> np.ndarray:
 
 
 def _log_y(R: np.ndarray) -> float:
-    from scipy.spatial.transform import Rotation
+    """y component of the rotation vector log(R) of a (3, 3) rotation (angle < pi).
 
-    return float(Rotation.from_matrix(R).as_rotvec()[1])
+    theta = atan2(|w| / 2, (tr R - 1) / 2) with w = vee(R - R^T) = 2 sin(theta) axis:
+    accurate to round-off at small and large angles alike (no arccos)."""
+    wx, wy, wz = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
+    s = 0.5 * math.sqrt(wx * wx + wy * wy + wz * wz)
+    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    if s < 1e-300:
+        return 0.0
+    return 0.5 * wy * math.atan2(s, c) / s
 
 
 class Simulation:
@@ -399,17 +406,19 @@ class Simulation:
         ss.staticSolver.newton.absoluteTolerance = 1e-9
         ss.staticSolver.numberOfLoadSteps = 2
         ss.staticSolver.verboseMode = 0
-        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        ss.linearSolver.solverType = getattr(exu.LinearSolverType, self._linear_solver)
         ss.solution.file.write = False
         ss.show.computationTime = False
         ss.show.statistics = False
         return ss
 
-    def _set_node_loads(self, forces: np.ndarray, moments: np.ndarray) -> None:
-        mbs = self.structure.mbs
-        for k in range(self.structure.n_stations):
-            mbs.SetLoadParameter(self._force_loads[k], "loadVector", list(forces[k]))
-            mbs.SetLoadParameter(self._torque_loads[k], "loadVector", list(moments[k]))
+    def _set_node_loads(self, forces: np.ndarray, moments: np.ndarray, mbs=None) -> None:
+        """One global force and torque per node [N], [N m] (arrays (n, 3))."""
+        mbs = self.structure.mbs if mbs is None else mbs
+        set_load = mbs.SetLoadParameter
+        for lf, lt, f, m in zip(self._force_loads, self._torque_loads, forces.tolist(), moments.tolist()):
+            set_load(lf, "loadVector", f)
+            set_load(lt, "loadVector", m)
 
     def _static_equilibrium(self, max_iterations: int = 10, tol: float = 1e-7) -> None:
         """Nonlinear static aeroelastic equilibrium (fixed point): march the wake to steady state
@@ -477,115 +486,59 @@ class Simulation:
 
     # ------------------------------------------------------------------ run
     def run(self, progress: bool = False) -> SimulationResult:
-        """Integrate ``settings.duration`` seconds; returns histories and summary."""
-        st, s, mbs = self.structure, self.settings, self.structure.mbs
-        geo = st.geometry
-        tips = np.array([geo.stations(k)[-1] for k in range(self.card.n_components)])
-        mirror = self.attached.lattice.mirror
-        rec: dict[str, list] = {"t": []}
-        for k in range(len(tips)):
-            rec[f"tip{k + 1}_twist_deg"] = []
-        for h in range(len(self.card.hinges)):
-            rec[f"theta{h + 1}{h + 2}_deg"] = []
-        for k in range(len(tips)):
-            rec[f"tip{k + 1}_dz_m"] = []
-        rec["lift_N"] = []
-        rec["root_bending_moment_Nm"] = []
-        rec["hinge_schedule_error_deg"] = []
-        snaps = []
-        ref_fold = self._signs * self.schedule.phi_from
-        next_snap = [0.0]
-        state = {"step": 0, "loads": None, "error": None, "aero_time": 0.0, "aero_steps": 0}
-        bar = None
-        if progress:
-            from tqdm import tqdm
+        """Integrate ``settings.duration`` seconds; returns histories and summary.
 
-            bar = tqdm(total=round(s.duration, 6), unit="s", desc="simulate", bar_format=(
-                "{l_bar}{bar}| {n:.2f}/{total:.2f} s sim [{elapsed}<{remaining}, {postfix}]"))
+        Steps: march the wake at the initial state (``InitialState.warmup_steps``), install
+        the coupling pre-step (:class:`_Coupling`: predicted state -> UVLM step -> node
+        loads, and the :class:`_Recorder` histories), run Exudyn's generalized-alpha
+        solver, record the end state and summarize.
+        """
+        s, mbs = self.settings, self.structure.mbs
+        recorder = _Recorder(self)
+        bar = _progress_bar(s.duration) if progress else None
         wall0 = time.perf_counter()
-        m_sub = self.substeps
-        tau = self.dt_aero * (m_sub + 1) / (2 * m_sub) if s.predictor else 0.0
-        lift_factor = 2.0 if mirror else 1.0
+        coupling = _Coupling(self, recorder, bar, wall0)
+        self._march_initial_wake()
+        mbs.SetPreStepUserFunction(coupling.prestep)
+        ok = True
+        try:
+            mbs.SolveDynamic(self._dynamic_settings(), exu.DynamicSolverType.GeneralizedAlpha)
+        except Exception as exc:  # noqa: BLE001
+            ok = False
+            coupling.error = coupling.error or exc
+        wall = time.perf_counter() - wall0
+        if bar is not None:
+            bar.n = round(s.duration, 6)
+            bar.set_postfix_str(f"RTF {s.duration / wall:.2f}")
+            bar.close()
+        if coupling.error is not None:
+            raise RuntimeError(f"simulation stopped at step {coupling.step}: {coupling.error}") from coupling.error
+        # final state
+        c = np.asarray(mbs.systemData.GetODE2Coordinates())
+        c_t = np.asarray(mbs.systemData.GetODE2Coordinates_t())
+        pos, R, vel, om = self.node_state(c, c_t)
+        t_end = self.n_steps * self.dt
+        recorder.record(t_end, pos, R, coupling.loads)
+        if s.snapshot_every is not None:
+            recorder.snapshots.append(self._snapshot(t_end, pos, R))
+        hist = recorder.histories()
+        summary = self._summary(hist, t_end, wall, coupling, ok)
+        return SimulationResult(histories=hist, summary=summary, snapshots=recorder.snapshots, final_positions=pos,
+                                final_frames=R, final_velocities=vel, final_omegas=om)
 
-        def record(t, pos, R, loads):
-            rec["t"].append(t)
-            for k, i in enumerate(tips):
-                rec[f"tip{k + 1}_twist_deg"].append(math.degrees(_log_y(geo.R0[i].T @ R[i])))
-                rec[f"tip{k + 1}_dz_m"].append(pos[i, 2] - geo.r0[i, 2])
-            for h, spring in enumerate(st.hinge_springs):
-                th = float(np.ravel(mbs.GetObjectOutput(spring, exu.OutputVariableType.Rotation))[0])
-                rec[f"theta{h + 1}{h + 2}_deg"].append(math.degrees(ref_fold[h] + th))
-            if not self.schedule.is_fixed:
-                target = self._signs * self.schedule.increment(t)
-                ths = [float(np.ravel(mbs.GetObjectOutput(sp, exu.OutputVariableType.Rotation))[0])
-                       for sp in st.hinge_springs]
-                rec["hinge_schedule_error_deg"].append(math.degrees(float(np.max(np.abs(np.array(ths) - target)))))
-            else:
-                rec["hinge_schedule_error_deg"].append(0.0)
-            rec["lift_N"].append(lift_factor * (loads.panel_forces[:, 2].sum() if loads is not None else 0.0))
-            torque = np.asarray(mbs.GetObjectOutput(self._clamp, exu.OutputVariableType.TorqueLocal))
-            rec["root_bending_moment_Nm"].append(float(torque[0]) * self._rbm_sign)
-
-        def prestep(mbs_, t_end):
-            # Exudyn calls the pre-step function with the time at the END of the step; the
-            # state it holds is the one at the start, t = t_end - dt
-            t = t_end - self.dt
-            try:
-                n = state["step"]
-                c = np.asarray(mbs_.systemData.GetODE2Coordinates())
-                c_t = np.asarray(mbs_.systemData.GetODE2Coordinates_t())
-                damp = s.structural_damping > 0.0
-                aero_step = self.air and n % m_sub == 0
-                if aero_step or damp:
-                    if tau > 0.0:
-                        c_tt = np.asarray(mbs_.systemData.GetODE2Coordinates_tt())
-                        cp, cp_t = c + tau * c_t + 0.5 * tau**2 * c_tt, c_t + tau * c_tt
-                    else:
-                        cp, cp_t = c, c_t
-                    kin = self.node_state(cp, cp_t)
-                    if aero_step:
-                        ta = time.perf_counter()
-                        state["loads"] = self.element.step(*kin)
-                        state["aero_time"] += time.perf_counter() - ta
-                        state["aero_steps"] += 1
-                    loads = state["loads"]
-                    fn = loads.node_forces.copy() if loads is not None else np.zeros((st.n_stations, 3))
-                    mn = loads.node_moments.copy() if loads is not None else np.zeros((st.n_stations, 3))
-                    if damp:
-                        fn -= s.structural_damping * self._node_mass[:, None] * kin[2]
-                        mn -= s.structural_damping * self._node_inertia[:, None] * kin[3]
-                    for k in range(st.n_stations):
-                        mbs_.SetLoadParameter(self._force_loads[k], "loadVector", list(fn[k]))
-                        mbs_.SetLoadParameter(self._torque_loads[k], "loadVector", list(mn[k]))
-                if s.fold_drive == "spring" and not self.schedule.is_fixed:
-                    for h, spring in enumerate(st.hinge_springs):
-                        mbs_.SetObjectParameter(spring, "offset",
-                                                float(self._signs[h] * self.schedule.increment(t_end)))
-                if n % s.record_every == 0:
-                    pos, R, _, _ = self.node_state(c, c_t)
-                    record(t, pos, R, state["loads"])
-                    if s.snapshot_every is not None and t >= next_snap[0] - 1e-12:
-                        next_snap[0] += s.snapshot_every
-                        snaps.append(self._snapshot(t, pos, R))
-                state["step"] = n + 1
-                if bar is not None and n % 10 == 0:
-                    wall = time.perf_counter() - wall0
-                    bar.n = round(min(t, s.duration), 6)
-                    bar.set_postfix_str(f"RTF {t / wall:.2f}" if wall > 0 else "", refresh=True)
-                return True
-            except Exception as exc:  # noqa: BLE001 - reported after the solver returns
-                state["error"] = exc
-                return False
-
-        warm = s.initial.warmup_steps
+    def _march_initial_wake(self) -> None:
+        """March the wake with the structure held at its initial state (no rates)."""
+        warm = self.settings.initial.warmup_steps
         if warm and self.element is not None:
-            # march the wake with the structure held at its initial state (no rates)
+            mbs = self.structure.mbs
             c0 = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
             state0 = self.node_state(c0, np.zeros_like(c0))
             for _ in range(warm):
                 self.element.step(*state0)
 
-        mbs.SetPreStepUserFunction(prestep)
+    def _dynamic_settings(self) -> exu.SimulationSettings:
+        """Generalized-alpha settings of the run (module docstring, "Integrator")."""
+        s = self.settings
         ss = exu.SimulationSettings()
         ss.timeIntegration.numberOfSteps = self.n_steps
         ss.timeIntegration.endTime = self.n_steps * self.dt
@@ -596,35 +549,17 @@ class Simulation:
         ss.timeIntegration.newton.absoluteTolerance = self._abs_tol
         ss.timeIntegration.verboseMode = self._verbose
         ss.timeIntegration.adaptiveStep = False  # a retried step would advance the UVLM twice
-        ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+        ss.linearSolver.solverType = getattr(exu.LinearSolverType, self._linear_solver)
         ss.solution.file.write = False
         ss.solution.sensors.writePeriod = 1e9
         ss.show.computationTime = False
         ss.show.statistics = False
-        ok = True
-        try:
-            mbs.SolveDynamic(ss, exu.DynamicSolverType.GeneralizedAlpha)
-        except Exception as exc:  # noqa: BLE001
-            ok = False
-            state["error"] = state["error"] or exc
-        wall = time.perf_counter() - wall0
-        if bar is not None:
-            bar.n = round(s.duration, 6)
-            bar.set_postfix_str(f"RTF {s.duration / wall:.2f}")
-            bar.close()
-        if state["error"] is not None:
-            raise RuntimeError(f"simulation stopped at step {state['step']}: {state['error']}") from state["error"]
-        # final state
-        c = np.asarray(mbs.systemData.GetODE2Coordinates())
-        c_t = np.asarray(mbs.systemData.GetODE2Coordinates_t())
-        pos, R, vel, om = self.node_state(c, c_t)
-        t_end = self.n_steps * self.dt
-        record(t_end, pos, R, state["loads"])
-        if s.snapshot_every is not None:
-            snaps.append(self._snapshot(t_end, pos, R))
-        hist = {k: np.asarray(v, dtype=float) for k, v in rec.items()}
+        return ss
+
+    def _summary(self, hist: dict, t_end: float, wall: float, coupling: "_Coupling", ok: bool) -> dict:
+        s = self.settings
         final_hinges = [float(hist[f"theta{h + 1}{h + 2}_deg"][-1]) for h in range(len(self.card.hinges))]
-        summary = {
+        return {
             "card": self.card.model.name,
             "speed_m_s": s.speed,
             "alpha_deg": math.degrees(s.alpha),
@@ -636,7 +571,7 @@ class Simulation:
             "dt_aero_s": self.dt_aero,
             "dt_struct_s": self.dt,
             "substeps": self.substeps,
-            "aero_ms_per_step": 1e3 * state["aero_time"] / max(state["aero_steps"], 1),
+            "aero_ms_per_step": 1e3 * coupling.aero_time / max(coupling.aero_steps, 1),
             "geometry": self.geometry if self.air else "none",
             "fold_from_deg": math.degrees(self.schedule.phi_from),
             "fold_to_deg": math.degrees(self.schedule.phi_to),
@@ -644,12 +579,11 @@ class Simulation:
             "max_hinge_schedule_error_deg": float(np.max(hist["hinge_schedule_error_deg"])),
             "completed": ok,
         }
-        return SimulationResult(histories=hist, summary=summary, snapshots=snaps, final_positions=pos, final_frames=R,
-                                final_velocities=vel, final_omegas=om)
 
     _verbose = 0
     _abs_tol = 1e-5
     _newton_extra: dict = {"modifiedNewtonJacUpdatePerStep": True}  # fastest measured (benchmarks/simulate.py)
+    _linear_solver = "EigenSparse"
     _rbm_sign = 1.0  # clamp joint torque about x is positive for upward lift (checked against the lift)
 
     def _snapshot(self, t, pos, R) -> dict:
@@ -664,6 +598,137 @@ class Simulation:
             surfaces = [np.array(p.corners) for p in place_stations(self.attached.maps, pos, R)]
             wake = []
         return {"t": float(t), "surfaces": surfaces, "wake": wake, "beam": np.array(pos)}
+
+
+def _progress_bar(duration: float):
+    from tqdm import tqdm
+
+    return tqdm(total=round(duration, 6), unit="s", desc="simulate", bar_format=(
+        "{l_bar}{bar}| {n:.2f}/{total:.2f} s sim [{elapsed}<{remaining}, {postfix}]"))
+
+
+class _Recorder:
+    """Histories of one run (module docstring, "Outputs") and the animation snapshots."""
+
+    def __init__(self, sim: Simulation):
+        self.sim = sim
+        st, geo = sim.structure, sim.structure.geometry
+        self.tips = np.array([geo.stations(k)[-1] for k in range(sim.card.n_components)])
+        n_c, n_h = len(self.tips), len(sim.card.hinges)
+        keys = ["t", *(f"tip{k + 1}_twist_deg" for k in range(n_c)), *(f"theta{h + 1}{h + 2}_deg" for h in range(n_h)),
+                *(f"tip{k + 1}_dz_m" for k in range(n_c)), "lift_N", "root_bending_moment_Nm",
+                "hinge_schedule_error_deg"]
+        self.rec: dict[str, list] = {k: [] for k in keys}
+        self.snapshots: list = []
+        self.next_snapshot = 0.0
+        self.ref_fold = sim._signs * sim.schedule.phi_from
+        self.lift_factor = 2.0 if sim.attached.lattice.mirror else 1.0
+        self.springs = st.hinge_springs
+
+    def _hinge_rotations(self) -> list[float]:
+        mbs = self.sim.structure.mbs
+        return [float(np.ravel(mbs.GetObjectOutput(sp, exu.OutputVariableType.Rotation))[0]) for sp in self.springs]
+
+    def record(self, t: float, pos: np.ndarray, R: np.ndarray, loads) -> None:
+        sim, rec = self.sim, self.rec
+        geo, mbs = sim.structure.geometry, sim.structure.mbs
+        rec["t"].append(t)
+        for k, i in enumerate(self.tips):
+            rec[f"tip{k + 1}_twist_deg"].append(math.degrees(_log_y(geo.R0[i].T @ R[i])))
+            rec[f"tip{k + 1}_dz_m"].append(pos[i, 2] - geo.r0[i, 2])
+        ths = self._hinge_rotations()
+        for h, th in enumerate(ths):
+            rec[f"theta{h + 1}{h + 2}_deg"].append(math.degrees(self.ref_fold[h] + th))
+        if not sim.schedule.is_fixed:
+            target = sim._signs * sim.schedule.increment(t)
+            rec["hinge_schedule_error_deg"].append(math.degrees(float(np.max(np.abs(np.array(ths) - target)))))
+        else:
+            rec["hinge_schedule_error_deg"].append(0.0)
+        rec["lift_N"].append(self.lift_factor * (loads.panel_forces[:, 2].sum() if loads is not None else 0.0))
+        torque = np.asarray(mbs.GetObjectOutput(sim._clamp, exu.OutputVariableType.TorqueLocal))
+        rec["root_bending_moment_Nm"].append(float(torque[0]) * sim._rbm_sign)
+
+    def maybe_snapshot(self, t: float, pos: np.ndarray, R: np.ndarray) -> None:
+        every = self.sim.settings.snapshot_every
+        if every is not None and t >= self.next_snapshot - 1e-12:
+            self.next_snapshot += every
+            self.snapshots.append(self.sim._snapshot(t, pos, R))
+
+    def histories(self) -> dict:
+        return {k: np.asarray(v, dtype=float) for k, v in self.rec.items()}
+
+
+class _Coupling:
+    """The pre-step of the staggered coupling (module docstring, "Coupling scheme").
+
+    Exudyn calls :meth:`prestep` once per structural step with the time at the END of the
+    step while its state is still the one at the start. Exceptions are kept in ``error``
+    (a pre-step function must return False to stop the solver) and re-raised by ``run``.
+    """
+
+    def __init__(self, sim: Simulation, recorder: _Recorder, bar, wall0: float):
+        self.sim, self.recorder, self.bar, self.wall0 = sim, recorder, bar, wall0
+        s = sim.settings
+        self.step = 0
+        self.loads = None
+        self.error: Exception | None = None
+        self.aero_time = 0.0
+        self.aero_steps = 0
+        self.tau = sim.dt_aero * (sim.substeps + 1) / (2 * sim.substeps) if s.predictor else 0.0
+        self.damp = s.structural_damping > 0.0
+        self.spring_drive = s.fold_drive == "spring" and not sim.schedule.is_fixed
+
+    def _predicted_state(self, mbs_, c, c_t):
+        """Node kinematics at the load time t_n + tau (second-order Taylor step)."""
+        tau = self.tau
+        if tau > 0.0:
+            c_tt = np.asarray(mbs_.systemData.GetODE2Coordinates_tt())
+            return self.sim.node_state(c + tau * c_t + 0.5 * tau**2 * c_tt, c_t + tau * c_tt)
+        return self.sim.node_state(c, c_t)
+
+    def _apply_loads(self, mbs_, aero_step: bool, c, c_t) -> None:
+        sim, s = self.sim, self.sim.settings
+        kin = self._predicted_state(mbs_, c, c_t)
+        if aero_step:
+            ta = time.perf_counter()
+            self.loads = sim.element.step(*kin)
+            self.aero_time += time.perf_counter() - ta
+            self.aero_steps += 1
+        n_st = sim.structure.n_stations
+        loads = self.loads
+        fn = loads.node_forces.copy() if loads is not None else np.zeros((n_st, 3))
+        mn = loads.node_moments.copy() if loads is not None else np.zeros((n_st, 3))
+        if self.damp:
+            fn -= s.structural_damping * sim._node_mass[:, None] * kin[2]
+            mn -= s.structural_damping * sim._node_inertia[:, None] * kin[3]
+        sim._set_node_loads(fn, mn, mbs_)
+
+    def prestep(self, mbs_, t_end: float) -> bool:
+        sim, s = self.sim, self.sim.settings
+        t = t_end - sim.dt
+        try:
+            n = self.step
+            c = np.asarray(mbs_.systemData.GetODE2Coordinates())
+            c_t = np.asarray(mbs_.systemData.GetODE2Coordinates_t())
+            aero_step = sim.air and n % sim.substeps == 0
+            if aero_step or self.damp:
+                self._apply_loads(mbs_, aero_step, c, c_t)
+            if self.spring_drive:
+                for h, spring in enumerate(sim.structure.hinge_springs):
+                    mbs_.SetObjectParameter(spring, "offset", float(sim._signs[h] * sim.schedule.increment(t_end)))
+            if n % s.record_every == 0:
+                pos, R, _, _ = sim.node_state(c, c_t)
+                self.recorder.record(t, pos, R, self.loads)
+                self.recorder.maybe_snapshot(t, pos, R)
+            self.step = n + 1
+            if self.bar is not None and n % 10 == 0:
+                wall = time.perf_counter() - self.wall0
+                self.bar.n = round(min(t, s.duration), 6)
+                self.bar.set_postfix_str(f"RTF {t / wall:.2f}" if wall > 0 else "", refresh=True)
+            return True
+        except Exception as exc:  # noqa: BLE001 - reported after the solver returns
+            self.error = exc
+            return False
 
 
 def simulate(card: Card, settings: RunSettings, progress: bool = False,
