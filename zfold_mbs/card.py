@@ -45,7 +45,7 @@ __all__ = [
 ]
 
 _REQUIRED = object()  # sentinel: key has no default
-STRUCTURAL_BASES = ("family", "full")  # [reduction] structural_basis (zfold_mbs.structure.basis)
+STRUCTURAL_BASES = ("auto", "family", "full")  # [reduction] structural_basis (zfold_mbs.structure.basis)
 
 
 # ----------------------------------------------------------------------------
@@ -163,7 +163,10 @@ class Reduction:
     ``structural_order`` None keeps all 3 * vectors_per_family * n_components
     elastic vectors; ``wake_order`` None keeps the full explicit wake.
     ``structural_basis`` "family" is the paper's basis (Eq. 23, 27); "full" keeps
-    every structural degree of freedom (``zfold_mbs.structure.basis``), without r_s.
+    every structural degree of freedom (``zfold_mbs.structure.basis``), without r_s;
+    "auto" (what a TOML card without structural_basis, vectors_per_family and
+    structural_order gets) is the family basis with as many vectors per family as
+    the flutter-relevant frequencies need (``zfold_mbs.structure.accuracy``).
     """
 
     structural_order: int | None = None
@@ -284,7 +287,7 @@ _SCHEMA: dict[str, dict[str, tuple[str, Any]]] = {
         "structural_order": (_INT, None),
         "wake_order": (_INT, None),
         "vectors_per_family": (_INT, 1),
-        "structural_basis": (_STR, "family"),
+        "structural_basis": (_STR, None),  # None: chosen below (auto unless the card sets an order)
     },
     "flutter": {"speed_min": (_FLOAT, _REQUIRED), "speed_max": (_FLOAT, _REQUIRED), "speed_count": (_INT, 41)},
 }
@@ -434,6 +437,11 @@ def parse_card(data: dict[str, Any], source: str = "") -> Card:
     for key in ("beam_elements", "span_panels", "chord_panels", "wake_rows", "wake_spacing"):
         _positive(f"grid.{key}", getattr(grid, key))
 
+    raw_red = data.get("reduction", {})
+    if tables["reduction"]["structural_basis"] is None:
+        # a card that names no structural order gets the accurate default (docs/structure-basis.md)
+        chose = "vectors_per_family" in raw_red or "structural_order" in raw_red
+        tables["reduction"]["structural_basis"] = "family" if chose else "auto"
     red = Reduction(**tables["reduction"])
     _positive("reduction.vectors_per_family", red.vectors_per_family)
     if red.structural_basis not in STRUCTURAL_BASES:
@@ -442,6 +450,10 @@ def parse_card(data: dict[str, Any], source: str = "") -> Card:
     if red.structural_basis == "full" and red.structural_order is not None:
         raise InputError(f"reduction.structural_order: not used with structural_basis = 'full' (it keeps every "
                          f"structural degree of freedom); remove it, got {red.structural_order}")
+    if red.structural_basis == "auto" and ("structural_order" in raw_red or "vectors_per_family" in raw_red):
+        key = "structural_order" if "structural_order" in raw_red else "vectors_per_family"
+        raise InputError(f"reduction.{key}: not used with structural_basis = 'auto' (it chooses the vectors per "
+                         f"family itself); remove it or set structural_basis = 'family'")
     n_elastic = 3 * red.vectors_per_family * len(components)
     if red.structural_order is not None and not 1 <= red.structural_order <= n_elastic:
         raise InputError(

@@ -61,14 +61,18 @@ SHARPY_GOLAND = (166.0, 69.3)  # docs/references.md Sec. 4: SHARPy linear UVLM, 
 def stage_goland(card_path: Path, out_dir: Path, previous: dict) -> StageOutput:
     """Goland wing flutter (the classical benchmark), reduced and full-order wake, vs SHARPy."""
     from zfold_mbs.coupling.primitives import coupled_model
+    from zfold_mbs.flutter.accurate import crossing_limit_hz
     from zfold_mbs.flutter.study import flutter_study
+    from zfold_mbs.structure.accuracy import structure_record
 
     card = load_card(REPO_MODELS / "goland.toml")
     cm = coupled_model(card)
     rows, res = [], {}
     for name, full in (("reduced", False), ("full_order", True)):
         st = flutter_study(card, full_order=full, coupled=cm)
-        res[name] = {"flutter_speed_m_s": st.flutter_speed, "flutter_frequency_rad_s": st.flutter_frequency}
+        rec = structure_record(cm.structure, card.reduction.structural_basis, crossing_limit_hz(st))
+        res[name] = {"flutter_speed_m_s": st.flutter_speed, "flutter_frequency_rad_s": st.flutter_frequency,
+                     "structure": rec.to_dict()}
         rows.append(f"| {name.replace('_', ' ')} ({cm.primitives(full).n_w} wake states) | "
                     f"{st.flutter_speed:.2f} | {100 * (st.flutter_speed / SHARPY_GOLAND[0] - 1):+.2f} | "
                     f"{st.flutter_frequency:.2f} | {100 * (st.flutter_frequency / SHARPY_GOLAND[1] - 1):+.2f} |")

@@ -377,7 +377,8 @@ class StructuralModel:
 
 
 def structural_model(
-    card: Card, n_elements: int | None = None, beta: float = 1.0, loaded: bool = True, basis: str | None = None
+    card: Card, n_elements: int | None = None, beta: float = 1.0, loaded: bool = True, basis: str | None = None,
+    frequency_limit_hz: float | None = None,
 ) -> StructuralModel:
     """Build the Exudyn model of ``card``, linearize it and project onto the basis of Eq. (23, 27).
 
@@ -392,12 +393,19 @@ def structural_model(
     loaded : bool
         Component-local vectors with the outboard inertia attached rigidly to the
         component tip (default) or clamped-free (see ``component_modes``).
-    basis : "family" or "full", optional
+    basis : "auto", "family" or "full", optional
         Default ``card.reduction.structural_basis``. "family": the paper's basis
         (Eq. 23, 27; ``vectors_per_family``, ``structural_order``). "full": every
         clamped-component vector of every component plus the hinge coordinates,
         which spans the whole constraint nullspace (module docstring, "Full basis");
-        ``vectors_per_family`` and ``structural_order`` are not used.
+        ``vectors_per_family`` and ``structural_order`` are not used. "auto": the
+        family basis with the fewest vectors per family whose frequencies match the
+        full-order model within ``AUTO_TOLERANCE`` over the checked range
+        (``zfold_mbs.structure.accuracy``), else the full basis; the returned model's
+        ``card`` then names the basis chosen.
+    frequency_limit_hz : float, optional
+        "auto" only: also match every full-order mode up to this frequency [Hz]
+        (the flutter study passes 2 x its highest crossing frequency).
     """
     basis = card.reduction.structural_basis if basis is None else basis
     if basis not in BASES:
@@ -405,14 +413,55 @@ def structural_model(
     ne = card.grid.beam_elements if n_elements is None else int(n_elements)
     st = build_structure(card, flavour="lie", beta=beta, n_elements=ne)
     fo = linearize(st)
-    geo = st.geometry
-    n_full, n_st = st.n_ode2, st.n_stations
-    p = card.reduction.vectors_per_family
-    frames = st.node_frames
+    if basis == "auto":
+        from zfold_mbs.structure.accuracy import choose_basis  # the rule lives there
 
-    # station-wise global (u, theta) of each basis vector: (n_vec, n_st, 6)
+        card = choose_basis(card, fo.frequencies_hz, lambda c: _reduced_frequencies(c, st, fo, ne, loaded),
+                            frequency_limit_hz)
+        basis = card.reduction.structural_basis
+    G, labels, owner = _basis_vectors(card, st, ne, basis, loaded)
+    Phi = _tangent_matrix(st, G)
+    if basis == "full":
+        scale = _equal_energy_scale(card, Phi, fo.K, owner)
+        G, Phi = G * scale[:, None, None], Phi * scale
+    M_s, K_s, omega, X = _reduced_pencil(Phi, fo, basis)
+    zeta = card.damping.modal_ratio
+    C_s = M_s @ X @ np.diag(2.0 * zeta * omega) @ X.T @ M_s
+    share = X * (K_s @ X)  # strain-energy shares (K_s is block-diagonal, see module docstring)
+    mode_labels = tuple(labels[int(np.argmax(share[:, j]))] for j in range(X.shape[1]))
+    block_indices, block_stiffness, residual = _blocks(K_s, owner)
+    geo = st.geometry
+    return StructuralModel(
+        card=card,
+        structure=st,
+        full=fo,
+        labels=tuple(labels),
+        Phi=Phi,
+        M_s=M_s,
+        K_s=K_s,
+        C_s=C_s,
+        frequencies_hz=omega / (2 * np.pi),
+        modes=X,
+        mode_labels=mode_labels,
+        block_indices=block_indices,
+        block_stiffness=block_stiffness,
+        block_residual=float(residual),
+        stations=geo,
+        du_dq=np.transpose(G[:, :, :3], (1, 2, 0)).copy(),
+        dtheta_dq=np.transpose(G[:, :, 3:], (1, 2, 0)).copy(),
+        axis_x=geo.axis_x,
+        axis_chord_fraction=geo.axis_chord_fraction,
+    )
+
+
+def _basis_vectors(card: Card, st: Structure, ne: int, basis: str, loaded: bool):
+    """Station-wise global (u, theta) of every basis vector, (n_q, n_st, 6), with labels and
+    owning blocks (B1.., J12..): component vectors (module docstring), then the hinges."""
+    geo, frames = st.geometry, st.node_frames
+    n_st = st.n_stations
+    p = card.reduction.vectors_per_family
     cols, labels, owner = [], [], []
-    for k, comp in enumerate(card.components):
+    for k in range(card.n_components):
         if basis == "full":
             vecs, _ = component_modes_all(tuple(card.components[k:]), ne, loaded)
         else:
@@ -447,35 +496,46 @@ def structural_model(
         name = f"{h + 1}{h + 2}"
         labels.append(f"theta{name}")
         owner.append(f"J{name}")
-    G = np.array(cols)  # (n_q, n_st, 6) global
+    return np.array(cols), labels, owner
 
-    # Exudyn tangent coordinates: du global, dtheta node-local
-    Phi = np.zeros((n_full, len(labels)))
-    for i in range(n_st):
+
+def _tangent_matrix(st: Structure, G: np.ndarray) -> np.ndarray:
+    """Phi (n_full, n_q) in Exudyn tangent coordinates (du global, dtheta node-local) of G."""
+    Phi = np.zeros((st.n_ode2, G.shape[0]))
+    for i in range(st.n_stations):
         j = st.ode2_index[i]
         Phi[j : j + 3] = G[:, i, :3].T
-        Phi[j + 3 : j + 6] = frames[i].T @ G[:, i, 3:].T
-    if basis == "full":
-        # equal strain energy per component (module docstring, "Full basis")
-        k_diag = np.einsum("ij,ij->j", Phi, fo.K @ Phi)
-        scale = np.ones(len(labels))
-        for k in range(card.n_components):
-            ix = [i for i, b in enumerate(owner) if b == f"B{k + 1}"]
-            scale[ix] = np.sqrt(k_diag[ix].min() / k_diag[ix])
-        G, Phi = G * scale[:, None, None], Phi * scale
-    du_dq = np.transpose(G[:, :, :3], (1, 2, 0)).copy()
-    dtheta_dq = np.transpose(G[:, :, 3:], (1, 2, 0)).copy()
+        Phi[j + 3 : j + 6] = st.node_frames[i].T @ G[:, i, 3:].T
+    return Phi
 
+
+def _equal_energy_scale(card: Card, Phi: np.ndarray, K: np.ndarray, owner: list[str]) -> np.ndarray:
+    """Full basis: scale of every vector to its component's softest strain energy (module docstring)."""
+    k_diag = np.einsum("ij,ij->j", Phi, K @ Phi)
+    scale = np.ones(Phi.shape[1])
+    for k in range(card.n_components):
+        ix = [i for i, b in enumerate(owner) if b == f"B{k + 1}"]
+        scale[ix] = np.sqrt(k_diag[ix].min() / k_diag[ix])
+    return scale
+
+
+def _reduced_pencil(Phi: np.ndarray, fo: FullOrderSystem, basis: str):
+    """M_s, K_s (symmetrized), natural circular frequencies (ascending) and mass-normalized modes."""
     M_s = Phi.T @ fo.M @ Phi
     K_s = Phi.T @ fo.K @ Phi
     M_s, K_s = 0.5 * (M_s + M_s.T), 0.5 * (K_s + K_s.T)
     lam, X = sla.eigh(K_s, M_s) if basis == "family" else _flexibility_eigh(K_s, M_s)  # X^T M_s X = I
-    omega = np.sqrt(np.clip(lam, 0.0, None))
-    zeta = card.damping.modal_ratio
-    C_s = M_s @ X @ np.diag(2.0 * zeta * omega) @ X.T @ M_s
-    share = X * (K_s @ X)  # strain-energy shares (K_s is block-diagonal, see module docstring)
-    mode_labels = tuple(labels[int(np.argmax(share[:, j]))] for j in range(X.shape[1]))
+    return M_s, K_s, np.sqrt(np.clip(lam, 0.0, None)), X
 
+
+def _reduced_frequencies(card: Card, st: Structure, fo: FullOrderSystem, ne: int, loaded: bool) -> np.ndarray:
+    """Natural frequencies [Hz] of ``card``'s family basis on an already linearized structure."""
+    G, _, _ = _basis_vectors(card, st, ne, card.reduction.structural_basis, loaded)
+    return _reduced_pencil(_tangent_matrix(st, G), fo, "family")[2] / (2 * np.pi)
+
+
+def _blocks(K_s: np.ndarray, owner: list[str]):
+    """q indices and stiffness of every block (B1.., J12..) and ||K_s - sum|| / ||K_s|| (Eq. 34)."""
     blocks: dict[str, list[int]] = {}
     for i, b in enumerate(owner):
         blocks.setdefault(b, []).append(i)
@@ -486,25 +546,4 @@ def structural_model(
         Kb[np.ix_(ix, ix)] = K_s[np.ix_(ix, ix)]
         block_stiffness[b] = Kb
     residual = np.linalg.norm(K_s - sum(block_stiffness.values())) / np.linalg.norm(K_s)
-
-    return StructuralModel(
-        card=card,
-        structure=st,
-        full=fo,
-        labels=tuple(labels),
-        Phi=Phi,
-        M_s=M_s,
-        K_s=K_s,
-        C_s=C_s,
-        frequencies_hz=omega / (2 * np.pi),
-        modes=X,
-        mode_labels=mode_labels,
-        block_indices=block_indices,
-        block_stiffness=block_stiffness,
-        block_residual=float(residual),
-        stations=geo,
-        du_dq=du_dq,
-        dtheta_dq=dtheta_dq,
-        axis_x=geo.axis_x,
-        axis_chord_fraction=geo.axis_chord_fraction,
-    )
+    return block_indices, block_stiffness, residual

@@ -129,7 +129,12 @@ def test_card_key_selects_the_basis_and_is_validated(baseline):
         "grid": {"beam_elements": 4, "chord_panels": 2, "wake_rows": 4, "wake_spacing": 0.5},
         "flutter": {"speed_min": 1.0, "speed_max": 2.0},
     }
-    assert parse_card(data).reduction.structural_basis == "family"
+    # a card that names no structural order gets the accurate default; naming one picks the family basis
+    # (this assertion was "family" before the auto basis existed)
+    assert parse_card(data).reduction.structural_basis == "auto"
+    assert parse_card({**data, "reduction": {"vectors_per_family": 1}}).reduction.structural_basis == "family"
+    with pytest.raises(InputError, match=r"^reduction\.vectors_per_family: not used with structural_basis = 'auto'"):
+        parse_card({**data, "reduction": {"structural_basis": "auto", "vectors_per_family": 2}})
     card = parse_card({**data, "reduction": {"structural_basis": "full"}})
     sm = structural_model(card)
     assert sm.n_q == 6 * 4 == card.n_elastic  # one clamped component: every node coordinate

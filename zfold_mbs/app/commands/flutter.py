@@ -1,4 +1,4 @@
-"""`zfold flutter CARD [--offset E] [--fold DEG] [--full-order] [--structure family|full] [--json] [--out DIR]`.
+"""`zfold flutter CARD [--offset E] [--fold DEG] [--full-order] [--structure auto|family|full] [--json] [--out DIR]`.
 
 Linear flutter analysis of one configuration (``zfold_mbs.flutter.study``):
 every oscillatory branch tracked over the card's ``[flutter]`` speed range,
@@ -9,7 +9,9 @@ energy shares. Prints a branch table, or with ``--json``
      "flutter_frequency_ratio", "controlling_branch",
      "branches": [{"label", "ancestor", "status", "neutral_speed_m_s",
                    "neutral_frequency_rad_s", "participation": {...}, "energy": {...}}],
-     "residuals": {...}}
+     "residuals": {...},
+     "structure": {"requested", "basis", "vectors_per_family", "coordinates", "modes_checked",
+                   "frequency_limit_hz", "max_frequency_error_percent"}}
 
 (V* = U / (b omega0), b = c / 2, and omega / omega0 are null without a
 reference frequency). No crossing in [speed_min, speed_max] is a result, not
@@ -20,13 +22,18 @@ and sweep.csv (speed and each branch's Re/Im lam), each atomically.
 wake generator; Goland's 2560 states take a few seconds, docs/flutter.md).
 ``--structure full`` replaces the card's structural basis by the full basis
 (every structural degree of freedom, ``[reduction] structural_basis``,
-docs/structure-basis.md); ``family`` forces the paper's basis.
+docs/structure-basis.md); ``family`` forces the paper's basis; ``auto`` the
+accurate default (``zfold_mbs.flutter.accurate``). The ``structure`` record
+measures the basis used against the full-order model over the flutter-relevant
+range (every mode up to twice the highest crossing frequency); an explicitly
+chosen basis off by more than 3 % there gets a one-line warning on stderr.
 """
 from __future__ import annotations
 
 import argparse
 import dataclasses
 import math
+import sys
 from pathlib import Path
 
 from zfold_mbs.card import load_card
@@ -43,8 +50,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="structural-axis offset eps_A (default: card)")
     parser.add_argument("--fold", type=float, default=None, metavar="DEG", help="fold angle phi [deg] (default: card)")
     parser.add_argument("--full-order", action="store_true", help="full-order wake instead of the reduced wake")
-    parser.add_argument("--structure", choices=("family", "full"), default=None,
-                        help="structural basis: the paper's family basis or every structural DOF (default: card)")
+    parser.add_argument("--structure", choices=("auto", "family", "full"), default=None,
+                        help="structural basis: accurate default, the paper's family basis or every structural DOF "
+                             "(default: card)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.add_argument("--out", default=None, metavar="DIR", help="write figures (PNG), JSON and CSV here")
 
@@ -53,12 +61,20 @@ def _fmt(x, spec=".4f"):
     return "-" if x is None else format(x, spec)
 
 
-def _table(study) -> str:
+def _basis_text(rec) -> str:
+    what = "full basis" if rec.basis == "full" else f"family basis, {rec.vectors_per_family} per family"
+    chosen = "auto: " if rec.requested == "auto" else ""
+    return (f"{rec.coordinates} structural coordinates ({chosen}{what}; {rec.max_frequency_error_percent:.2f} % "
+            f"from full order up to {rec.frequency_limit_hz:.3g} Hz)")
+
+
+def _table(study, record=None) -> str:
     conf = study.card.configuration
     order = "full-order wake" if study.full_order else f"reduced wake r_w = {study.primitives.n_w}"
+    basis = (_basis_text(record) if record is not None else
+             f"{study.primitives.n_q} structural coordinates ({study.card.reduction.structural_basis} basis)")
     lines = [f"{study.card.model.name}: offset {conf.offset:g}, fold {conf.fold_deg:g} deg, {order}, "
-             f"{study.primitives.n_q} structural coordinates ({study.card.reduction.structural_basis} basis), "
-             f"speeds {study.card.flutter.speed_min:g}.."
+             f"{basis}, speeds {study.card.flutter.speed_min:g}.."
              f"{study.card.flutter.speed_max:g} m/s"]
     head = (f"{'branch':>8} {'ancestor':>8} {'status':>10} {'omega(U0)':>10} {'V0 [m/s]':>10} {'V*':>8} "
             f"{'omega_j0 [rad/s]':>14} {'f*':>7}  largest participation / energy")
@@ -101,12 +117,14 @@ def _sweep_csv(study) -> str:
     return "\n".join(rows) + "\n"
 
 
-def write_outputs(study, out: str | Path) -> list[Path]:
-    """Figures (vg.png, vf.png, root_locus.png), flutter.json and sweep.csv in `out` (atomic writes)."""
+def write_outputs(study, out: str | Path, document: dict | None = None) -> list[Path]:
+    """Figures (vg.png, vf.png, root_locus.png), flutter.json (``document``, default the
+    study's) and sweep.csv in `out` (atomic writes)."""
     from zfold_mbs.flutter import plots
 
     out = Path(out)
-    paths = [write_json(out / "flutter.json", study.to_dict()), write_text(out / "sweep.csv", _sweep_csv(study))]
+    doc = study.to_dict() if document is None else document
+    paths = [write_json(out / "flutter.json", doc), write_text(out / "sweep.csv", _sweep_csv(study))]
     for name, make in (("vg", plots.vg_figure), ("vf", plots.vf_figure), ("root_locus", plots.root_locus_figure)):
         fig = make(study)
         paths.append(save_figure(fig, out / f"{name}.png", dpi=120))
@@ -125,15 +143,19 @@ def run(args: argparse.Namespace) -> int:
     card = card.with_configuration(offset=args.offset, fold_deg=args.fold)
     structure = getattr(args, "structure", None)
     if structure is not None and structure != card.reduction.structural_basis:
-        # the full basis has no r_s (card.py rejects structural_order with it)
+        # the full and auto bases have no r_s (card.py rejects structural_order with them)
         red = dataclasses.replace(card.reduction, structural_basis=structure,
-                                  structural_order=None if structure == "full" else card.reduction.structural_order)
+                                  structural_order=None if structure != "family" else card.reduction.structural_order)
         card = dataclasses.replace(card, reduction=red)
-    from zfold_mbs.flutter.study import check_card, flutter_study  # Exudyn import only when needed
+    from zfold_mbs.flutter.accurate import accurate_flutter_study  # Exudyn import only when needed
+    from zfold_mbs.io import to_json
 
-    check_card(card, full_order=args.full_order)
-    study = flutter_study(card, full_order=args.full_order)
+    checked = accurate_flutter_study(card, full_order=args.full_order)
+    study, record = checked.study, checked.structure
+    if record.off:
+        print(record.warning(), file=sys.stderr)
+    doc = checked.to_dict()
     if args.out is not None:
-        write_outputs(study, args.out)
-    print(study.to_json(indent=2) if args.json else _table(study))
+        write_outputs(study, args.out, doc)
+    print(to_json(doc, indent=2) if args.json else _table(study, record))
     return 0
