@@ -31,7 +31,12 @@ __all__ = [
 ]
 
 
-def grid_influence(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray, mirror: bool) -> np.ndarray:
+COMPILED_MIN_PAIRS = 250_000
+"""Point-edge pairs (images included) from which ``compiled=None`` uses the compiled kernel."""
+
+
+def grid_influence(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray, mirror: bool,
+                   compiled: bool | None = None) -> np.ndarray:
     """Normal wash of a ring grid, plus its image when ``mirror``.
 
     Parameters
@@ -39,12 +44,25 @@ def grid_influence(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray
     points, normals : (N, 3) arrays
     vertices : (nr+1, nc+1, 3) array [m]
     mirror : bool
+    compiled : bool or None
+        Use the compiled kernel (:mod:`aero._compiled`, when numba is installed): the
+        same values to round-off, ~15x faster per call, but loading it costs ~0.5 s once
+        per process. None (default): compiled from ``COMPILED_MIN_PAIRS`` point-edge
+        pairs per grid on (numpy ~0.06 s and more per grid), i.e. for the wake operators of fine
+        grids; the time marching of a moving surface passes True. The choice depends on
+        the problem size only, so a given problem always takes the same path.
 
     Returns
     -------
     (N, nr, nc) array [m/s per m^2/s]
     """
-    if COMPILED:
+    shape = np.shape(vertices)
+    well_formed = len(shape) == 3 and shape[2] == 3 and shape[0] >= 2 and shape[1] >= 2  # else numpy reports it
+    if compiled is None and well_formed:
+        nr, nc = shape[0] - 1, shape[1] - 1
+        edges = (nr + 1) * nc + nr * (nc + 1)
+        compiled = len(points) * edges * (2 if mirror else 1) >= COMPILED_MIN_PAIRS
+    if compiled and COMPILED and well_formed and np.ndim(points) == 2 and np.shape(normals) == np.shape(points):
         return grid_ring_normalwash_compiled(points, normals, vertices, mirror_grid(vertices) if mirror else None,
                                              CORE_RELATIVE)
     w = grid_ring_normalwash(points, normals, vertices)
@@ -54,7 +72,7 @@ def grid_influence(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray
 
 
 def bound_influence(lattice: Lattice, points: np.ndarray | None = None,
-                    normals: np.ndarray | None = None) -> np.ndarray:
+                    normals: np.ndarray | None = None, compiled: bool | None = None) -> np.ndarray:
     """Influence of the bound rings, ``K1`` of Eq. (14a) for the default points.
 
     Parameters
@@ -69,7 +87,7 @@ def bound_influence(lattice: Lattice, points: np.ndarray | None = None,
     """
     points = lattice.collocation if points is None else points
     normals = lattice.normals if normals is None else normals
-    cols = [grid_influence(points, normals, v, lattice.mirror).reshape(len(points), -1)
+    cols = [grid_influence(points, normals, v, lattice.mirror, compiled).reshape(len(points), -1)
             for v in lattice.vertices]
     return np.hstack(cols)
 
@@ -107,7 +125,7 @@ def wake_grids(lattice: Lattice, n_rows: int, row_length: float,
 
 
 def wake_influence(lattice: Lattice, grids: Sequence[np.ndarray], points: np.ndarray | None = None,
-                   normals: np.ndarray | None = None) -> np.ndarray:
+                   normals: np.ndarray | None = None, compiled: bool | None = None) -> np.ndarray:
     """Influence of wake rings, columns ordered row-major ``(row, strip)``.
 
     Parameters
@@ -125,7 +143,7 @@ def wake_influence(lattice: Lattice, grids: Sequence[np.ndarray], points: np.nda
     """
     points = lattice.collocation if points is None else points
     normals = lattice.normals if normals is None else normals
-    return np.concatenate([grid_influence(points, normals, g, lattice.mirror) for g in grids], axis=2)
+    return np.concatenate([grid_influence(points, normals, g, lattice.mirror, compiled) for g in grids], axis=2)
 
 
 def _strip_normalwash(points, normals, te, d):

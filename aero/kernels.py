@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from aero._compiled import COMPILED, segment_normalwash_compiled
 from aero.errors import AeroInputError
 
 __all__ = [
@@ -240,18 +239,6 @@ def segment_normalwash(points: np.ndarray, normals: np.ndarray, a: np.ndarray, b
     -------
     (N, M) array [m/s per m^2/s]: ``normals[i] . v(points[i]; segment k)``.
     """
-    a = _as_points(a, "a")
-    b = _as_points(b, "b")
-    if COMPILED:
-        points, normals = _as_points(points, "points"), _as_points(normals, "normals")
-        if normals.shape != points.shape:
-            raise AeroInputError(f"normals must have shape {points.shape}, got {normals.shape}")
-        return segment_normalwash_compiled(points, normals, a, b, CORE_RELATIVE)
-    return segment_normalwash_numpy(points, normals, a, b)
-
-
-def segment_normalwash_numpy(points: np.ndarray, normals: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:func:`segment_normalwash` in numpy (the reference of the compiled kernel, and its fallback)."""
     a = _as_points(a, "a")[None]
     b = _as_points(b, "b")[None]
     return _chunked_normalwash(points, normals, a.shape[1], lambda p: _finite_components(p, a, b))

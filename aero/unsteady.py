@@ -110,7 +110,9 @@ normal wash of a planar sheet is even in the field point's normal offset
 factorization while the surface stays within that fraction of a panel edge
 of the geometry it was assembled on (the error is second order in the
 out-of-plane offset for the same reason). Per-step timings of every mode on
-the baseline grid: ``benchmarks/unsteady_step.py``.
+the baseline grid: ``benchmarks/unsteady_step.py``. A moving surface
+(``rigid=False``) evaluates its influences with the compiled kernel
+(:mod:`aero._compiled`, loaded when the solver is built).
 """
 from __future__ import annotations
 
@@ -329,7 +331,10 @@ class UnsteadyUVLM:
         if lattice.mirror and abs(settings.freestream[1]) > 1e-12 * np.linalg.norm(settings.freestream):
             raise AeroInputError(f"a mirrored lattice needs a freestream in the plane y = 0, got "
                                  f"freestream {settings.freestream!r} (sideslip breaks the symmetry)")
-        warm_up()
+        # a moving surface re-evaluates its influences every step: compiled kernel (aero._compiled)
+        self._compiled = not settings.rigid
+        if self._compiled:
+            warm_up()
         self.settings = settings
         self.reference = lattice
         self._lattice = lattice
@@ -461,10 +466,10 @@ class UnsteadyUVLM:
             near, w_near = 0, None
         elif st.wake_influence == "exact":
             near = n_rows
-            w_near = wake_influence(lat, self.wake.grids())
+            w_near = wake_influence(lat, self.wake.grids(), compiled=self._compiled)
         else:
             near = min(st.exact_wake_rows, n_rows)
-            w_near = wake_influence(lat, self.wake.grids(near))
+            w_near = wake_influence(lat, self.wake.grids(near), compiled=self._compiled)
         if near > first:
             wash += w_near[:, first:near].reshape(p, -1) @ ring_gamma[first:near].ravel()
         lo = max(near, first)
@@ -479,7 +484,7 @@ class UnsteadyUVLM:
         """``"quarter_row"``: (P, S) normal wash of the shed row, unit circulation per strip."""
         if self._shed_wash is not None:
             return self._shed_wash
-        return wake_influence(lat, self._shed_grids(lat))[:, 0]
+        return wake_influence(lat, self._shed_grids(lat), compiled=self._compiled)[:, 0]
 
     def _factor(self, lat: Lattice, w0: np.ndarray | None):
         st = self.settings
@@ -493,7 +498,7 @@ class UnsteadyUVLM:
                             max(np.max(np.abs(v - c)) for v, c in zip(lat.vertices, cached[1][1])))
                 if moved <= st.refactor_tolerance * self._h_min:
                     return cached[0]
-        k = bound_influence(lat)
+        k = bound_influence(lat, compiled=self._compiled)
         if w0 is not None:
             k[:, self._te] += w0
         lu = linalg.lu_factor(k, overwrite_a=True, check_finite=False)

@@ -190,16 +190,26 @@ def effective_structure(prims: Primitives, U: float) -> tuple[np.ndarray, np.nda
 
 
 def _blocks_to_pencil(Me, Ce, Ke, Lqz, Lzq, Lzv, Lzz, unit, n_w, U, blocks) -> Pencil:
-    # unit = 1 for the pencil itself, 0 for a derivative (the identity blocks are constant)
+    # unit = 1 for the pencil itself, 0 for a derivative (the identity blocks are constant);
+    # block layout (q, q', z) of Eq. (21), filled in place (np.block costs more than the copies)
     n_q = Me.shape[0]
     dtype = np.result_type(Me, Ce, Ke, Lqz, Lzq, Lzv, Lzz)
-    Z = np.zeros
-    E = np.block([[unit * np.eye(n_q), Z((n_q, n_q)), Z((n_q, n_w))],
-                  [Z((n_q, n_q)), Me, Z((n_q, n_w))],
-                  [Z((n_w, n_q)), Z((n_w, n_q)), unit * np.eye(n_w)]]).astype(dtype)
-    L = np.block([[Z((n_q, n_q)), unit * np.eye(n_q), Z((n_q, n_w))],
-                  [-Ke, -Ce, Lqz],
-                  [Lzq, Lzv, Lzz]]).astype(dtype)
+    n = 2 * n_q + n_w
+    q, v = slice(0, n_q), slice(n_q, 2 * n_q)
+    z = slice(2 * n_q, n)
+    E = np.zeros((n, n), dtype=dtype)
+    L = np.zeros((n, n), dtype=dtype)
+    i_q, i_z = np.arange(n_q), np.arange(2 * n_q, n)
+    E[i_q, i_q] = unit
+    E[v, v] = Me
+    E[i_z, i_z] = unit
+    L[i_q, n_q + i_q] = unit
+    L[v, q] = -Ke
+    L[v, v] = -Ce
+    L[v, z] = Lqz
+    L[z, q] = Lzq
+    L[z, v] = Lzv
+    L[z, z] = Lzz
     return Pencil(E=E, L=L, speed=U, blocks=blocks)
 
 

@@ -144,7 +144,10 @@ def biorthonormalize(E: np.ndarray, lam: np.ndarray, V: np.ndarray, W: np.ndarra
         return V, W
     scale = np.maximum(1.0, np.abs(lam))
     close = np.abs(lam[:, None] - lam[None, :]) <= cluster_tol * np.maximum(scale[:, None], scale[None, :])
-    n_c, comp = connected_components(close, directed=False)
+    if np.count_nonzero(close) == k:  # no two eigenvalues within the tolerance: k singleton clusters
+        n_c, comp = k, np.arange(k)
+    else:
+        n_c, comp = connected_components(close, directed=False)
     EV = E @ V
     for c in range(n_c):
         idx = np.flatnonzero(comp == c)

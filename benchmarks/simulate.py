@@ -8,7 +8,10 @@ Prints the real-time factor (simulated / wall time) and the aerodynamic cost
 per step for both geometry modes of the force element (zfold_mbs.coupling.force_element):
 "linear" (reference influence, exact normals and velocities; the default for
 fixed-fold runs) and "exact" (re-lattice and full wake influence every step;
-the default for fold manoeuvres).
+the default for fold manoeuvres), plus a fold manoeuvre (0 -> 30 deg in 1 s, exact
+geometry, prescribed hinges, 2 structural substeps per aerodynamic step).
+The machine is shared: beside the wall-clock real-time factor the CPU-time one
+(simulated time / CPU time of this process) is printed, and the load average.
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/simulate.py [--duration 4]
 """
@@ -22,7 +25,7 @@ import numpy as np  # noqa: E402
 
 from zfold_mbs.structure.basis import structural_model  # noqa: E402
 from zfold_mbs.card import load_card  # noqa: E402
-from zfold_mbs.simulation.manoeuvre import InitialState  # noqa: E402
+from zfold_mbs.simulation.manoeuvre import FoldSchedule, InitialState  # noqa: E402
 from zfold_mbs.simulation.run import RunSettings, Simulation  # noqa: E402
 
 
@@ -31,8 +34,8 @@ def main() -> None:
     ap.add_argument("--card", default="models/zfold_baseline.toml")
     ap.add_argument("--speed", type=float, default=5.0)
     ap.add_argument("--duration", type=float, default=4.0)
-    ap.add_argument("--modes", nargs="+", default=["linear", "exact"])
-    ap.add_argument("--repeat", type=int, default=3, help="runs per mode; the fastest is reported (shared machine)")
+    ap.add_argument("--modes", nargs="+", default=["linear", "exact", "fold"])
+    ap.add_argument("--repeat", type=int, default=2, help="runs per mode; the lowest CPU time is reported (shared machine)")
     args = ap.parse_args()
     card = load_card(args.card)
     g = card.grid
@@ -44,19 +47,28 @@ def main() -> None:
           f"(structural model {time.perf_counter() - t0:.2f} s)")
     qdot = np.zeros(model.n_q)
     qdot[model.index("B1")] = 0.02
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     for mode in args.modes:
         runs = []
-        for _ in range(args.repeat if mode == "linear" else 1):
+        for _ in range(args.repeat):
             t0 = time.perf_counter()
-            sim = Simulation(card, RunSettings(speed=args.speed, duration=args.duration, geometry=mode,
-                                               initial=InitialState("mode", q=np.zeros(model.n_q), qdot=qdot)),
-                             model=model)
+            if mode == "fold":
+                settings = RunSettings(speed=args.speed, duration=max(args.duration, 1.2),
+                                       fold=FoldSchedule(0.0, np.radians(30.0), duration=1.0))
+                sim = Simulation(card, settings)
+            else:
+                settings = RunSettings(speed=args.speed, duration=args.duration, geometry=mode,
+                                       initial=InitialState("mode", q=np.zeros(model.n_q), qdot=qdot))
+                sim = Simulation(card, settings, model=model)
             build = time.perf_counter() - t0
-            runs.append(sim.run().summary)
-        s = min(runs, key=lambda r: r["wall_time_s"])
+            c0 = time.process_time()
+            res = sim.run()
+            runs.append((res.summary, time.process_time() - c0, build))
+        s, cpu, build = min(runs, key=lambda r: r[1])
         per_step = 1e3 * s["wall_time_s"] / s["steps"]
-        print(f"  geometry {mode:6s}: dt = {1e3 * s['dt_aero_s']:.2f} ms, {s['steps']} steps, "
-              f"wall {s['wall_time_s']:.2f} s (build {build:.2f} s) -> real-time factor {s['real_time_factor']:.2f}; "
+        print(f"  {mode:6s} ({s['geometry']}): dt = {1e3 * s['dt_aero_s']:.2f} ms x {s['substeps']} substeps, "
+              f"{s['steps']} steps, wall {s['wall_time_s']:.2f} s, cpu {cpu:.2f} s (build {build:.2f} s) -> "
+              f"real-time factor {s['real_time_factor']:.2f} wall, {s['duration_s'] / cpu:.2f} cpu; "
               f"per step {per_step:.2f} ms of which aero {s['aero_ms_per_step']:.2f} ms")
 
 

@@ -8,9 +8,9 @@ the largest entry (measured 4e-15).
 import numpy as np
 import pytest
 
-from aero import _compiled, kernels
+from aero import _compiled
 from aero.influence import grid_influence
-from aero.kernels import CORE_RELATIVE, grid_ring_normalwash, segment_normalwash, segment_normalwash_numpy
+from aero.kernels import CORE_RELATIVE, grid_ring_normalwash, segment_normalwash
 from aero.lattice import mirror_grid
 
 pytestmark = pytest.mark.skipif(not _compiled.COMPILED, reason="numba not installed: numpy path only")
@@ -29,13 +29,13 @@ def test_segment_normalwash_matches_numpy_including_the_core_cutoff():
     b = a + 0.2 * rng.normal(size=(90, 3))
     a[:4], b[4:8] = p[:4], p[4:8]                    # points on segment ends: cut to zero
     b[8] = a[8] + 2.0 * (p[8] - a[8])               # point at the middle of a segment: cut
-    w = segment_normalwash(p, nrm, a, b)
-    ref = segment_normalwash_numpy(p, nrm, a, b)
+    w = _compiled.segment_normalwash_compiled(p, nrm, a, b, CORE_RELATIVE)
+    ref = segment_normalwash(p, nrm, a, b)
     assert np.max(np.abs(w - ref)) <= 1e-13 * np.max(np.abs(ref))
     assert w[0, 0] == 0.0 and w[4, 4] == 0.0 and w[8, 8] == 0.0
 
 
-def test_grid_influence_with_mirror_matches_numpy(monkeypatch):
+def test_grid_influence_with_mirror_matches_numpy():
     rng = np.random.default_rng(4)
     v = np.zeros((6, 5, 3))
     v[..., 0] = np.arange(6)[:, None] * 0.1
@@ -43,12 +43,11 @@ def test_grid_influence_with_mirror_matches_numpy(monkeypatch):
     v[..., 2] = 0.02 * rng.normal(size=(6, 5))
     p, nrm = _points(rng, 40)
     p[0] = v[2, 2]                                   # a field point on a vertex
-    with monkeypatch.context() as m:                 # the numpy reference path
-        m.setattr(kernels, "COMPILED", False)
-        ref = grid_ring_normalwash(p, nrm, v) + grid_ring_normalwash(p, nrm, mirror_grid(v))[:, :, ::-1]
-        plain = grid_ring_normalwash(p, nrm, v)
+    ref = grid_ring_normalwash(p, nrm, v) + grid_ring_normalwash(p, nrm, mirror_grid(v))[:, :, ::-1]
+    plain = grid_ring_normalwash(p, nrm, v)
     for mirror, r in ((True, ref), (False, plain)):
-        w = grid_influence(p, nrm, v, mirror)
+        w = grid_influence(p, nrm, v, mirror, compiled=True)
         assert w.shape == r.shape
+        assert np.array_equal(grid_influence(p, nrm, v, mirror), r)  # default: the numpy kernels
         assert np.max(np.abs(w - r)) <= 1e-13 * np.max(np.abs(r))
     assert CORE_RELATIVE == 1e-10

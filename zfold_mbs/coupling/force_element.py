@@ -43,8 +43,10 @@ step (``benchmarks/simulate.py``).
 ``"exact"`` (large motion, fold manoeuvres): the lattice is rebuilt from the
 placed stations at every step and the wing sees its whole prescribed wake
 (``rigid=False``, ``wake_influence="exact"``): the wake is shed from the
-moving trailing edge and convected with ``U_inf``. Cost: tens of ms per step
-(bound influence and its LU every step).
+moving trailing edge and convected with ``U_inf``. Cost: a few ms per step on
+the baseline grid (bound influence, its LU and the whole wake's influence every
+step, ~480k point-segment pairs through the compiled kernel of ``aero._compiled``;
+``benchmarks/simulate.py``).
 
 Time marching: lagged Kutta with the quarter-row wake (``aero.unsteady``
 ``wake_start="quarter_row"``: a shed row from the last ring vertex row to

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 from zfold_mbs.card import Card
 from zfold_mbs.coupling.primitives import coupled_model
-from zfold_mbs.flutter.study import FlutterStudy, check_card, flutter_study
+from zfold_mbs.flutter import study as _study
+from zfold_mbs.flutter.study import FlutterStudy, check_card
 from zfold_mbs.structure.accuracy import AUTO_TOLERANCE, RANGE_FACTOR, StructureRecord, structure_record
 from zfold_mbs.structure.basis import structural_model
 
@@ -57,17 +58,19 @@ def accurate_flutter_study(card: Card, *, full_order: bool = False, **kw) -> Che
     """
     requested = card.reduction.structural_basis
     check_card(card, full_order=full_order)
+    if requested != "auto":  # used as chosen; the record measures it
+        study = _study.flutter_study(card, full_order=full_order, **kw)
+        record = structure_record(study.coupled.structure, requested, crossing_limit_hz(study))
+        return CheckedStudy(study=study, structure=record, passes=1)
     limit = None
     for passes in range(1, MAX_PASSES + 1):
         model = structural_model(card, frequency_limit_hz=limit)
         used = model.card
         coupled = coupled_model(used, reduce=not full_order, structure=model)
-        study = flutter_study(used, coupled=coupled, full_order=full_order, **kw)
+        study = _study.flutter_study(used, coupled=coupled, full_order=full_order, **kw)
         new_limit = crossing_limit_hz(study)
         record = structure_record(model, requested, new_limit)
-        done = (requested != "auto" or used.reduction.structural_basis == "full"
-                or record.max_frequency_error_percent <= 100.0 * AUTO_TOLERANCE)
-        if done:
+        if used.reduction.structural_basis == "full" or record.max_frequency_error_percent <= 100.0 * AUTO_TOLERANCE:
             return CheckedStudy(study=study, structure=record, passes=passes)
         limit = new_limit if limit is None else max(limit, new_limit)
     return CheckedStudy(study=study, structure=record, passes=MAX_PASSES)
