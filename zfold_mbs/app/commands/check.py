@@ -16,9 +16,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     card = load_card(args.card)
     conf = card.configuration
+    basis = ("structural basis auto (vectors per family chosen from the full-order frequencies)"
+             if card.reduction.structural_basis == "auto" else f"{card.structural_order} elastic vectors")
     print(
         f"{args.card}: ok ({card.model.name}: {card.n_components} component(s), {len(card.hinges)} hinge(s), "
-        f"offset {conf.offset:g}, fold {conf.fold_deg:g} deg, {card.structural_order} elastic vectors "
+        f"offset {conf.offset:g}, fold {conf.fold_deg:g} deg, {basis} "
         f"+ {len(card.hinges)} hinge coordinates)"
     )
     return 0
