@@ -22,6 +22,7 @@ Targets: the whole Goland case 2 s or less (SHARPy ~20 s), one Z-fold
 configuration 1 s or less.
 """
 import argparse
+import os
 import time
 from pathlib import Path
 
@@ -80,7 +81,7 @@ def main() -> None:
     from zfold_mbs.coupling.primitives import coupled_model
     from zfold_mbs.flutter.study import flutter_study, full_order_neutral
 
-    print(f"imports {time.perf_counter() - t0:.2f} s")
+    print(f"imports {time.perf_counter() - t0:.2f} s; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     goland = load_card(MODELS / "goland.toml")
     red = _case(goland, False, args.repeat)
     w_red, c_red = _report("Goland", red)
