@@ -10,6 +10,7 @@ processes (``os.times``); the load average is printed (shared machine).
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from pathlib import Path
 
