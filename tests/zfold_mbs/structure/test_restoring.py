@@ -1,0 +1,97 @@
+"""Polynomial restoring force from Exudyn residuals (Appendix D, Eq. 76-77, 53a).
+
+References: the Exudyn linearization (K), the exact condensed Exudyn force
+(slaves relaxed by a nonlinear static solve; truncation error O(|q|^4)),
+conservativeness (a gradient field has symmetric derivative tensors), the
+hinge law of Eq. (53a).
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from zfold_mbs.card import load_card
+from zfold_mbs.structure.basis import structural_model
+from zfold_mbs.structure.restoring import (ComponentPotential, reference_cubic, restoring_force,
+                                           restoring_force_check)
+
+MODELS = Path(__file__).resolve().parents[3] / "models"
+
+
+@pytest.fixture(scope="module")
+def card():
+    return load_card(MODELS / "zfold_baseline.toml").with_configuration(offset=-0.243, fold_deg=12.65)
+
+
+@pytest.fixture(scope="module")
+def rf(card):
+    return restoring_force(card, beta=0.25)
+
+
+def test_K_equals_linear_model(card, rf):
+    # K of the polynomial comes from the odd part of the residual polarization (Richardson,
+    # h = 1e-3); K_s from Exudyn's linearization of the whole chain projected on Phi. Measured
+    # 5e-10; 1e-7 leaves room for round-off of the FD but would catch a wrong chart or gauge.
+    sm = structural_model(card)
+    assert rf.labels == sm.labels
+    assert np.abs(rf.K - sm.K_s).max() <= 1e-7 * np.abs(sm.K_s).max()
+
+
+def test_tensors_are_conservative(rf):
+    # r = grad U_bar: F2[i, j, k] and F3[i, j, k, l] are symmetric in the output index too
+    # (polarization only symmetrizes the argument indices). Measured ~2e-6, the FD error
+    # level of the tensors (step_error); a non-gradient chart gives O(1).
+    for T in (rf.F2, rf.F3_beams):
+        asym = np.abs(T - np.swapaxes(T, 0, 1)).max() / np.abs(T).max()
+        assert asym < 5e-5
+    assert rf.step_error < 1e-4
+
+
+@pytest.mark.parametrize("direction", ["B1", "T1", "mixed"])
+def test_observed_order_is_four(rf, direction):
+    # the cubic polynomial misses O(|q|^4) of the exact condensed Exudyn force; a wrong F2 or F3
+    # would leave O(|q|^2) or O(|q|^3). Amplitudes 5 mm .. 20 mm of unit-scaled vectors, where the
+    # error is far above the FD floor (~1e-6 |F3| q^3) and below the onset of O(q^5).
+    d = np.zeros(rf.n_q)
+    if direction == "mixed":
+        d[:] = 0.1
+    else:
+        d[rf.labels.index(direction)] = 1.0
+    chk = restoring_force_check(rf, d, [0.005, 0.01, 0.02])
+    assert 3.8 < chk.observed_order < 4.3
+    assert chk.rel_errors[0] < 1e-5
+
+
+def test_hinge_law_eq53a(card, rf):
+    k3 = reference_cubic(card)
+    for h, i in enumerate(rf.hinge_index):
+        assert np.all(rf.F2[i] == 0.0) and np.all(rf.F2[:, i] == 0.0)
+        assert rf.F3[i, i, i, i] == pytest.approx(0.25 * k3[h], rel=1e-14)
+        theta = 0.1
+        q = np.zeros(rf.n_q)
+        q[i] = theta
+        expected = rf.hinge_stiffness[h] * theta + 0.25 * k3[h] * theta**3
+        assert rf(q)[i] == pytest.approx(expected, rel=1e-13)
+        assert rf.condensed(q)[i] == pytest.approx(expected, rel=1e-13)
+    # beta enters F3 only, on the hinge diagonal
+    other = rf.with_beta(1.5)
+    assert np.array_equal(other.F2, rf.F2) and np.array_equal(other.K, rf.K)
+    diff = other.F3 - rf.F3
+    for h, i in enumerate(rf.hinge_index):
+        assert diff[i, i, i, i] == pytest.approx(1.25 * k3[h], rel=1e-13)
+        diff[i, i, i, i] = 0.0
+    assert np.all(diff == 0.0)
+
+
+def test_component_gradient_is_a_gradient(card):
+    # dU/dy = -[f_u; J_r^T f_theta]: its Jacobian must be symmetric at a finite state (0.3 rad);
+    # measured 6e-10 (central differences, step 1e-6); without J_r^T it is 3e-2.
+    pot = ComponentPotential(card.components[0], 4)
+    rng = np.random.default_rng(3)
+    y0 = 0.3 * rng.standard_normal(pot.n_free)
+    J = np.empty((pot.n_free, pot.n_free))
+    for j in range(pot.n_free):
+        e = np.zeros(pot.n_free)
+        e[j] = 1e-6
+        J[:, j] = (pot.gradient(y0 + e) - pot.gradient(y0 - e)) / 2e-6
+    assert np.linalg.norm(J - J.T) / np.linalg.norm(J) < 1e-7
