@@ -6,6 +6,11 @@ Prints: the error of the recovered coefficients (Stuart-Landau in 6-D, 1:2 in
 10-D against the reparameterized construction), the Eq. (41b) residual and
 reconstruction-error slopes, and the time of one double-Hopf normal form of a
 random 26-state system (the paper's model size) with tensor and callable maps.
+
+``--wing``: instead, the whole wing study of ``zfold normal-form`` on the
+baseline card (target <= 120 s on 2 cores), stage by stage: resonant point
+and 26-state model, restoring tensors, normal form and beta sweep, the
+restoring-force check, P_s, reconstruction, figures.
 """
 from __future__ import annotations
 
@@ -72,5 +77,35 @@ def main() -> None:
         print(f"26-state 1:2 normal form ({label} maps): {time.perf_counter() - start:.3f} s")
 
 
+def wing() -> None:
+    import tempfile
+
+    # the script's own folder holds benchmarks/aero.py, which would shadow the aero package
+    here = Path(__file__).resolve().parent
+    sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != here]
+
+    from zfold_mbs.card import load_card
+    from zfold_mbs.nonlinear.figures import write_figures
+    from zfold_mbs.nonlinear.study import normal_form_study
+    from zfold_mbs.structure.restoring import restoring_force
+
+    card = load_card(Path(__file__).resolve().parents[1] / "models" / "zfold_baseline.toml")
+    start = time.perf_counter()
+    rf = restoring_force(card, beta=0.25)
+    print(f"restoring tensors alone: {time.perf_counter() - start:.2f} s (step error {rf.step_error:.1e})")
+    start = time.perf_counter()
+    study = normal_form_study(card, beta=0.25)
+    for k, v in study.timings.items():
+        print(f"  {k:18s} {v:7.2f} s")
+    with tempfile.TemporaryDirectory() as tmp:
+        t = time.perf_counter()
+        write_figures(study, Path(tmp))
+        print(f"  {'figures':18s} {time.perf_counter() - t:7.2f} s")
+    print(f"whole wing normal-form study: {time.perf_counter() - start:.1f} s (target <= 120 s)")
+    print(f"observed order of the restoring force: {study.check.observed_order:.3f}")
+    print("e2 [%] at P0:", np.array2string(study.rec_p0.e2_percent, precision=5),
+          " at P_s:", np.array2string(study.rec_ps.e2_percent, precision=5))
+
+
 if __name__ == "__main__":
-    main()
+    wing() if "--wing" in sys.argv[1:] else main()

@@ -133,6 +133,7 @@ def stages() -> list[Stage]:
     from zfold_mbs.studies.branch_figures import stage_branches
     from zfold_mbs.studies.verification_report import stage_verification
     from zfold_mbs.bifurcation.report import stage_double_hopf
+    from zfold_mbs.nonlinear.report import stage_normal_form
 
     return [
         Stage("structure", "Structure: natural frequencies (Sec. III A)", stage_structure),
@@ -144,4 +145,6 @@ def stages() -> list[Stage]:
               stage_verification),
         Stage("double_hopf", "Double-Hopf localization: curves, 1:2 point, unfolding (Sec. V A, V C, Table 4, "
               "Figs. 13, 15)", stage_double_hopf),
+        Stage("normal_form", "1:2 normal form, quotient and reconstruction (Sec. V B-VI A, Tables 5-6, Figs. 14, 16-19)",
+              stage_normal_form),
     ]
