@@ -24,7 +24,8 @@ therefore separable,
     U(q) = sum_k U_k(y_k) + sum_h (k_h theta_h^2 / 2 + beta kbar3_h theta_h^4 / 4),
 
 and each U_k is the strain energy of component k *alone*, clamped at its
-root (an Exudyn model of that one component, straight). To first order the
+root (an Exudyn model of that one component, straight);
+``zfold_mbs.structure.chain_chart`` checks this on the whole chain. To first order the
 chart is the linear basis Phi of ``zfold_mbs.structure.basis`` (outboard
 nodes follow a component tip rigidly), so K is the linear model's K_s.
 

@@ -95,3 +95,31 @@ def test_component_gradient_is_a_gradient(card):
         e[j] = 1e-6
         J[:, j] = (pot.gradient(y0 + e) - pot.gradient(y0 - e)) / 2e-6
     assert np.linalg.norm(J - J.T) / np.linalg.norm(J) < 1e-7
+
+
+def test_whole_chain_exudyn_force_equals_condensed(card, rf):
+    # the separable potential of the chart (Eq. 2, 65): the whole chain (hinge joints, cubic
+    # springs as Exudyn implements them) at the chart configuration with the condensed slaves has
+    # the same generalized force as the component-alone condensation; measured 2e-11 relative
+    # (the chart's FD virtual rotations, step 1e-6, give O(1e-12))
+    from zfold_mbs.structure.chain_chart import ChainChart
+
+    chain = ChainChart(card, rf)
+    rng = np.random.default_rng(2)
+    q = 0.015 * rng.standard_normal(rf.n_q)
+    slaves, exact = [], np.zeros(rf.n_q)
+    for comp, idx in zip(rf.components, rf.component_index):
+        force, a = comp.condensed(q[idx])
+        exact[idx] = force
+        slaves.append(a)
+    th = q[rf.hinge_index]
+    exact[rf.hinge_index] = rf.hinge_stiffness * th + rf.beta * rf.hinge_cubic * th**3
+    got = chain.generalized_force(q, slaves)
+    assert np.abs(got - exact).max() <= 1e-8 * np.abs(exact).max()
+    # large hinge angles alone: Exudyn's spring gives k theta + beta kbar3 theta^3 (Eq. 53a);
+    # at 0.4 rad the cubic part is ~1 % of the torque, so 1e-8 checks it to 1e-6
+    qh = np.zeros(rf.n_q)
+    qh[rf.hinge_index] = [0.4, -0.3]
+    th = qh[rf.hinge_index]
+    expected = rf.hinge_stiffness * th + rf.beta * rf.hinge_cubic * th**3
+    assert chain.generalized_force(qh)[rf.hinge_index] == pytest.approx(expected, rel=1e-8)
