@@ -25,6 +25,8 @@ _EXPORTS = {  # module -> the public names re-exported here
     "zfold_mbs.studies.flutter_map": ("FlutterMap", "flutter_map"),
     "zfold_mbs.bifurcation.resonant": ("ResonantPoint", "resonant_point"),
     "zfold_mbs.plugin": ("LiftingSurface", "SurfaceAttachment", "attach_surfaces", "linear_model"),
+    "zfold_mbs.structure.restoring": ("RestoringForce", "restoring_force"),
+    "zfold_mbs.nonlinear.study": ("NormalFormStudy", "normal_form_study"),
 }
 _MODULE_OF = {name: mod for mod, names in _EXPORTS.items() for name in names}
 __all__ = sorted(_MODULE_OF)

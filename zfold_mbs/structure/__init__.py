@@ -5,4 +5,6 @@
 ``builder``    card -> Exudyn ``MainSystem`` (components, hinges, fold pose)
 ``linearize``  full-order M, C, K about the reference configuration (Eq. 2-3)
 ``basis``      component-local family basis and the ``StructuralModel`` interface (Eq. 23, 26, 27)
+``restoring``  condensed polynomial restoring force r(q) = K q + F2 + F3 from Exudyn residuals (App. D, Eq. 76-77)
+``chain_chart`` that force's chart on the whole chain, checked by virtual work (Eq. 2, 65)
 """
