@@ -1,10 +1,10 @@
 """Figures of the local nonlinear study (paper Figs. 14, 16-19).
 
 fig14  coefficient magnitudes (log10) and phases, ours and the paper's Table 5
-fig16  quotient trajectory at P_s: amplitudes (r_L, r_H) and the resonant phase on the unit circle
+fig16  quotient trajectory at P_s (P0's normal form unfolded there): amplitudes (r_L, r_H) and the resonant phase on the unit circle
 fig17  r_L - r_L(0), r_H and (cos psi, sin psi) against tau = omega0 t
 fig18  reconstruction at P0: complete records and the terminal 18 reference cycles
-fig19  the same at P_s
+fig19  the same at P_s (P0's normal form unfolded)
 """
 from __future__ import annotations
 
@@ -107,9 +107,9 @@ def write_figures(study, out_dir: Path) -> list[Path]:
     w0 = study.p0.model.omega0
     figs = {
         "fig14.png": _fig14(study),
-        "fig16.png": _fig16(study.rec_ps),
-        "fig17.png": _fig17(study.rec_ps, w0),
+        "fig16.png": _fig16(study.rec_ps_unfolded),
+        "fig17.png": _fig17(study.rec_ps_unfolded, w0),
         "fig18.png": _reconstruction_fig(study.rec_p0, w0, "P0"),
-        "fig19.png": _reconstruction_fig(study.rec_ps, w0, "P_s"),
+        "fig19.png": _reconstruction_fig(study.rec_ps_unfolded, w0, "P_s, P0 normal form unfolded"),
     }
     return [save_figure(fig, out_dir / name, dpi=90) for name, fig in figs.items()]

@@ -193,14 +193,28 @@ def nonlinear_model(coupled: CoupledModel, speed: float, restoring: RestoringFor
 
 
 def wing_point_model(card: Card, point: WingPoint, beta: float = 0.25,
-                     restoring: RestoringForce | None = None) -> NonlinearModel:
-    """Eq. (40) of ``card`` at ``point`` (linearized afresh, the card's own reduced wake).
+                     restoring: RestoringForce | None = None, wake_basis=None) -> NonlinearModel:
+    """Eq. (40) of ``card`` at ``point`` (linearized afresh).
 
     The restoring tensors do not depend on the configuration (Eq. 65), so one
     ``restoring`` may be shared by several points (its beta is replaced).
+
+    wake_basis : BalancedWake, optional
+        Project the full-order wake with this basis (e.g. that of a neighbouring
+        point: the common wake coordinates of Eq. 35) instead of the point's own
+        balanced basis, so that states of the two points are comparable.
     """
+    import dataclasses
+
+    from analyses.descriptor import project_wake
+
     conf = card.with_configuration(offset=point.offset, fold_deg=point.fold_deg)
-    cm = coupled_model(conf)
+    if wake_basis is None:
+        cm = coupled_model(conf)
+    else:
+        cm = coupled_model(conf, reduce=False)
+        cm = dataclasses.replace(cm, reduced=project_wake(cm.full, wake_basis.V, wake_basis.W),
+                                 wake_basis=wake_basis)
     rf = restoring_force(conf, beta=beta) if restoring is None else restoring.with_beta(beta)
     speed = point.vstar * cm.semichord * cm.omega0
     return nonlinear_model(cm, speed, rf, point)

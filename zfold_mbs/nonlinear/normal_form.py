@@ -44,7 +44,7 @@ from zfold_mbs.errors import InputError
 from zfold_mbs.nonlinear.model import NonlinearModel
 
 __all__ = ["COEFFICIENT_NAMES", "PAPER_TABLE5", "TIP_TWIST_WORK_DEG", "WingNormalForm", "invariants",
-           "wing_normal_form"]
+           "unfolded", "wing_normal_form"]
 
 COEFFICIENT_NAMES = ("c", "d", "a_LL", "a_LH", "a_HL", "a_HH")
 #: B3 tip twist [deg] at |z_L| = 1 that defines rho_work (module docstring)
@@ -148,3 +148,21 @@ def wing_normal_form(model: NonlinearModel, lam_L: complex, lam_H: complex, *,
         rho = np.radians(tip_twist_deg) / (2.0 * abs(model.C[0] @ v_L))
     return WingNormalForm(model=model, normal_form=_rescaled(nf, float(rho)), rho_work=float(rho),
                           tip_twist_deg=float(tip_twist_deg))
+
+
+def unfolded(wnf: WingNormalForm, model: NonlinearModel, lam_L: complex, lam_H: complex) -> WingNormalForm:
+    """The normal form of ``wnf`` with its linear part moved to the eigenvalues (lam_L, lam_H) [1/s]
+    of another point's ``model`` (the unfolding of Eq. 44-45 at fixed nonlinear coefficients,
+    the same K^[3]). Meaningful when ``model`` shares the wake coordinates of ``wnf.model``
+    (``wing_point_model(..., wake_basis=...)``)."""
+    man = wnf.normal_form.manifold
+    lam = np.array([lam_L, np.conj(lam_L), lam_H, np.conj(lam_H)], dtype=complex)
+    N = dict(man.N_coeffs)
+    for i in range(4):
+        m = tuple(int(j == i) for j in range(4))
+        vec = np.zeros(4, dtype=complex)
+        vec[i] = lam[i]
+        N[m] = vec
+    new_man = dataclasses.replace(man, lam=lam, N_coeffs=N)
+    nf = dataclasses.replace(wnf.normal_form, eigenvalues=(complex(lam_L), complex(lam_H)), manifold=new_man)
+    return dataclasses.replace(wnf, model=model, normal_form=nf)

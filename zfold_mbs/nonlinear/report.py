@@ -23,7 +23,7 @@ def report_markdown(doc: dict, figures: list[str]) -> str:
                 f"| I2 = a_HH / Re a_LH | {_c(inv['I2'])} | {_c(pinv['I2'])} |\n"
                 f"| I3 = abs(c)^2 / Re a_LH | {inv['I3']:.5e} | {pinv['I3']:.5e} |")
     rows6 = "\n".join(
-        f"| {r['point']} | {r['observation']} | {r['e2_percent']:.5f} | {r['einf_deg']:.4e} | "
+        f"| {r['point']} | {r['normal_form']} | {r['observation']} | {r['e2_percent']:.5f} | {r['einf_deg']:.4e} | "
         f"{PAPER_TABLE6[(r['point'], r['observation'])][0]:.5f} | {PAPER_TABLE6[(r['point'], r['observation'])][1]:.4e} |"
         for r in doc["reconstruction"])
     chk = doc["restoring_force_check"]
@@ -48,9 +48,10 @@ def report_markdown(doc: dict, figures: list[str]) -> str:
         "kbar3 of this card is a declared choice, docs/nonlinear.md).\n\n"
         f"Table 6 (Eq. 49, {doc['record']['samples']} samples over {doc['record']['duration_s']:.2f} s). P_s = "
         f"P0 + ({PS_OFFSET_STEP:g} in offset, x{PS_SPEED_FACTOR:g} in V*) = ({ps['offset']:.5f}, "
-        f"{ps['fold_deg']:.4f} deg, {ps['vstar']:.5f}); both use their own normal form.\n\n"
-        "| point | observation | e2 [%] | e_inf [deg] | paper e2 [%] | paper e_inf [deg] |\n"
-        "|---|---|---|---|---|---|\n" + rows6 + "\n\n"
+        f"{ps['fold_deg']:.4f} deg, {ps['vstar']:.5f}), in P0's wake coordinates; at P_s both its own normal "
+        "form and P0's unfolded to the P_s eigenvalues (same K^[3], same nonlinear coefficients).\n\n"
+        "| point | normal form | observation | e2 [%] | e_inf [deg] | paper e2 [%] | paper e_inf [deg] |\n"
+        "|---|---|---|---|---|---|---|\n" + rows6 + "\n\n"
         + "\n".join(f"![{Path(f).stem}]({f})" for f in figures) + "\n")
 
 

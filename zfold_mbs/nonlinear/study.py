@@ -13,9 +13,15 @@ Steps (paper Sec. V B-C, VI A, Appendix D):
 
 P_s (a declared choice; the paper places its P_s at about (+0.0018, -0.04 deg, +0.5 % U) from
 its P0, Eq. 39, 51): P0 + (``PS_OFFSET_STEP`` in eps_A, 0 in phi, ``PS_SPEED_FACTOR`` in V*),
-i.e. the same displacement in offset and speed. There the two pairs are detuned and damped
-or growing at rates comparable to the quadratic transfer terms over the record, which makes
-the comparison more demanding than at P0, as in the paper.
+i.e. the same displacement in offset and speed. There the two pairs are detuned and slowly
+growing. The P_s model uses the wake coordinates of P0 (the common coordinates of Eq. 35:
+its full-order wake projected with P0's balanced basis), so that its eigenvectors can be
+phased against P0's by Eq. (79) and P0's parameterization applies to its states. Two normal
+forms are compared with the 26-state model at P_s: its own (computed at P_s, Eq. 79 gauge),
+and P0's unfolded (P0's K^[3] and nonlinear coefficients, linear part moved to P_s's
+eigenvalues), the paper's procedure ("Table 5 gives the numerical values used in all
+subsequent integrations") and the more demanding test of the local model. The quotient
+dynamics (Figs. 16-17) and Fig. 19 use the unfolded form.
 
 Working amplitude of the restoring-force check: the q part of x = 2 rho_work Re(v_L + v_H),
 both pairs at |z| = 1 (B3 tip twist 1 deg from L alone); amplitudes ``CHECK_FACTORS`` times it.
@@ -31,7 +37,7 @@ from zfold_mbs.card import Card
 from zfold_mbs.errors import InputError
 from zfold_mbs.nonlinear.model import NonlinearModel, WingPoint, nonlinear_model, wing_point_model
 from zfold_mbs.nonlinear.normal_form import (COEFFICIENT_NAMES, PAPER_TABLE5, WingNormalForm, invariants,
-                                             wing_normal_form)
+                                             unfolded, wing_normal_form)
 from zfold_mbs.nonlinear.reconstruction import Z0, Reconstruction, reconstruct
 from zfold_mbs.structure.restoring import RestoringCheck, restoring_force, restoring_force_check
 
@@ -60,7 +66,9 @@ class NormalFormStudy:
     p0, ps : WingNormalForm            normal forms at P0 and P_s
     check : RestoringCheck             r(q) vs the exact condensed Exudyn force
     beta_sweep : {beta: coefficients}  Sec. VII
-    rec_p0, rec_ps : Reconstruction    Eq. (47-49)
+    rec_p0, rec_ps : Reconstruction    Eq. (47-49) with each point's own normal form
+    ps_unfolded : WingNormalForm        P0's normal form unfolded to P_s's eigenvalues
+    rec_ps_unfolded : Reconstruction    the 26-state model at P_s against it
     """
 
     point_info: dict
@@ -70,6 +78,8 @@ class NormalFormStudy:
     beta_sweep: dict
     rec_p0: Reconstruction
     rec_ps: Reconstruction
+    ps_unfolded: WingNormalForm
+    rec_ps_unfolded: Reconstruction
     timings: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
@@ -88,16 +98,20 @@ class NormalFormStudy:
         doc["beta_sweep"] = {f"{b:g}": {k: pair(v[k]) for k in COEFFICIENT_NAMES}
                              for b, v in self.beta_sweep.items()}
         rows = []
-        for name, wnf, rec in (("P0", self.p0, self.rec_p0), ("Ps", self.ps, self.rec_ps)):
+        for name, nf_name, wnf, rec in (("P0", "own", self.p0, self.rec_p0),
+                                        ("Ps", "P0 unfolded", self.ps_unfolded, self.rec_ps_unfolded),
+                                        ("Ps", "own", self.ps, self.rec_ps)):
             pt = wnf.model.point
             for r in rec.rows():
-                rows.append({"point": name, "offset": pt.offset, "fold_deg": pt.fold_deg, "vstar": pt.vstar, **r})
+                rows.append({"point": name, "normal_form": nf_name, "offset": pt.offset, "fold_deg": pt.fold_deg,
+                             "vstar": pt.vstar, **r})
         doc["reconstruction"] = rows
-        rL, rH, psi = self.rec_ps.quotient
+        rL, rH, psi = self.rec_ps_unfolded.quotient
         doc["ps"] = {"point": self.ps.model.point.to_dict(),
                      "eigenvalues_hat": {k: pair(v) for k, v in self.ps.eigenvalues_hat.items()},
                      "detuning_hat": self.ps.normal_form.detuning,
-                     "coefficients": {k: pair(self.ps.coefficients[k]) for k in COEFFICIENT_NAMES},
+                     "coefficients_own": {k: pair(self.ps.coefficients[k]) for k in COEFFICIENT_NAMES},
+                     "invariants_own": {k: pair(v) for k, v in invariants(self.ps.coefficients).items()},
                      "quotient_start": [float(rL[0]), float(rH[0]), float(psi[0])],
                      "quotient_end": [float(rL[-1]), float(rH[-1]), float(psi[-1])]}
         doc["record"] = {"samples": int(self.rec_p0.times.size), "duration_s": float(self.rec_p0.times[-1]),
@@ -169,15 +183,21 @@ def normal_form_study(card: Card, beta: float = 0.25, point: WingPoint | None = 
     say("offset point P_s and its normal form")
     t = time.perf_counter()
     ps_point = WingPoint(point.offset + PS_OFFSET_STEP, point.fold_deg, point.vstar * PS_SPEED_FACTOR)
-    ps_model = wing_point_model(card, ps_point, beta=beta, restoring=rf)
-    ps = wing_normal_form(ps_model, _nearest(ps_model, lam_L), _nearest(ps_model, lam_H))
+    ps_model = wing_point_model(card, ps_point, beta=beta, restoring=rf, wake_basis=model.coupled.wake_basis)
+    lam_Ls, lam_Hs = _nearest(ps_model, lam_L), _nearest(ps_model, lam_H)
+    W = p0.normal_form.manifold.W
+    reference = ((V[:, 0], W[:, 0]), (V[:, 2], W[:, 2]))  # Eq. (79) against P0's pairs
+    ps = wing_normal_form(ps_model, lam_Ls, lam_Hs, reference=reference)
+    ps_unf = unfolded(p0, ps_model, lam_Ls, lam_Hs)
     timings["ps_model"] = time.perf_counter() - t
 
     say("reconstruction at P0 and P_s (Eq. 47-49)")
     t = time.perf_counter()
     rec_p0 = reconstruct(p0)
     rec_ps = reconstruct(ps)
+    rec_unf = reconstruct(ps_unf)
     timings["reconstruction"] = time.perf_counter() - t
     timings["total"] = time.perf_counter() - t0
     return NormalFormStudy(point_info=point_info, p0=p0, ps=ps, check=check, beta_sweep=sweep,
-                           rec_p0=rec_p0, rec_ps=rec_ps, timings=timings)
+                           rec_p0=rec_p0, rec_ps=rec_ps, ps_unfolded=ps_unf, rec_ps_unfolded=rec_unf,
+                           timings=timings)

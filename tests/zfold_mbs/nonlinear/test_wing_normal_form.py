@@ -127,3 +127,24 @@ def test_reconstruction_at_p0(wnf):
     assert np.all(np.abs(order - 3.0) < 0.3)
     assert np.all(full.e2_percent < 0.065)
     assert full.y26.shape == (3, 534)
+
+
+def test_unfolded_normal_form_error_is_first_order_in_parameters(model, eigs, wnf):
+    # P0's normal form with its linear part moved to the eigenvalues of a neighbour (same K^[3],
+    # common wake coordinates, Eq. 35) misses the O(|d mu|) change of the critical eigenvectors
+    # and coefficients: halving the parameter step must halve e2 (measured 2.00 for steps of
+    # (0.002, +0.5 % V*) and half of it); this is the paper's P_s comparison (Table 6).
+    from zfold_mbs.nonlinear.normal_form import unfolded
+
+    card = model.coupled.card
+    errs = []
+    for f in (1.0, 0.5):
+        pt = WingPoint(POINT.offset + 0.002 * f, POINT.fold_deg, POINT.vstar * (1 + 0.005 * f))
+        ms = wing_point_model(card, pt, beta=0.25, restoring=model.restoring, wake_basis=model.coupled.wake_basis)
+        ev = np.linalg.eigvals(np.linalg.solve(ms.E, ms.L))
+        lam = [ev[np.argmin(np.abs(ev - e))] for e in eigs]
+        u = unfolded(wnf, ms, *lam)
+        assert u.normal_form.eigenvalues == pytest.approx(tuple(lam), rel=1e-14)
+        errs.append(reconstruct(u, (0.15, 0.05), periods=20, samples=534).e2_percent)
+    order = np.log2(errs[0] / errs[1])
+    assert np.all(np.abs(order - 1.0) < 0.1)

@@ -52,7 +52,7 @@ def summary(doc: dict) -> str:
     lines.append(f"restoring force: observed order {chk['observed_order']:.2f}, rel. error at the working "
                  f"amplitude {chk['rel_errors'][chk['amplitudes'].index(1.0)]:.2e}")
     for r in doc["reconstruction"]:
-        lines.append(f"  {r['point']:2s} {r['observation']:13s} e2 {r['e2_percent']:.5f} %  "
+        lines.append(f"  {r['point']:2s} {r['normal_form']:11s} {r['observation']:13s} e2 {r['e2_percent']:.5f} %  "
                      f"e_inf {r['einf_deg']:.4e} deg")
     return "\n".join(lines)
 
