@@ -116,12 +116,8 @@ class NonlinearModel:
         """F3(x, y, z) of Eq. (40), real (n,) arguments -> (n,)."""
         out = np.zeros(self.n)
         nq = self.n_q
-        out[nq : 2 * nq] = -np.einsum("ijkl,j,k,l->i", self._F3s, x[:nq], y[:nq], z[:nq])
+        out[nq : 2 * nq] = -np.einsum("ijkl,j,k,l->i", self.restoring.F3, x[:nq], y[:nq], z[:nq])
         return out
-
-    @property
-    def _F3s(self) -> np.ndarray:
-        return self.restoring.F3
 
     def with_beta(self, beta: float) -> "NonlinearModel":
         """The same point with another hinge multiplier beta (Eq. 53a)."""

@@ -111,6 +111,7 @@ Usage::
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -349,10 +350,9 @@ def _component_tensors(components: tuple[Component, ...], n_elements: int, retai
     def tensors(h):
         G2 = _polarized(g, Phi, 2, h, g0)                                   # (n_free, r, r)
         h2 = -np.einsum("ia,irs->ars", Psi, G2) / K_aa[:, None, None]       # Eq. (77a)
-        man = dataclasses.replace(_dummy, Phi=Phi, Psi=Psi, h2=h2)
 
-        def f(q):
-            return Phi.T @ g(man.manifold_state(q))
+        def f(q):  # Phi^T g on the quadratic slave manifold y = Phi q + Psi h2(q, q)
+            return Phi.T @ g(Phi @ q + Psi @ np.einsum("aij,i,j->a", h2, q, q))
 
         f0 = f(np.zeros(Phi.shape[1]))
         eye = np.eye(Phi.shape[1])
@@ -367,10 +367,6 @@ def _component_tensors(components: tuple[Component, ...], n_elements: int, retai
     return _ComponentTensors(potential=pot, Phi=Phi, Psi=Psi, K_aa=K_aa, h2=h2, K=K1, F2=F2, F3=F3,
                              step_error=float(err))
 
-
-# placeholder used to evaluate manifold_state before the tensors exist
-_dummy = _ComponentTensors(potential=None, Phi=None, Psi=None, K_aa=None, h2=None, K=None, F2=None, F3=None,
-                           step_error=0.0)
 
 
 def _retained_vectors(card: Card, k: int) -> list[tuple[str, int]]:
@@ -436,12 +432,13 @@ class RestoringForce:
     def n_q(self) -> int:
         return len(self.labels)
 
-    @property
+    @functools.cached_property
     def F3(self) -> np.ndarray:
-        """Cubic tensor with the hinge law -beta kbar3 theta^3 (Eq. 53a) on its diagonal."""
+        """Cubic tensor with the hinge law -beta kbar3 theta^3 (Eq. 53a) on its diagonal (read-only)."""
         F3 = self.F3_beams.copy()
         for i, k3 in zip(self.hinge_index, self.hinge_cubic):
             F3[i, i, i, i] += self.beta * k3
+        F3.flags.writeable = False
         return F3
 
     def with_beta(self, beta: float) -> "RestoringForce":
