@@ -104,7 +104,8 @@ def wing() -> None:
     print(f"whole wing normal-form study: {time.perf_counter() - start:.1f} s (target <= 120 s)")
     print(f"observed order of the restoring force: {study.check.observed_order:.3f}")
     print("e2 [%] at P0:", np.array2string(study.rec_p0.e2_percent, precision=5),
-          " at P_s:", np.array2string(study.rec_ps.e2_percent, precision=5))
+          " at P_s (P0 unfolded):", np.array2string(study.rec_ps_unfolded.e2_percent, precision=5),
+          " at P_s (own):", np.array2string(study.rec_ps.e2_percent, precision=5))
 
 
 if __name__ == "__main__":

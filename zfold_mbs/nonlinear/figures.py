@@ -93,7 +93,7 @@ def _reconstruction_fig(rec: Reconstruction, omega0: float, title: str):
             ax.set_ylabel(f"{name} [deg]")
             if i == 0:
                 ax.set_title(("complete record" if j == 0 else f"terminal {TERMINAL_CYCLES} reference cycles")
-                             + f" ({title})")
+                             + f" ({title})", fontsize=10)
                 ax.legend(fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("t [s]")
@@ -110,6 +110,6 @@ def write_figures(study, out_dir: Path) -> list[Path]:
         "fig16.png": _fig16(study.rec_ps_unfolded),
         "fig17.png": _fig17(study.rec_ps_unfolded, w0),
         "fig18.png": _reconstruction_fig(study.rec_p0, w0, "P0"),
-        "fig19.png": _reconstruction_fig(study.rec_ps_unfolded, w0, "P_s, P0 normal form unfolded"),
+        "fig19.png": _reconstruction_fig(study.rec_ps_unfolded, w0, "P_s, unfolded P0 form"),
     }
     return [save_figure(fig, out_dir / name, dpi=90) for name, fig in figs.items()]
