@@ -80,6 +80,7 @@ class NormalFormStudy:
     rec_ps: Reconstruction
     ps_unfolded: WingNormalForm
     rec_ps_unfolded: Reconstruction
+    check_direction: np.ndarray
     timings: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
@@ -91,7 +92,9 @@ class NormalFormStudy:
         doc["paper_invariants"] = {"I1": pair(inv["I1"]), "I2": pair(inv["I2"]), "I3": float(inv["I3"].real)}
         doc["restoring_force_check"] = {
             **self.check.to_dict(),
-            "working_amplitude_factor": 1.0,
+            "amplitudes_meaning": "multiples of the working amplitude q_work (q part of 2 rho_work Re(v_L + v_H))",
+            "q_work": self.check_direction.tolist(),
+            "q_work_labels": list(self.p0.model.restoring.labels),
             "step_error": self.p0.model.restoring.step_error,
             "hinge_cubic_N_m_per_rad3": self.p0.model.restoring.hinge_cubic.tolist(),
         }
@@ -200,4 +203,4 @@ def normal_form_study(card: Card, beta: float = 0.25, point: WingPoint | None = 
     timings["total"] = time.perf_counter() - t0
     return NormalFormStudy(point_info=point_info, p0=p0, ps=ps, check=check, beta_sweep=sweep,
                            rec_p0=rec_p0, rec_ps=rec_ps, ps_unfolded=ps_unf, rec_ps_unfolded=rec_unf,
-                           timings=timings)
+                           check_direction=d, timings=timings)
