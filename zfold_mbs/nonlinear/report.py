@@ -22,10 +22,15 @@ def report_markdown(doc: dict, figures: list[str]) -> str:
     rows_inv = (f"| I1 = (2 a_LL + a_HL) / (c d) | {_c(inv['I1'])} | {_c(pinv['I1'])} |\n"
                 f"| I2 = a_HH / Re a_LH | {_c(inv['I2'])} | {_c(pinv['I2'])} |\n"
                 f"| I3 = abs(c)^2 / Re a_LH | {inv['I3']:.5e} | {pinv['I3']:.5e} |")
+    def paper(r):  # the paper's Table 6 compares P0's normal form (unfolded at P_s)
+        if (r["point"], r["normal_form"]) not in (("P0", "own"), ("Ps", "P0 unfolded")):
+            return "- | -"
+        e2, ei = PAPER_TABLE6[(r["point"], r["observation"])]
+        return f"{e2:.5f} | {ei:.4e}"
+
     rows6 = "\n".join(
         f"| {r['point']} | {r['normal_form']} | {r['observation']} | {r['e2_percent']:.5f} | {r['einf_deg']:.4e} | "
-        f"{PAPER_TABLE6[(r['point'], r['observation'])][0]:.5f} | {PAPER_TABLE6[(r['point'], r['observation'])][1]:.4e} |"
-        for r in doc["reconstruction"])
+        f"{paper(r)} |" for r in doc["reconstruction"])
     chk = doc["restoring_force_check"]
     sweep = doc["beta_sweep"]
     b0, b1 = sweep["0"], sweep["1.5"]

@@ -37,6 +37,9 @@ def test_document_keys_and_values(tmp_path, capsys):
     i1 = (2 * c["a_LL"] + c["a_HL"]) / (c["c"] * c["d"])
     assert complex(*doc["invariants"]["I1"]) == pytest.approx(i1, rel=1e-12)
     assert {r["point"] for r in doc["reconstruction"]} == {"P0", "Ps"}
-    assert len(doc["reconstruction"]) == 6
+    # P0 with its own form; P_s with P0's form unfolded (the paper's Table 6) and with its own
+    assert sorted({(r["point"], r["normal_form"]) for r in doc["reconstruction"]}) == [
+        ("P0", "own"), ("Ps", "P0 unfolded"), ("Ps", "own")]
+    assert len(doc["reconstruction"]) == 9
     for name in ("fig14.png", "fig16.png", "fig17.png", "fig18.png", "fig19.png"):
         assert (tmp_path / name).stat().st_size > 0
