@@ -80,10 +80,6 @@ def main() -> None:
 def wing() -> None:
     import tempfile
 
-    # the script's own folder holds benchmarks/aero.py, which would shadow the aero package
-    here = Path(__file__).resolve().parent
-    sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != here]
-
     from zfold_mbs.card import load_card
     from zfold_mbs.nonlinear.figures import write_figures
     from zfold_mbs.nonlinear.study import normal_form_study
