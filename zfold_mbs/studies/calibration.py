@@ -37,7 +37,10 @@ inside a plausible wind-tunnel wing (``BOUNDS``).
 
 Search: deterministic Nelder-Mead (scipy) from the shipped card, with a
 bounded transform. ``calibrate`` returns the best design, the objective
-pieces and the slice it was judged on.
+pieces and the slice it was judged on. ``global_search`` runs seeded
+differential evolution (scipy) on the same J over the box of ``BOUNDS``
+(identical components by default). ``self_weight`` gives the straight
+chain's first bending frequency and its linear self-weight tip deflection.
 """
 from __future__ import annotations
 
@@ -53,8 +56,9 @@ from zfold_mbs.errors import InputError
 from zfold_mbs.studies.flutter_map import (PointCache, _Continuer, controlling,
                                            name_reference)
 
-__all__ = ["BOUNDS", "DESIGN_NAMES", "Design", "SliceEvaluation", "Targets", "apply_design", "calibrate",
-           "design_of", "evaluate_slice", "objective_terms", "sequence_penalty"]
+__all__ = ["BOUNDS", "DESIGN_NAMES", "Design", "SelfWeight", "SliceEvaluation", "Targets", "apply_design",
+           "calibrate", "design_of", "evaluate_slice", "global_search", "objective_terms", "self_weight",
+           "sequence_penalty"]
 
 DESIGN_NAMES = ("log_mass", "log_gyration", "log_ei_out", "log_gj_root", "log_gj_outboard_ratio",
                 "cg_root", "cg_outboard", "log_ei_in_ratio")
@@ -323,6 +327,118 @@ def calibrate(card: Card, targets: Targets | None = None, *, start: Design | Non
     ev = evaluate_slice(out, t)
     return CalibrationResult(design=d, card=out, terms=objective_terms(ev, t), slice=ev,
                              history=tuple((h[0], h[1]) for h in history), evaluations=len(history))
+
+
+def _vector_bounds(identical: bool) -> tuple[list[int], list[tuple[float, float]]]:
+    """Free coordinates of the design vector and their (lower, upper) box from :data:`BOUNDS`."""
+    lg = lambda k: (math.log(BOUNDS[k][0]), math.log(BOUNDS[k][1]))  # noqa: E731
+    box = [lg("mass_per_length"), lg("gyration"), lg("ei_out"), lg("gj"), lg("gj_outboard_ratio"),
+           BOUNDS["cg"], BOUNDS["cg"], lg("ei_in_ratio")]
+    free = [0, 1, 2, 3, 5, 7] if identical else list(range(len(DESIGN_NAMES)))
+    return free, [box[i] for i in free]
+
+
+def global_search(card: Card, targets: Targets | None = None, *, identical: bool = True, popsize: int = 5,
+                  maxiter: int = 9, seed: int = 0, include_card: bool = True, objective=None,
+                  callback=None) -> CalibrationResult:
+    """Differential evolution (scipy, 'best1bin', Latin-hypercube start, no polish) on J over the box.
+
+    The box is :data:`BOUNDS` in the design variables of :class:`Design` (log-scaled where
+    positive; the outboard GJ bound is enforced by the same penalty as in :func:`calibrate`).
+    `identical=True` (default) searches six variables with GJ_out = GJ_root and
+    cg_out = cg_root. At most ``(maxiter + 1) popsize n_free`` evaluations; one process
+    (``workers=1``); deterministic for a given `seed`. `include_card` puts the card's own design
+    (made identical when asked, clipped to the box) into the initial population.
+    `objective(design) -> dict` with a 'total' key replaces the slice objective (tests use a
+    cheap one). `callback(n, J, terms)` is called after each evaluation.
+    """
+    from scipy.optimize import differential_evolution
+
+    if popsize < 1 or maxiter < 0:
+        raise InputError(f"global search: popsize must be >= 1 and maxiter >= 0, got {popsize}, {maxiter}")
+    t = targets or Targets()
+    free, box = _vector_bounds(identical)
+    lo, hi = np.array([b[0] for b in box]), np.array([b[1] for b in box])
+
+    def expand(y):
+        x = np.zeros(len(DESIGN_NAMES))
+        x[free] = y
+        if identical:
+            x[4], x[6] = 0.0, x[5]
+        return x
+
+    history: list[tuple[np.ndarray, float, dict]] = []
+
+    def J(y):
+        x = expand(y)
+        d = Design.from_vector(x)
+        pen = _bounded_penalty(d)
+        if pen:
+            terms = {"total": 1e3 + pen}
+        elif objective is not None:
+            terms = dict(objective(d))
+        else:
+            try:
+                terms = objective_terms(evaluate_slice(apply_design(card, d), t), t)
+            except InputError:
+                terms = {"total": 1e3}
+        history.append((np.array(x), float(terms["total"]), terms))
+        if callback is not None:
+            callback(len(history), terms["total"], terms)
+        return float(terms["total"])
+
+    x0 = None
+    if include_card:
+        d0 = design_of(card)
+        if identical:
+            d0 = dataclasses.replace(d0, gj_outboard_ratio=1.0, cg_outboard=d0.cg_root)
+        x0 = np.clip(d0.as_vector()[free], lo, hi)
+    differential_evolution(J, list(zip(lo, hi)), strategy="best1bin", popsize=popsize, maxiter=maxiter,
+                           tol=0.0, atol=0.0, seed=seed, init="latinhypercube", polish=False, workers=1,
+                           updating="immediate", x0=x0)
+    best = min(range(len(history)), key=lambda i: history[i][1])
+    d = Design.from_vector(history[best][0])
+    out = apply_design(card, d)
+    if objective is not None:
+        return CalibrationResult(design=d, card=out, terms=history[best][2], slice=None,
+                                 history=tuple((h[0], h[1]) for h in history), evaluations=len(history))
+    ev = evaluate_slice(out, t)
+    return CalibrationResult(design=d, card=out, terms=objective_terms(ev, t), slice=ev,
+                             history=tuple((h[0], h[1]) for h in history), evaluations=len(history))
+
+
+# first eigenvalue of the uniform clamped-free Euler-Bernoulli beam, (beta_1 L) = 1.87510407
+_BETA1_L = 1.8751040687119611
+G_STANDARD = 9.80665  # m/s^2
+
+
+@dataclass(frozen=True)
+class SelfWeight:
+    """Straight (phi = 0) chain as one uniform clamped-free beam: B1 frequency and self-weight sag.
+
+    first_bending_hz = (beta_1 L)^2 / (2 pi L^2) sqrt(EI_out / m);
+    tip_deflection_m = q L^4 / (8 EI_out), q = m g (linear, small deflection);
+    tip_deflection_ratio = tip_deflection_m / L. Hinges are taken rigid and the sections
+    uniform (the length-weighted mean m and the harmonic mean EI_out over the span otherwise).
+    Both follow from EI_out / m alone, so delta = (beta_1 L)^4 g / (32 pi^2 f1^2) = 0.3839 m Hz^2 / f1^2
+    whatever the mass: carrying its own weight with delta <= 0.1 L needs f1 >= 1.31 Hz for L = 2.25 m.
+    """
+
+    span_m: float
+    first_bending_hz: float
+    tip_deflection_m: float
+    tip_deflection_ratio: float
+
+
+def self_weight(card: Card, g: float = G_STANDARD) -> SelfWeight:
+    """:class:`SelfWeight` of the card's straight chain (root clamped, out-of-plane bending)."""
+    lengths = np.array([c.length for c in card.components])
+    L = float(lengths.sum())
+    m = float(np.sum(lengths * [c.mass_per_length for c in card.components]) / L)
+    ei = float(L / np.sum(lengths / np.array([c.ei_out for c in card.components])))
+    f1 = _BETA1_L ** 2 / (2.0 * math.pi * L ** 2) * math.sqrt(ei / m)
+    delta = m * g * L ** 4 / (8.0 * ei)
+    return SelfWeight(span_m=L, first_bending_hz=f1, tip_deflection_m=delta, tip_deflection_ratio=delta / L)
 
 
 def target_rows(ev: SliceEvaluation, t: Targets) -> list[dict]:

@@ -112,3 +112,53 @@ def test_replace_components_keeps_the_rest_of_the_card():
             assert getattr(a, f) == pytest.approx(getattr(b, f), rel=1e-5)  # 6 significant digits written
     assert new.hinges == card.hinges and new.grid == card.grid and new.flutter == card.flutter
     assert sum(line.startswith("[[component]]") for line in new_text.splitlines()) == 3 and "# Hinge k joins" in new_text
+
+
+def test_global_search_finds_the_optimum_of_a_cheap_objective():
+    # a separable quadratic in the identical-component design variables with its minimum inside
+    # the BOUNDS box; differential evolution (40 pop x 40 generations) must land on it.
+    from zfold_mbs.studies.calibration import global_search
+
+    want = Design(mass_per_length=1.3, gyration=0.22, ei_out=4.0, gj_root=2.5, gj_outboard_ratio=1.0,
+                  cg_root=0.05, cg_outboard=0.05, ei_in_ratio=60.0)
+    w = want.as_vector()
+
+    def objective(d):
+        x = d.as_vector()
+        return {"total": float(np.sum((x - w) ** 2))}
+
+    res = global_search(load_card(CARD), identical=True, popsize=7, maxiter=40, seed=1, objective=objective,
+                        include_card=False)
+    assert res.evaluations == 41 * 7 * 6
+    got = res.design.as_vector()
+    # 1e-2 in log-variables (1 %) and chord fraction: far below the spread of the initial population (~1)
+    assert np.max(np.abs(got - w)) < 1e-2
+    assert res.design.gj_outboard_ratio == 1.0 and res.design.cg_outboard == res.design.cg_root
+    assert res.terms["total"] == pytest.approx(min(h[1] for h in res.history), rel=0, abs=0)
+
+
+def test_self_weight_first_bending_matches_the_exudyn_chain():
+    # B1 of the uniform clamped-free beam (beta_1 L = 1.8751, rigid hinges) against the full-order
+    # Exudyn model of the straight chain (8 elements per component). Shipped card: hinge springs at
+    # r_J omega_0 (4.7-5.2 Hz) are ~60x above B1 (0.083 Hz), < 0.5 % apart. Stiff, light design
+    # (B1 ~ 0.7 Hz): with the card's hinges B1 drops ~2 % (hinges only 7x above), so the hinges are
+    # made stiff (r_J = 30) and the cg put on the axis to compare the beam estimate itself at 0.5 %.
+    pytest.importorskip("exudyn")
+    from zfold_mbs.structure.basis import structural_model
+    from zfold_mbs.studies.calibration import self_weight
+
+    card = load_card(CARD).with_configuration(fold_deg=0.0)
+    stiff = apply_design(card, dataclasses.replace(design_of(card), mass_per_length=0.5, ei_out=20.0,
+                                                   gj_outboard_ratio=1.0, cg_root=0.0, cg_outboard=0.0))
+    stiff = dataclasses.replace(stiff, hinges=tuple(dataclasses.replace(h, frequency_ratio=30.0)
+                                                    for h in stiff.hinges))
+    for c in (card, stiff):
+        sw = self_weight(c)
+        f_exudyn = float(structural_model(c).full.frequencies_hz[0])
+        assert sw.first_bending_hz == pytest.approx(f_exudyn, rel=5e-3)
+        m, ei, L = c.components[0].mass_per_length, c.components[0].ei_out, 2.25
+        assert sw.span_m == pytest.approx(L, rel=1e-14)
+        # linear tip deflection q L^4 / (8 EI), and from f1 alone: (beta_1 L)^4 g / (32 pi^2 f1^2)
+        assert sw.tip_deflection_m == pytest.approx(m * 9.80665 * L ** 4 / (8 * ei), rel=1e-12)
+        assert sw.tip_deflection_m == pytest.approx(
+            1.8751040687 ** 4 * 9.80665 / (32 * math.pi ** 2 * sw.first_bending_hz ** 2), rel=1e-9)

@@ -1,10 +1,11 @@
-"""`zfold calibrate CARD [--out DIR] [--max-evaluations N] [--step S]`.
+"""`zfold calibrate CARD [--out DIR] [--max-evaluations N] [--step S] [--identical] [--global ...]`.
 
 Chooses the unpublished section properties of a Z-fold card (mass, radius of
 gyration, EI_out, EI_in, GJ root/outboard, cg offsets) by Nelder-Mead on the
 written objective of ``zfold_mbs.studies.calibration`` (docs/calibration.md),
 starting from the card's own values, and reports how close each paper target
-came. Deterministic (fixed initial simplex). Writes, atomically:
+came. Deterministic (fixed initial simplex). `--global` runs seeded differential
+evolution over the whole box instead (``global_search``). Writes, atomically:
 
 * ``DIR/calibration.json``  design, objective pieces, target table, evaluated slice, history
 * ``DIR/<card name>_calibrated.toml``  the card with the calibrated [[component]] blocks
@@ -32,6 +33,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--step", type=float, default=0.15, help="initial simplex step in log-variables (default 0.15)")
     parser.add_argument("--identical", action="store_true",
                         help="keep the components identical (no outboard GJ factor or cg offset of its own)")
+    parser.add_argument("--global", dest="global_search", action="store_true",
+                        help="differential evolution over the whole bounds box instead of Nelder-Mead")
+    parser.add_argument("--popsize", type=int, default=5,
+                        help="--global: population = popsize x free variables (default 5)")
+    parser.add_argument("--generations", type=int, default=9,
+                        help="--global: generations after the initial population (default 9)")
+    parser.add_argument("--seed", type=int, default=0, help="--global: random seed (default 0)")
 
 
 def target_table(result, targets) -> list[dict]:
@@ -67,21 +75,29 @@ def replace_components(text: str, card) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from zfold_mbs.studies.calibration import Targets, calibrate, design_of, evaluate_slice, objective_terms
+    from zfold_mbs.studies.calibration import (Targets, calibrate, design_of, evaluate_slice, global_search,
+                                               objective_terms, self_weight)
 
     if args.max_evaluations < 0:
         raise InputError(f"--max-evaluations: must be >= 0, got {args.max_evaluations}")
     if not args.step > 0:
         raise InputError(f"--step: must be > 0, got {args.step}")
+    if args.global_search and (args.popsize < 1 or args.generations < 0):
+        raise InputError(f"--popsize must be >= 1 and --generations >= 0, got {args.popsize}, {args.generations}")
     card = load_card(args.card)
     targets = Targets()
     t0 = time.perf_counter()
     from tqdm import tqdm
 
-    bar = tqdm(total=max(args.max_evaluations, 1), desc="calibrate", unit="eval")
+    n_free = 6 if args.identical else 8
+    total = ((args.generations + 1) * args.popsize * n_free if args.global_search
+             else max(args.max_evaluations, 1))
+    bar = tqdm(total=total, desc="calibrate", unit="eval")
     best = [float("inf")]
+    seen_terms: list[dict] = []
 
     def callback(n, J, terms):
+        seen_terms.append(dict(terms))
         best[0] = min(best[0], J)
         bar.set_postfix(J=f"{best[0]:.4g}")
         bar.update()
@@ -93,6 +109,9 @@ def run(args: argparse.Namespace) -> int:
         result = SimpleNamespace(design=design_of(card), card=card, terms=objective_terms(ev, targets), slice=ev,
                                  history=(), evaluations=1)
         bar.update()
+    elif args.global_search:
+        result = global_search(card, targets, identical=args.identical, popsize=args.popsize,
+                               maxiter=args.generations, seed=args.seed, callback=callback)
     else:
         result = calibrate(card, targets, max_evaluations=args.max_evaluations, initial_step=args.step,
                            identical=args.identical, callback=callback)
@@ -100,6 +119,14 @@ def run(args: argparse.Namespace) -> int:
     rows = target_table(result, targets)
     out = Path(args.out)
     ev = result.slice
+    sw = self_weight(result.card)
+
+    def design_doc(x):
+        from zfold_mbs.studies.calibration import Design, apply_design
+
+        w = self_weight(apply_design(card, Design.from_vector(x)))
+        return {"first_bending_hz": w.first_bending_hz, "self_weight_tip_deflection_m": w.tip_deflection_m}
+
     doc = {
         "card": str(args.card),
         "design": {k: getattr(result.design, k) for k in result.design.__dataclass_fields__},
@@ -111,7 +138,12 @@ def run(args: argparse.Namespace) -> int:
                   "H": {"neutral_speed_vstar": ev.vstar["H"], "frequency_ratio": ev.frequency["H"]},
                   "hinge_energy_share": ev.hinge_share},
         "evaluations": result.evaluations,
-        "history": [{"x": list(x), "objective": J} for x, J in result.history],
+        "self_weight": {"span_m": sw.span_m, "first_bending_hz": sw.first_bending_hz,
+                        "tip_deflection_m": sw.tip_deflection_m, "tip_deflection_ratio": sw.tip_deflection_ratio},
+        "method": "differential_evolution" if args.global_search else "nelder_mead",
+        "history": [{"x": list(x), "objective": J, **design_doc(x),
+                     **({"terms": seen_terms[i]} if i < len(seen_terms) else {})}
+                    for i, (x, J) in enumerate(result.history)],
         "wall_time_s": time.perf_counter() - t0,
     }
     write_json(out / "calibration.json", doc)
@@ -124,6 +156,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"  m = {d.mass_per_length:.4g} kg/m, r_g/c = {d.gyration:.4g}, EI_out = {d.ei_out:.4g} N m^2, "
           f"EI_in = {d.ei_in_ratio * d.ei_out:.4g} N m^2, GJ = {d.gj_root:.4g} (root) / "
           f"{d.gj_root * d.gj_outboard_ratio:.4g} (outboard) N m^2, cg = {d.cg_root:.4g} / {d.cg_outboard:.4g} c")
+    print(f"  first chain bending {sw.first_bending_hz:.4g} Hz, self-weight tip deflection "
+          f"q L^4 / (8 EI_out) = {sw.tip_deflection_m:.4g} m ({sw.tip_deflection_ratio:.3g} L)")
     print(f"  {'target':<44} {'paper':>9} {'ours':>9} {'miss':>9}")
     for r in rows:
         ours = "-" if r["achieved"] is None else (r["achieved"] if isinstance(r["achieved"], str)
