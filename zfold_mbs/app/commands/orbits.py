@@ -1,0 +1,78 @@
+"""`zfold orbits CARD [--beta B] [--periods N] --out DIR`.
+
+Periodic orbits of the wing's 1:2 normal form (``zfold_mbs.nonlinear.orbits``): the Eq. (51)
+analogue point, Newton shooting of the high-frequency-dominant and the mixed phase-locked
+orbit (Eq. 50, Table 7), Floquet multipliers (Eq. 52), the 26-state model started on each
+orbit for N periods, and the cubic-hinge sweep (Sec. VII, Eq. 53). Writes into DIR, atomically:
+
+    orbits.json   {"point", "omega0_rad_s", "lambda_hat", "coefficients", "orbits", "period_ratio",
+                   "hinge_sweep", "time_domain_check", "paper_table7", ...}
+    fig20.png, fig21.png, fig22.png
+
+and prints a short summary. Bad input: one line, exit 2. A failed internal computation: one
+line, exit 3.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from zfold_mbs.card import load_card
+from zfold_mbs.errors import InputError
+from zfold_mbs.io import write_json
+
+NAME = "orbits"
+HELP = "periodic orbits of the 1:2 normal form, Floquet multipliers, cubic-hinge sweep (Sec. VI B, VII)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("card", help="model card (TOML)")
+    parser.add_argument("--beta", type=float, default=0.25, metavar="B",
+                        help="hinge cubic multiplier of Eq. (53a) (default 0.25)")
+    parser.add_argument("--periods", type=int, default=50, metavar="N",
+                        help="periods of the 26-state check on each orbit (default 50)")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
+
+
+def summary(doc: dict) -> str:
+    p = doc["point"]
+    lines = [f"point: offset {p['offset']:.6f}, fold {p['fold_deg']:.5f} deg, V* {p['vstar']:.6f}, "
+             f"U {p['speed_m_s']:.4f} m/s; period ratio {doc['period_ratio']:.6f} (paper 1.99627)"]
+    for o in doc["orbits"]:
+        c26 = o["check_26_state"]
+        lines.append(f"  {o['kind']:13s} T {o['period_s']:.9f} s  residual {o['shooting_residual']:.3e}  "
+                     f"closure {o['closure']:.3e}  max|rho| {o['largest_nontrivial_modulus']:.6f}  "
+                     f"peaks ({o['peak_amplitudes'][0]:.4g}, {o['peak_amplitudes'][1]:.4g})  "
+                     f"26-state closure {c26['closure']:.3e}")
+    for r in doc["hinge_sweep"]:
+        lines.append(f"  beta {r['beta']:5.3f}: max coefficient change {r['max_coefficient_change_ppm']:.4g} ppm, "
+                     f"max dr_L {r['max_dr_L']:.3g}, max dr_H {r['max_dr_H']:.3g}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    if not (math.isfinite(args.beta) and args.beta >= 0):
+        raise InputError(f"--beta: must be a finite number >= 0, got {args.beta}")
+    if args.periods < 1:
+        raise InputError(f"--periods: must be >= 1, got {args.periods}")
+    card = load_card(args.card)
+    if card.model.omega0 is None:
+        raise InputError("model.reference_frequency_hz: the normal form needs omega0 (Eq. 42)")
+    from zfold_mbs.nonlinear.orbit_figures import write_figures
+    from zfold_mbs.nonlinear.orbits import wing_orbits_study
+
+    try:
+        study = wing_orbits_study(card, beta=args.beta, n_periods=args.periods,
+                                  progress=lambda m: print(f"zfold orbits: {m}", file=sys.stderr))
+    except RuntimeError as exc:
+        print(f"zfold orbits: internal error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return 3
+    out = Path(args.out)
+    doc = study.to_dict()
+    doc["time_domain_check"] = None
+    doc["figures"] = [p.name for p in write_figures(study, out)]
+    write_json(out / "orbits.json", doc)
+    print(summary(doc))
+    return 0

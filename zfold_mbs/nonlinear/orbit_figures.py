@@ -1,0 +1,78 @@
+"""Figures of the periodic-orbit study (paper Figs. 20-22).
+
+fig20  the two orbits: z_L and z_H planes of a,b) the high-frequency-dominant and c,d) the mixed orbit
+fig21  Floquet multipliers of both orbits with the unit circle (and an enlargement near 1)
+fig22  cubic-hinge sweep: a) log10 |coefficient|, b) phases, c) max |dr_L|, |dr_H| against beta
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from zfold_mbs.figures import subplots
+from zfold_mbs.io import save_figure
+from zfold_mbs.nonlinear.normal_form import COEFFICIENT_NAMES
+
+__all__ = ["write_figures"]
+
+
+def _fig20(study):
+    fig, axes = subplots(2, 2, figsize=(9, 8))
+    for row, (orb, name) in enumerate(((study.high, "high-frequency dominant"), (study.mixed, "mixed phase locked"))):
+        z = orb.orbit.z
+        for col, (j, lab) in enumerate(((0, "z_L"), (1, "z_H"))):
+            ax = axes[row][col]
+            ax.plot(z[:, j].real, z[:, j].imag)
+            ax.plot(z[0, j].real, z[0, j].imag, "o")
+            ax.set_xlabel(f"Re {lab}")
+            ax.set_ylabel(f"Im {lab}")
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_title(f"{'abcd'[2 * row + col]}) {name}: {lab}", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _fig21(study):
+    fig, axes = subplots(1, 2, figsize=(10, 4.5))
+    th = np.linspace(0, 2 * np.pi, 400)
+    for ax, (orb, name) in zip(axes, ((study.high, "a) high-frequency dominant"), (study.mixed, "b) mixed"))):
+        m = orb.orbit.multipliers
+        ax.plot(np.cos(th), np.sin(th), "k-", lw=0.8)
+        ax.plot(m.real, m.imag, "x", ms=9)
+        ax.set_aspect("equal")
+        ax.set_xlabel("Re rho_F")
+        ax.set_ylabel("Im rho_F")
+        ax.set_title(f"{name}: max nontrivial |rho| = {orb.orbit.largest_nontrivial_modulus:.6f}", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _fig22(study):
+    fig, axes = subplots(1, 3, figsize=(13, 4))
+    rows = study.hinge_sweep
+    betas = [r["beta"] for r in rows]
+    x = np.arange(len(COEFFICIENT_NAMES))
+    width = 0.8 / len(rows)
+    for i, r in enumerate(rows):
+        c = np.array([complex(*r["coefficients"][k]) for k in COEFFICIENT_NAMES])
+        axes[0].bar(x + i * width, np.log10(np.abs(c)), width, label=f"beta {r['beta']:g}")
+        axes[1].bar(x + i * width, np.angle(c), width, label=f"beta {r['beta']:g}")
+    for ax, lab in ((axes[0], "log10 |coefficient|"), (axes[1], "phase [rad]")):
+        ax.set_xticks(x + 0.4 - width / 2, [k.replace("_", "") for k in COEFFICIENT_NAMES])
+        ax.set_ylabel(lab)
+        ax.legend(fontsize=7)
+    axes[2].semilogy(betas[1:], [r["max_dr_L"] for r in rows[1:]], "o-", label="max |dr_L|")
+    axes[2].semilogy(betas[1:], [r["max_dr_H"] for r in rows[1:]], "s-", label="max |dr_H|")
+    axes[2].set_xlabel("beta")
+    axes[2].set_title("c) amplitude change vs beta = 0", fontsize=9)
+    axes[2].legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def write_figures(study, out_dir: Path) -> list[Path]:
+    """Write fig20.png .. fig22.png into ``out_dir``; returns the paths."""
+    out_dir = Path(out_dir)
+    figs = {"fig20.png": _fig20(study), "fig21.png": _fig21(study), "fig22.png": _fig22(study)}
+    return [save_figure(fig, out_dir / name, dpi=90) for name, fig in figs.items()]
