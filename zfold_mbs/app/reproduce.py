@@ -134,6 +134,7 @@ def stages() -> list[Stage]:
     from zfold_mbs.studies.verification_report import stage_verification
     from zfold_mbs.bifurcation.report import stage_double_hopf
     from zfold_mbs.nonlinear.report import stage_normal_form
+    from zfold_mbs.nonlinear.orbit_report import stage_orbits
 
     return [
         Stage("structure", "Structure: natural frequencies (Sec. III A)", stage_structure),
@@ -147,4 +148,6 @@ def stages() -> list[Stage]:
               "Figs. 13, 15)", stage_double_hopf),
         Stage("normal_form", "1:2 normal form, quotient and reconstruction (Sec. V B-VI A, Tables 5-6, Figs. 14, 16-19)",
               stage_normal_form),
+        Stage("orbits", "Periodic orbits, Floquet multipliers, cubic hinge (Sec. VI B, VII, Table 7, Figs. 20-22)",
+              stage_orbits),
     ]
