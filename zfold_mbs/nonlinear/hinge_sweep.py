@@ -21,6 +21,7 @@ linear channel of the same hinge is
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from math import factorial
 
 import numpy as np
@@ -31,7 +32,7 @@ from analyses.orbits import integrate_field
 from zfold_mbs.nonlinear.normal_form import COEFFICIENT_NAMES, WingNormalForm, wing_normal_form
 from zfold_mbs.nonlinear.reconstruction import PERIODS, SAMPLES, Z0
 
-__all__ = ["BETAS", "CUBIC_NAMES", "eq53b_channels", "hinge_sweep", "linear_channels"]
+__all__ = ["BETAS", "CUBIC_NAMES", "HingeSweep", "eq53b_channels", "hinge_sweep", "linear_channels"]
 
 BETAS = (0.0, 0.25, 0.762, 1.5)
 CUBIC_NAMES = ("a_LL", "a_LH", "a_HL", "a_HH")
@@ -79,15 +80,26 @@ def _trajectory(wnf: WingNormalForm, coefficients: dict, tau: np.ndarray) -> np.
     return np.abs(integrate_field(f, z0, (tau[0], tau[-1]), tau).x)
 
 
-def hinge_sweep(wnf: WingNormalForm, betas=BETAS) -> list[dict]:
-    """[{beta, coefficients, max_coefficient_change_ppm, max_dr_L, max_dr_H, eq53b_predicted}] (module docstring)."""
+@dataclass(frozen=True, eq=False)
+class HingeSweep:
+    """rows: [{beta, coefficients, max_coefficient_change_ppm, max_dr_L, max_dr_H, eq53b_predicted_change}];
+    tau (m,) and r {beta: (m, 2) (r_L, r_H)} along the representative trajectory."""
+
+    rows: list
+    tau: np.ndarray
+    r: dict
+
+
+def hinge_sweep(wnf: WingNormalForm, betas=BETAS) -> HingeSweep:
+    """The sweep of the module docstring."""
     model = wnf.model
     lam = wnf.normal_form.eigenvalues
     tau = np.linspace(0.0, PERIODS * 2 * np.pi, SAMPLES)
-    rows, base, r0 = [], None, None
+    rows, base, r0, traj = [], None, None, {}
     for beta in betas:
         coef = wing_normal_form(model.with_beta(beta), *lam, rho=wnf.rho_work).coefficients
         r = _trajectory(wnf, coef, tau)
+        traj[float(beta)] = r
         if base is None:
             base, r0, beta0 = coef, r, beta
         change = max(abs(abs(coef[k]) - abs(base[k])) / abs(base[k]) for k in COEFFICIENT_NAMES)
@@ -100,4 +112,4 @@ def hinge_sweep(wnf: WingNormalForm, betas=BETAS) -> list[dict]:
     for row in rows:
         row["eq53b_predicted_change"] = {k: [float(((row["beta"] - beta0) * slope[k]).real),
                                              float(((row["beta"] - beta0) * slope[k]).imag)] for k in CUBIC_NAMES}
-    return rows
+    return HingeSweep(rows, tau, traj)

@@ -2,7 +2,8 @@
 
 fig20  the two orbits: z_L and z_H planes of a,b) the high-frequency-dominant and c,d) the mixed orbit
 fig21  Floquet multipliers of both orbits with the unit circle (and an enlargement near 1)
-fig22  cubic-hinge sweep: a) log10 |coefficient|, b) phases, c) max |dr_L|, |dr_H| against beta
+fig22  cubic-hinge sweep: a) log10 |coefficient|, b) phases, c) r_L(beta) - r_L(0), d) r_H(beta) - r_H(0)
+       along the representative trajectory
 """
 from __future__ import annotations
 
@@ -49,9 +50,10 @@ def _fig21(study):
 
 
 def _fig22(study):
-    fig, axes = subplots(1, 3, figsize=(13, 4))
-    rows = study.hinge_sweep
-    betas = [r["beta"] for r in rows]
+    fig, axes2 = subplots(2, 2, figsize=(11, 8))
+    axes = [axes2[0][0], axes2[0][1], axes2[1][0], axes2[1][1]]
+    sweep = study.hinge_sweep
+    rows = sweep.rows
     x = np.arange(len(COEFFICIENT_NAMES))
     width = 0.8 / len(rows)
     for i, r in enumerate(rows):
@@ -62,11 +64,14 @@ def _fig22(study):
         ax.set_xticks(x + 0.4 - width / 2, [k.replace("_", "") for k in COEFFICIENT_NAMES])
         ax.set_ylabel(lab)
         ax.legend(fontsize=7)
-    axes[2].semilogy(betas[1:], [r["max_dr_L"] for r in rows[1:]], "o-", label="max |dr_L|")
-    axes[2].semilogy(betas[1:], [r["max_dr_H"] for r in rows[1:]], "s-", label="max |dr_H|")
-    axes[2].set_xlabel("beta")
-    axes[2].set_title("c) amplitude change vs beta = 0", fontsize=9)
-    axes[2].legend(fontsize=8)
+    betas = sorted(sweep.r)
+    r0 = sweep.r[betas[0]]
+    for j, (ax, lab) in enumerate(((axes[2], "c) r_L - r_L(beta = 0)"), (axes[3], "d) r_H - r_H(beta = 0)"))):
+        for b in betas[1:]:
+            ax.plot(sweep.tau, sweep.r[b][:, j] - r0[:, j], label=f"beta {b:g}")
+        ax.set_xlabel("tau = omega0 t")
+        ax.set_title(lab, fontsize=9)
+        ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
 

@@ -165,7 +165,7 @@ class WingOrbits:
     wnf: WingNormalForm
     high: WingOrbit
     mixed: WingOrbit
-    hinge_sweep: list
+    hinge_sweep: object
     timings: dict = field(default_factory=dict)
 
     @property
@@ -181,7 +181,7 @@ class WingOrbits:
                 "coefficients": {k: _pair(self.wnf.coefficients[k]) for k in COEFFICIENT_NAMES},
                 "time": "tau = omega0 t",
                 "orbits": [self.high.to_dict(w0), self.mixed.to_dict(w0)],
-                "period_ratio": self.period_ratio, "hinge_sweep": self.hinge_sweep,
+                "period_ratio": self.period_ratio, "hinge_sweep": self.hinge_sweep.rows,
                 "paper_table7": PAPER_TABLE7, "timings_s": dict(self.timings)}
 
 

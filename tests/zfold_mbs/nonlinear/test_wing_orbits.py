@@ -115,3 +115,20 @@ def test_linear_hinge_channel_matches_eigenvalue_difference(wnf):
         fd = (out[0] - out[1]) / (2 * eps)
         # central difference: O(eps^2) truncation, eigenvalue rounding ~1e-13 / eps
         assert abs(fd - pred) < 1e-5 * abs(pred) + 1e-9
+
+
+def test_hinge_sweep_rows_are_first_order_in_beta(wnf):
+    from zfold_mbs.nonlinear.hinge_sweep import hinge_sweep
+
+    sweep = hinge_sweep(wnf)
+    rows = {r["beta"]: r for r in sweep.rows}
+    assert sorted(rows) == [0.0, 0.25, 0.762, 1.5]
+    for b in (0.25, 0.762, 1.5):
+        for k, pred in rows[b]["eq53b_predicted_change"].items():
+            got = complex(*rows[b]["coefficients"][k]) - complex(*rows[0.0]["coefficients"][k])
+            assert abs(got - complex(*pred)) < 1e-6 * abs(complex(*pred)) + 1e-14 * abs(complex(*rows[0.0]["coefficients"][k]))
+    # the changes are ~1e-9 relative: the trajectory responds linearly in beta, so the ratios of the
+    # largest amplitude differences equal the ratios of beta (to the integration floor, ~1e-13 absolute)
+    for key in ("max_dr_L", "max_dr_H", "max_coefficient_change_ppm"):
+        ratio = rows[1.5][key] / rows[0.25][key]
+        assert ratio == pytest.approx(6.0, rel=0.05)
