@@ -1,9 +1,12 @@
-"""`zfold orbits CARD [--beta B] [--periods N] --out DIR`.
+"""`zfold orbits CARD [--beta B] [--periods N] [--time-domain D] --out DIR`.
 
 Periodic orbits of the wing's 1:2 normal form (``zfold_mbs.nonlinear.orbits``): the Eq. (51)
 analogue point, Newton shooting of the high-frequency-dominant and the mixed phase-locked
 orbit (Eq. 50, Table 7), Floquet multipliers (Eq. 52), the 26-state model started on each
-orbit for N periods, and the cubic-hinge sweep (Sec. VII, Eq. 53). Writes into DIR, atomically:
+orbit for N periods, the cubic-hinge sweep (Sec. VII, Eq. 53), and with ``--time-domain D``
+the Exudyn + UVLM free response of D seconds at the same point against the normal form's
+prediction (``zfold_mbs.nonlinear.time_domain``; about 1.2 s of wall time per simulated
+second; without it ``time_domain_check`` is null). Writes into DIR, atomically:
 
     orbits.json   {"point", "omega0_rad_s", "lambda_hat", "coefficients", "orbits", "period_ratio",
                    "hinge_sweep", "time_domain_check", "paper_table7", ...}
@@ -33,6 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="hinge cubic multiplier of Eq. (53a) (default 0.25)")
     parser.add_argument("--periods", type=int, default=50, metavar="N",
                         help="periods of the 26-state check on each orbit (default 50)")
+    parser.add_argument("--time-domain", type=float, default=0.0, metavar="D",
+                        help="simulated seconds of the Exudyn + UVLM check (default 0: skipped)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
 
 
@@ -46,6 +51,12 @@ def summary(doc: dict) -> str:
                      f"closure {o['closure']:.3e}  max|rho| {o['largest_nontrivial_modulus']:.6f}  "
                      f"peaks ({o['peak_amplitudes'][0]:.4g}, {o['peak_amplitudes'][1]:.4g})  "
                      f"26-state closure {c26['closure']:.3e}")
+    td = doc.get("time_domain_check")
+    if td:
+        s = td["simulation"]["B3 tip twist"]
+        lines.append(f"  Exudyn + UVLM {td['duration_s']:g} s: tip-twist growth {s['growth_rate_first_half_per_s']:.4f} 1/s, "
+                     f"amplitude in the last {td['window_s']:g} s {s['amplitude_last_window_deg']:.4g} deg; "
+                     f"undamped normal-form orbits: {len(td['normal_form_undamped']['orbits'])}")
     for r in doc["hinge_sweep"]:
         lines.append(f"  beta {r['beta']:5.3f}: max coefficient change {r['max_coefficient_change_ppm']:.4g} ppm, "
                      f"max dr_L {r['max_dr_L']:.3g}, max dr_H {r['max_dr_H']:.3g}")
@@ -57,6 +68,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--beta: must be a finite number >= 0, got {args.beta}")
     if args.periods < 1:
         raise InputError(f"--periods: must be >= 1, got {args.periods}")
+    if not (math.isfinite(args.time_domain) and args.time_domain >= 0):
+        raise InputError(f"--time-domain: must be a finite number >= 0, got {args.time_domain}")
     card = load_card(args.card)
     if card.model.omega0 is None:
         raise InputError("model.reference_frequency_hz: the normal form needs omega0 (Eq. 42)")
@@ -66,12 +79,20 @@ def run(args: argparse.Namespace) -> int:
     try:
         study = wing_orbits_study(card, beta=args.beta, n_periods=args.periods,
                                   progress=lambda m: print(f"zfold orbits: {m}", file=sys.stderr))
+        doc = study.to_dict()
+        doc["time_domain_check"] = None
+        if args.time_domain > 0:
+            from zfold_mbs.nonlinear.model import WingPoint
+            from zfold_mbs.nonlinear.time_domain import time_domain_check
+
+            print(f"zfold orbits: Exudyn + UVLM free response, {args.time_domain:g} s", file=sys.stderr)
+            p = study.point_info
+            doc["time_domain_check"] = time_domain_check(card, WingPoint(p["offset"], p["fold_deg"], p["vstar"]),
+                                                         study.wnf, args.time_domain)
     except RuntimeError as exc:
         print(f"zfold orbits: internal error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 3
     out = Path(args.out)
-    doc = study.to_dict()
-    doc["time_domain_check"] = None
     doc["figures"] = [p.name for p in write_figures(study, out)]
     write_json(out / "orbits.json", doc)
     print(summary(doc))

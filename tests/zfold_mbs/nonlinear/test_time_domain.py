@@ -1,0 +1,47 @@
+"""The time-domain check's signal measures and (slow) the Exudyn + UVLM growth against the
+undamped linear eigenvalue at the orbit point.
+
+References: synthetic signals with a known growth rate and frequency; the eigenvalue of the
+linear descriptor (full-order wake, no structural damping) that the free response starts on
+(the simulation cross-check of docs/simulation.md agrees with it to 0.3 %).
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from zfold_mbs.nonlinear.time_domain import _dominant_frequency, _envelope_rate
+
+
+def test_envelope_rate_and_frequency_of_a_known_signal():
+    t = np.linspace(0.0, 40.0, 8001)
+    sigma, omega = 0.05, 7.75
+    y = 1e-3 * np.exp(sigma * t) * np.sin(omega * t + 0.3)
+    # windows of 4 s hold ~5 cycles: the peak-to-peak samples the envelope within (dt omega)^2 / 8
+    # and the window's own growth, which shifts log amplitude by a constant (slope unchanged)
+    assert _envelope_rate(t, y) == pytest.approx(sigma, rel=2e-2)
+    last = t >= 35.0
+    # Hann-windowed FFT peak with parabolic interpolation over 5 s: bias << 2 pi / 5 s bin
+    assert _dominant_frequency(t[last], y[last]) == pytest.approx(omega, rel=5e-3)
+
+
+@pytest.mark.slow
+def test_free_response_grows_at_the_undamped_eigenvalue():
+    # about 30 s: 20 s of simulated time at the orbit point
+    from zfold_mbs.card import load_card
+    from zfold_mbs.nonlinear import WingPoint, wing_normal_form, wing_point_model
+    from zfold_mbs.nonlinear.time_domain import time_domain_check
+
+    card = load_card(Path(__file__).resolve().parents[3] / "models" / "zfold_baseline.toml")
+    point = WingPoint(offset=-0.28626907, fold_deg=14.9588639, vstar=1.97406783)
+    model = wing_point_model(card, point, beta=0.25)
+    ev = np.linalg.eigvals(np.linalg.solve(model.E, model.L))
+    pick = lambda r: ev[np.argmin(np.abs(ev - 1j * r * model.omega0))]  # noqa: E731
+    wnf = wing_normal_form(model, pick(0.1368), pick(0.2742))
+    doc = time_domain_check(card, point, wnf, duration=20.0)
+    lam = complex(*doc["undamped_eigenvalues_full_wake"][doc["started_along"]])
+    sim = doc["simulation"]["B3 tip twist"]
+    # envelope over ~15 cycles of a nearly pure mode: 10 % (the other modes' transient, the
+    # window sampling of the envelope); frequency to 1 % (0.3 % measured in docs/simulation.md)
+    assert sim["growth_rate_first_half_per_s"] == pytest.approx(lam.real, rel=0.1)
+    assert sim["frequency_last_window_rad_s"] == pytest.approx(lam.imag, rel=0.01)
