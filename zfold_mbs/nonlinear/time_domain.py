@@ -21,7 +21,8 @@ What makes the comparison differ by construction
 
 Reported (``to_dict``): the speed, the undamped linear eigenvalues (26-state model and
 full-order wake), the simulated envelope growth rate over the first half of the record and
-the dominant frequency, the simulated peak-to-peak halves of B3 tip twist, theta12 and theta23
+the dominant frequency in the first (after 1 s) and the last ``WINDOW_S`` seconds, the simulated
+peak-to-peak halves of B3 tip twist, theta12 and theta23
 in the last ``WINDOW_S`` seconds, and the normal form's orbits (amplitude of each observation
 on each orbit from x = K(rho z) along it) or the statement that it has none.
 """
@@ -134,18 +135,34 @@ def time_domain_check(card: Card, point: WingPoint, wnf_damped: WingNormalForm, 
     t = h["t"]
     first = t <= t[-1] / 2
     last = t >= t[-1] - WINDOW_S
+    early = (t >= 1.0) & (t <= 1.0 + WINDOW_S)
     sim_doc = {}
     for name, ch in zip(OBSERVATIONS, CHANNELS):
         y = h[ch]
         sim_doc[name] = {"growth_rate_first_half_per_s": _envelope_rate(t[first], y[first]),
+                         "growth_rate_second_half_per_s": _envelope_rate(t[~first], y[~first]),
+                         "frequency_first_window_rad_s": _dominant_frequency(t[early], y[early]),
                          "frequency_last_window_rad_s": _dominant_frequency(t[last], y[last]),
+                         "amplitude_first_window_deg": float(np.ptp(y[early]) / 2),
                          "amplitude_last_window_deg": float(np.ptp(y[last]) / 2)}
     pair = lambda z: [float(np.real(z)), float(np.imag(z))]  # noqa: E731
+    # the normal form's amplitude-dependent growth of the started pair alone (Eq. 44 with the
+    # other pair at rest): r' = r (beta + Re a r^2), at the simulated final amplitude
+    col, a_key = (2, "a_HH") if start == "H" else (0, "a_LL")
+    per_unit = 2.0 * wnf0.rho_work * abs(wnf0.model.C[0] @ wnf0.normal_form.manifold.V[:, col])
+    r_end = math.radians(sim_doc["B3 tip twist"]["amplitude_last_window_deg"]) / per_unit
+    lam_hat = wnf0.normal_form.scaled_eigenvalues[0 if start == "L" else 1]
+    a = wnf0.coefficients[a_key]
+    nf_rate = {"r_final": r_end, "tip_twist_deg_per_unit_r": math.degrees(per_unit),
+               "growth_rate_small_amplitude_per_s": lam_hat.real * wnf0.model.omega0,
+               "growth_rate_at_final_amplitude_per_s": (lam_hat.real + a.real * r_end**2) * wnf0.model.omega0,
+               "frequency_at_final_amplitude_rad_s": (lam_hat.imag + a.imag * r_end**2) * wnf0.model.omega0}
     return {"speed_m_s": U, "duration_s": float(duration), "started_along": start,
             "start_amplitude": AMPLITUDE, "window_s": WINDOW_S,
             "undamped_eigenvalues_26_state": {b: pair(l) for b, l in zip("LH", wnf0.normal_form.eigenvalues)},
             "undamped_eigenvalues_full_wake": {b: pair(lam_full[picks[b]]) for b in "LH"},
             "simulation": sim_doc,
             "normal_form_undamped": {"lambda_hat": {b: pair(l) for b, l in zip("LH", wnf0.normal_form.scaled_eigenvalues)},
-                                     "orbits": normal_form_prediction(wnf0)},
+                                     "orbits": normal_form_prediction(wnf0),
+                                     "started_pair_alone": nf_rate},
             "normal_form_damped": {"orbits": normal_form_prediction(wnf_damped, r_max=4.0)}}

@@ -21,8 +21,8 @@ def test_envelope_rate_and_frequency_of_a_known_signal():
     # and the window's own growth, which shifts log amplitude by a constant (slope unchanged)
     assert _envelope_rate(t, y) == pytest.approx(sigma, rel=2e-2)
     last = t >= 35.0
-    # Hann-windowed FFT peak with parabolic interpolation over 5 s: bias << 2 pi / 5 s bin
-    assert _dominant_frequency(t[last], y[last]) == pytest.approx(omega, rel=5e-3)
+    # Hann window, 16x zero padding, parabolic interpolation: measured bias ~1e-5 over 5 s
+    assert _dominant_frequency(t[last], y[last]) == pytest.approx(omega, rel=1e-3)
 
 
 @pytest.mark.slow
