@@ -2,6 +2,7 @@
 
 fig20  the two orbits: z_L and z_H planes of a,b) the high-frequency-dominant and c,d) the mixed orbit
 fig21  Floquet multipliers of both orbits with the unit circle (and an enlargement near 1)
+fig_time_domain  Exudyn + UVLM B3 tip twist and its growth against the linear rates (``--time-domain``)
 fig22  cubic-hinge sweep: a) log10 |coefficient|, b) phases, c) r_L(beta) - r_L(0), d) r_H(beta) - r_H(0)
        along the representative trajectory
 """
@@ -15,7 +16,7 @@ from zfold_mbs.figures import subplots
 from zfold_mbs.io import save_figure
 from zfold_mbs.nonlinear.normal_form import COEFFICIENT_NAMES
 
-__all__ = ["write_figures"]
+__all__ = ["time_domain_figure", "write_figures"]
 
 
 def _fig20(study):
@@ -74,6 +75,29 @@ def _fig22(study):
         ax.legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+def time_domain_figure(td: dict, histories: dict, out_dir: Path) -> Path:
+    """fig_time_domain.png: simulated B3 tip twist, and abs(tip twist) on a log scale with
+    exp(sigma t) of the undamped full-wake and 26-state eigenvalues through the first window."""
+    t, y = histories["t"], histories["tip3_twist_deg"]
+    fig, (a, b) = subplots(1, 2, figsize=(12, 4))
+    a.plot(t, y, lw=0.5)
+    a.set_xlabel("t [s]")
+    a.set_ylabel("B3 tip twist [deg]")
+    a.set_title(f"a) Exudyn + UVLM at U = {td['speed_m_s']:.4f} m/s", fontsize=9)
+    b.semilogy(t, np.abs(y) + 1e-12, lw=0.3, label="simulation")
+    a0 = td["simulation"]["B3 tip twist"]["amplitude_first_window_deg"]
+    for key, lab in (("undamped_eigenvalues_full_wake", "linear, full wake"),
+                     ("undamped_eigenvalues_26_state", "26-state / normal form")):
+        sigma = td[key][td["started_along"]][0]
+        b.semilogy(t, a0 * np.exp(sigma * (t - 3.5)), "--", label=f"{lab}: sigma {sigma:.4f} 1/s")
+    b.set_xlabel("t [s]")
+    b.set_ylim(a0 / 10, 2 * np.abs(y).max())
+    b.legend(fontsize=8)
+    b.set_title("b) abs(tip twist) and linear growth", fontsize=9)
+    fig.tight_layout()
+    return save_figure(fig, Path(out_dir) / "fig_time_domain.png", dpi=90)
 
 
 def write_figures(study, out_dir: Path) -> list[Path]:

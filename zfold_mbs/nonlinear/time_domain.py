@@ -24,7 +24,8 @@ full-order wake), the simulated envelope growth rate over the first half of the 
 the dominant frequency in the first (after 1 s) and the last ``WINDOW_S`` seconds, the simulated
 peak-to-peak halves of B3 tip twist, theta12 and theta23
 in the last ``WINDOW_S`` seconds, and the normal form's orbits (amplitude of each observation
-on each orbit from x = K(rho z) along it) or the statement that it has none.
+on each orbit from x = K(rho z) along it) or the statement that it has none. The key
+``_histories`` ({t, channels} arrays) is for the figure, not the JSON document.
 """
 from __future__ import annotations
 
@@ -165,4 +166,5 @@ def time_domain_check(card: Card, point: WingPoint, wnf_damped: WingNormalForm, 
             "normal_form_undamped": {"lambda_hat": {b: pair(l) for b, l in zip("LH", wnf0.normal_form.scaled_eigenvalues)},
                                      "orbits": normal_form_prediction(wnf0),
                                      "started_pair_alone": nf_rate},
+            "_histories": {k: h[k] for k in ("t", *CHANNELS)},
             "normal_form_damped": {"orbits": normal_form_prediction(wnf_damped, r_max=4.0)}}

@@ -10,7 +10,7 @@ second; without it ``time_domain_check`` is null). Writes into DIR, atomically:
 
     orbits.json   {"point", "omega0_rad_s", "lambda_hat", "coefficients", "orbits", "period_ratio",
                    "hinge_sweep", "time_domain_check", "paper_table7", ...}
-    fig20.png, fig21.png, fig22.png
+    fig20.png, fig21.png, fig22.png (and fig_time_domain.png with --time-domain)
 
 and prints a short summary. Bad input: one line, exit 2. A failed internal computation: one
 line, exit 3.
@@ -94,6 +94,11 @@ def run(args: argparse.Namespace) -> int:
         return 3
     out = Path(args.out)
     doc["figures"] = [p.name for p in write_figures(study, out)]
+    if doc["time_domain_check"] is not None:
+        from zfold_mbs.nonlinear.orbit_figures import time_domain_figure
+
+        hist = doc["time_domain_check"].pop("_histories")
+        doc["figures"].append(time_domain_figure(doc["time_domain_check"], hist, out).name)
     write_json(out / "orbits.json", doc)
     print(summary(doc))
     return 0
