@@ -77,7 +77,8 @@ def _trajectory(wnf: WingNormalForm, coefficients: dict, tau: np.ndarray) -> np.
     lL, lH = wnf.normal_form.scaled_eigenvalues
     f = DoubleHopfField(lL, lH, coefficients)
     z0 = np.array(Z0, dtype=complex)
-    return np.abs(integrate_field(f, z0, (tau[0], tau[-1]), tau).x)
+    # the differences are ~1e-12: integrate 100x tighter than the default (rtol 1e-11)
+    return np.abs(integrate_field(f, z0, (tau[0], tau[-1]), tau, rtol=1e-13, atol=1e-15).x)
 
 
 @dataclass(frozen=True, eq=False)

@@ -27,7 +27,7 @@ def test_envelope_rate_and_frequency_of_a_known_signal():
 
 @pytest.mark.slow
 def test_free_response_grows_at_the_undamped_eigenvalue():
-    # about 30 s: 20 s of simulated time at the orbit point
+    # about 60 s: 40 s of simulated time at the orbit point
     from zfold_mbs.card import load_card
     from zfold_mbs.nonlinear import WingPoint, wing_normal_form, wing_point_model
     from zfold_mbs.nonlinear.time_domain import time_domain_check
@@ -38,12 +38,13 @@ def test_free_response_grows_at_the_undamped_eigenvalue():
     ev = np.linalg.eigvals(np.linalg.solve(model.E, model.L))
     pick = lambda r: ev[np.argmin(np.abs(ev - 1j * r * model.omega0))]  # noqa: E731
     wnf = wing_normal_form(model, pick(0.1368), pick(0.2742))
-    doc = time_domain_check(card, point, wnf, duration=20.0)
+    doc = time_domain_check(card, point, wnf, duration=40.0)
     lam = complex(*doc["undamped_eigenvalues_full_wake"][doc["started_along"]])
     sim = doc["simulation"]["B3 tip twist"]
-    # envelope over ~75 cycles of a nearly pure mode: 10 % (the other modes' transient, the
-    # window sampling of the envelope; 1 % measured over 65 s). Frequency: the tip-twist peak
+    # envelope over the second half (20-40 s, ~25 cycles): the start excites other modes whose
+    # transient lowers the apparent growth for ~30 s (0-10 s: -18 %, 20-40 s: about -5 %, 0-65 s:
+    # -1 %, measured), so 10 %. Frequency: the tip-twist peak
     # sits 1.3-1.8 % below the eigenvalue in every window of the 130 s run (docs/orbits.md,
     # not explained; docs/simulation.md finds 0.3 % at fold 0), so 2.5 % here
-    assert sim["growth_rate_first_half_per_s"] == pytest.approx(lam.real, rel=0.1)
+    assert sim["growth_rate_second_half_per_s"] == pytest.approx(lam.real, rel=0.1)
     assert sim["frequency_last_window_rad_s"] == pytest.approx(lam.imag, rel=0.025)

@@ -128,7 +128,8 @@ def test_hinge_sweep_rows_are_first_order_in_beta(wnf):
             got = complex(*rows[b]["coefficients"][k]) - complex(*rows[0.0]["coefficients"][k])
             assert abs(got - complex(*pred)) < 1e-6 * abs(complex(*pred)) + 1e-14 * abs(complex(*rows[0.0]["coefficients"][k]))
     # the changes are ~1e-9 relative: the trajectory responds linearly in beta, so the ratios of the
-    # largest amplitude differences equal the ratios of beta (to the integration floor, ~1e-13 absolute)
-    for key in ("max_dr_L", "max_dr_H", "max_coefficient_change_ppm"):
+    # largest amplitude differences equal the ratios of beta. max_dr_H (~1e-14 on r_H ~ 0.05) is at
+    # the floor of the integration (rtol 1e-13) and is not checked
+    for key in ("max_dr_L", "max_coefficient_change_ppm"):
         ratio = rows[1.5][key] / rows[0.25][key]
         assert ratio == pytest.approx(6.0, rel=0.05)
