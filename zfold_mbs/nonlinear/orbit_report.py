@@ -35,6 +35,7 @@ def report_markdown(doc: dict, figures: list[str]) -> str:
     sweep = "\n".join(f"| {r['beta']:g} | {r['max_coefficient_change_ppm']:.4g} | {r['max_dr_L']:.3g} | "
                       f"{r['max_dr_H']:.3g} |" for r in doc["hinge_sweep"])
     c26 = [o["check_26_state"] for o in doc["orbits"]]
+    p5 = doc["paper_table7_from_table5"]
     return (
         f"Point (the Eq. 51 analogue, docs/orbits.md): offset {p['offset']:.6f}, fold {p['fold_deg']:.5f} deg, "
         f"U {p['speed_m_s']:.4f} m/s (paper -0.2412, 12.61 deg, 4.971 m/s); unfolding (beta_L, beta_H, delta) = "
@@ -42,6 +43,11 @@ def report_markdown(doc: dict, figures: list[str]) -> str:
         f"**{doc['period_ratio']:.6f}** (paper {PAPER_TABLE7['period_ratio']}).\n\n"
         "Table 7 (cubic normal form, Newton shooting and Floquet multipliers).\n\n"
         "| quantity | high dominant | paper | mixed | paper |\n|---|---|---|---|---|\n" + table + "\n\n"
+        "The paper's own normal form (Table 5) at the unfolding its orbits imply (beta_L, beta_H, delta) = "
+        f"({p5['unfolding'][0]:.4g}, {p5['unfolding'][1]:.4g}, {p5['unfolding'][2]:.4g}), shot by this code: largest "
+        f"nontrivial moduli **{p5['largest_nontrivial_modulus'][0]:.6f}** and **{p5['largest_nontrivial_modulus'][1]:.6f}** "
+        f"(paper 0.999970, 0.999852; not inputs of the inference), period ratio {p5['period_ratio']:.5f}; the "
+        f"paper's periods and amplitudes are consistent with Eq. (46) to {100 * p5['delta_mismatch']:.2f} % in delta.\n\n"
         f"26-state model on each orbit for {c26[0]['n_periods']} periods: tip-twist first-harmonic amplitude "
         f"drift {c26[0]['amplitude_drift']:.2e} / {c26[1]['amplitude_drift']:.2e}, phase drift "
         f"{c26[0]['phase_drift_rad']:.2e} / {c26[1]['phase_drift_rad']:.2e} rad (high / mixed).\n\n"

@@ -46,7 +46,7 @@ from zfold_mbs.errors import InputError
 from zfold_mbs.nonlinear.model import WingPoint, nonlinear_model, wing_point_model
 from zfold_mbs.nonlinear.normal_form import COEFFICIENT_NAMES, WingNormalForm, wing_normal_form
 
-__all__ = ["N_PERIODS", "PAPER_TABLE7", "TARGET_BETA_L", "TARGET_DELTA", "TARGET_R_H", "WingOrbit",
+__all__ = ["N_PERIODS", "PAPER_TABLE7", "paper_table7_from_table5", "TARGET_BETA_L", "TARGET_DELTA", "TARGET_R_H", "WingOrbit",
            "WingOrbits", "check_26_state", "normal_form_field", "wing_orbits", "wing_orbits_study"]
 
 TARGET_BETA_L = 1.7e-6
@@ -182,7 +182,42 @@ class WingOrbits:
                 "time": "tau = omega0 t",
                 "orbits": [self.high.to_dict(w0), self.mixed.to_dict(w0)],
                 "period_ratio": self.period_ratio, "hinge_sweep": self.hinge_sweep.rows,
-                "paper_table7": PAPER_TABLE7, "timings_s": dict(self.timings)}
+                "paper_table7": PAPER_TABLE7, "paper_table7_from_table5": paper_table7_from_table5(),
+                "timings_s": dict(self.timings)}
+
+
+def paper_table7_from_table5() -> dict:
+    """The paper's Floquet moduli recomputed from its Table 5 at the unfolding its orbits imply.
+
+    beta_H, omega_H from the high orbit (amplitude, period); beta_L, delta from Eq. (46a-c) at the
+    mixed orbit's amplitudes and omega_L from its period (the psi branch whose omega_H - 2 omega_L
+    agrees with delta); then both orbits shot (docs/orbits.md). Returns the inputs' consistency
+    (relative delta mismatch) and the recomputed largest nontrivial moduli and period ratio.
+    """
+    from analyses.normal_form.periodic import unfolding_for_amplitudes
+    from zfold_mbs.nonlinear.normal_form import PAPER_TABLE5
+
+    w0 = 28.2743339  # the paper's omega0 (Eq. 42)
+    ph, pm = PAPER_TABLE7["high_dominant"], PAPER_TABLE7["mixed"]
+    r_high, (rL, rH) = ph["peak_amplitudes"][1], pm["peak_amplitudes"]
+    T_high, T_mixed = ph["period_s"] * w0, pm["period_s"] * w0
+    omega_H = 2 * math.pi / T_high - PAPER_TABLE5["a_HH"].imag * r_high**2
+    best = None
+    for bL, bH, delta, psi in unfolding_for_amplitudes(PAPER_TABLE5, r_high, rL, rH):
+        probe = DoubleHopfField(bL, bH + 1j * delta, PAPER_TABLE5)
+        omega_L = 2 * math.pi / T_mixed - probe.theta_L_rate(rL, rH, psi)
+        mismatch = abs(omega_H - 2 * omega_L - delta) / abs(delta)
+        if best is None or mismatch < best[0]:
+            best = (mismatch, bL, bH, delta, omega_L)
+    mismatch, bL, bH, delta, omega_L = best
+    f = DoubleHopfField(bL + 1j * omega_L, bH + 1j * omega_H, PAPER_TABLE5)
+    hc = hopf_cycle(f)
+    high = orbit_from_guess(f, hc.z0, hc.period)
+    state = min(phase_locked_states(f), key=lambda s: abs(s.r_L - rL))
+    mixed = orbit_from_guess(f, state.z0, state.period)
+    return {"unfolding": [bL, bH, delta], "omega_hat": [omega_L, omega_H], "delta_mismatch": mismatch,
+            "largest_nontrivial_modulus": [high.largest_nontrivial_modulus, mixed.largest_nontrivial_modulus],
+            "period_ratio": mixed.period / high.period}
 
 
 def eq51_point(card: Card, beta: float = 0.25, progress=None):

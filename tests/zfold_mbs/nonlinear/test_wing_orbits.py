@@ -133,3 +133,16 @@ def test_hinge_sweep_rows_are_first_order_in_beta(wnf):
     for key in ("max_dr_L", "max_coefficient_change_ppm"):
         ratio = rows[1.5][key] / rows[0.25][key]
         assert ratio == pytest.approx(6.0, rel=0.05)
+
+
+def test_paper_table7_recomputed_from_its_table5():
+    # the paper's Table 5 at the unfolding its Table 7 orbits imply (docs/orbits.md): the moduli are
+    # predictions (6 published digits, +-5e-7, plus the inference's ~1e-6); the period ratio and the
+    # delta consistency follow from the published periods and amplitudes (3-6 digits)
+    from zfold_mbs.nonlinear.orbits import paper_table7_from_table5
+
+    got = paper_table7_from_table5()
+    assert got["largest_nontrivial_modulus"][0] == pytest.approx(0.999970, abs=2e-6)
+    assert got["largest_nontrivial_modulus"][1] == pytest.approx(0.999852, abs=2e-6)
+    assert got["period_ratio"] == pytest.approx(1.99627, abs=1e-5)
+    assert got["delta_mismatch"] < 0.01
