@@ -46,8 +46,9 @@ from zfold_mbs.errors import InputError
 from zfold_mbs.nonlinear.model import WingPoint, nonlinear_model, wing_point_model
 from zfold_mbs.nonlinear.normal_form import COEFFICIENT_NAMES, WingNormalForm, wing_normal_form
 
-__all__ = ["N_PERIODS", "PAPER_TABLE7", "paper_table7_from_table5", "TARGET_BETA_L", "TARGET_DELTA", "TARGET_R_H", "WingOrbit",
-           "WingOrbits", "check_26_state", "normal_form_field", "wing_orbits", "wing_orbits_study"]
+__all__ = ["N_PERIODS", "PAPER_TABLE7", "TARGET_BETA_L", "TARGET_DELTA", "TARGET_R_H", "WingOrbit", "WingOrbits",
+           "check_26_state", "eq51_point", "normal_form_field", "paper_table7_from_table5", "wing_orbits",
+           "wing_orbits_study"]
 
 TARGET_BETA_L = 1.7e-6
 TARGET_DELTA = 5.4e-4
