@@ -17,7 +17,10 @@ linear channel of the same hinge is
 
     d lambda_a / d k_h = (w_a^H b_h) l_h(v_a)        (W^H E V = I)
 
-(``linear_channels``): one right-mode factor instead of three.
+(``linear_channels``): one right-mode factor instead of three. Beside both,
+``hinge_energy_shares`` gives the Eq. (34) structural energy share of each hinge in the
+critical right vectors v_L, v_H (the weak-hinge-channel measure of Fig. 11): all three say
+how little hinge motion the critical modes carry.
 """
 from __future__ import annotations
 
@@ -29,10 +32,12 @@ import numpy as np
 from analyses.normal_form import DOUBLE_HOPF_TERMS
 from analyses.normal_form.periodic import DoubleHopfField
 from analyses.orbits import integrate_field
+from analyses.participation import energy_shares
 from zfold_mbs.nonlinear.normal_form import COEFFICIENT_NAMES, WingNormalForm, wing_normal_form
 from zfold_mbs.nonlinear.reconstruction import PERIODS, SAMPLES, Z0
 
-__all__ = ["BETAS", "CUBIC_NAMES", "HingeSweep", "eq53b_channels", "hinge_sweep", "linear_channels"]
+__all__ = ["BETAS", "CUBIC_NAMES", "HingeSweep", "eq53b_channels", "hinge_channels", "hinge_energy_shares",
+           "hinge_sweep", "linear_channels"]
 
 BETAS = (0.0, 0.25, 0.762, 1.5)
 CUBIC_NAMES = ("a_LL", "a_LH", "a_HL", "a_HH")
@@ -71,6 +76,29 @@ def linear_channels(wnf: WingNormalForm) -> dict:
         for h, i, b in _hinge_vectors(wnf):
             out[(branch, labels[i])] = complex((np.conj(man.W[:, col]) @ b) * man.V[i, col])
     return out
+
+
+def hinge_energy_shares(wnf: WingNormalForm) -> dict:
+    """{(branch, hinge label): Eq. (34) energy share [-]} of each hinge block in v_L, v_H (q part)."""
+    man = wnf.normal_form.manifold
+    model = wnf.model
+    sm = model.coupled.structure
+    labels = model.restoring.labels
+    block_of = {int(ix[0]): name for name, ix in sm.block_indices.items() if len(ix) == 1}
+    out = {}
+    for branch, col in (("L", 0), ("H", 2)):
+        shares = energy_shares(man.V[: model.n_q, col], sm.block_stiffness).as_dict()
+        for h, i, _ in _hinge_vectors(wnf):
+            out[(branch, labels[i])] = float(shares[block_of[i]])
+    return out
+
+
+def hinge_channels(wnf: WingNormalForm) -> list:
+    """Rows {branch, hinge, energy_share, dlambda_dk [re, im]} and the per-beta cubic channels: the
+    linear and cubic hinge channels of Eq. (53b) beside the hinge energy share (Fig. 11)."""
+    lin, share = linear_channels(wnf), hinge_energy_shares(wnf)
+    return [{"branch": b, "hinge": h, "energy_share": share[(b, h)], "dlambda_dk": [float(v.real), float(v.imag)]}
+            for (b, h), v in lin.items()]
 
 
 def _trajectory(wnf: WingNormalForm, coefficients: dict, tau: np.ndarray) -> np.ndarray:

@@ -53,7 +53,12 @@ def report_markdown(doc: dict, figures: list[str]) -> str:
         f"{c26[0]['phase_drift_rad']:.2e} / {c26[1]['phase_drift_rad']:.2e} rad (high / mixed).\n\n"
         "Cubic-hinge sweep (Sec. VII; paper 0.763 ppm, 4.03e-9 and 8.82e-10 at beta = 1.5).\n\n"
         "| beta | max coefficient change [ppm] | max abs(dr_L) | max abs(dr_H) |\n|---|---|---|---|\n"
-        + sweep + "\n\n" + "\n".join(f"![{Path(f).stem}]({f})" for f in figures) + "\n")
+        + sweep + "\n\n"
+        "Hinge channels of the critical modes (Eq. 53b beside the Eq. 34 energy shares of Fig. 11).\n\n"
+        "| branch | hinge | energy share [%] | abs(d lambda / d k) [1/s per N m/rad] |\n|---|---|---|---|\n"
+        + "\n".join(f"| {r['branch']} | {r['hinge']} | {100 * r['energy_share']:.3g} | "
+                    f"{abs(complex(*r['dlambda_dk'])):.3g} |" for r in doc.get("hinge_channels", []))
+        + "\n\n" + "\n".join(f"![{Path(f).stem}]({f})" for f in figures) + "\n")
 
 
 def stage_orbits(card_path: Path, out_dir: Path, previous: dict):

@@ -44,6 +44,7 @@ from analyses.normal_form.periodic import (DoubleHopfField, HopfCycle, NormalFor
 from zfold_mbs.card import Card
 from zfold_mbs.errors import InputError
 from zfold_mbs.nonlinear.model import WingPoint, nonlinear_model, wing_point_model
+from zfold_mbs.nonlinear.hinge_sweep import hinge_channels
 from zfold_mbs.nonlinear.normal_form import COEFFICIENT_NAMES, WingNormalForm, wing_normal_form
 
 __all__ = ["N_PERIODS", "PAPER_TABLE7", "TARGET_BETA_L", "TARGET_DELTA", "TARGET_R_H", "WingOrbit", "WingOrbits",
@@ -183,6 +184,7 @@ class WingOrbits:
                 "time": "tau = omega0 t",
                 "orbits": [self.high.to_dict(w0), self.mixed.to_dict(w0)],
                 "period_ratio": self.period_ratio, "hinge_sweep": self.hinge_sweep.rows,
+                "hinge_channels": hinge_channels(self.wnf),
                 "paper_table7": PAPER_TABLE7, "paper_table7_from_table5": paper_table7_from_table5(),
                 "timings_s": dict(self.timings)}
 

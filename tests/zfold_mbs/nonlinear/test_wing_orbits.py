@@ -16,7 +16,7 @@ from scipy.optimize import linear_sum_assignment
 
 from zfold_mbs.card import load_card
 from zfold_mbs.nonlinear import WingPoint, wing_normal_form, wing_point_model
-from zfold_mbs.nonlinear.hinge_sweep import eq53b_channels, linear_channels
+from zfold_mbs.nonlinear.hinge_sweep import eq53b_channels, hinge_energy_shares, linear_channels
 from zfold_mbs.nonlinear.orbits import TARGET_BETA_L, TARGET_DELTA, check_26_state, wing_orbits
 
 MODELS = Path(__file__).resolve().parents[3] / "models"
@@ -146,3 +146,22 @@ def test_paper_table7_recomputed_from_its_table5():
     assert got["largest_nontrivial_modulus"][1] == pytest.approx(0.999852, abs=2e-6)
     assert got["period_ratio"] == pytest.approx(1.99627, abs=1e-5)
     assert got["delta_mismatch"] < 0.01
+
+
+def test_hinge_energy_share_is_the_spring_energy_of_the_critical_modes(wnf):
+    # Eq. (34) share of hinge h in v (q part) from the block stiffness, against the spring's own
+    # energy k_h |theta_h|^2 / 2 (k_h of the restoring force, i.e. the card's hinge law) over the
+    # modal strain energy Re(v^H K_s v) / 2. K_s is Exudyn's numerical tangent, whose hinge entry
+    # differs from the spring constant by ~2e-8 relative (measured), hence 1e-6
+    model = wnf.model
+    man = wnf.normal_form.manifold
+    K_s = model.coupled.structure.K_s
+    shares = hinge_energy_shares(wnf)
+    assert len(shares) == 2 * len(model.restoring.hinge_index)
+    for (branch, label), share in shares.items():
+        v = man.V[: model.n_q, 0 if branch == "L" else 2]
+        i = list(model.restoring.labels).index(label)
+        k_h = model.restoring.hinge_stiffness[list(model.restoring.hinge_index).index(i)]
+        ref = 0.5 * k_h * abs(v[i]) ** 2 / (0.5 * np.real(np.vdot(v, K_s @ v)))
+        assert abs(share - ref) <= 1e-6 * ref + 1e-15
+        assert 0.0 <= share < 1.0
