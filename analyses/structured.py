@@ -34,6 +34,13 @@ Two ways to apply G, same results to round-off (tested against dense solves):
   range) the sparse-LU path is used instead; likewise for a vector solve
   whose doubling product would grow like (|t| ||N||)^(2^m - 1) > 1e4.
 
+The powers N^j grow like ||N||^j (a wake of p rows at spacing dx has
+||N|| = 1/dx, so 173 rows of c/24 reach 1e367 and overflow): the moments and
+the doubling powers are therefore stored for N / s with s the power of two
+nearest ||N||_inf, and evaluated with t s in place of t. The scaling is exact
+in floating point (s is a power of two), so the values are those of the
+unscaled sums wherever those are representable.
+
 Woodbury loses digits where lam I - U A is far from normal (|t| ||N|| >~ 3,
 well left of any structural eigenvalue): the vectors of
 :class:`ProjectedResolvent` are therefore checked by their backward error
@@ -67,6 +74,27 @@ BACKWARD_ERROR_MAX = 1e-14
 
 _POWER_FILL_MAX = 16
 """The doubling powers N^(2^i) may hold at most this many times nnz(S) + n entries in total."""
+
+
+def _power_of_two(x: float) -> float:
+    """The power of two nearest x > 0 (1 for x = 0): an exact scale factor."""
+    return float(2.0 ** round(np.log2(x))) if x > 0 else 1.0
+
+
+@dataclass(frozen=True, eq=False)
+class _Nilpotent:
+    """S = a I + N, N strictly triangular, stored scaled by the power of two s ~ ||N||_inf.
+
+    a : diagonal of S; Ns : N / s (csr); powers, powers_h : (N / s)^(2^i) and their
+    adjoints, i = 0 .. m-1 with (N / s)^(2^m) = 0; n_inf : ||N||_inf [1/m]; scale : s.
+    """
+
+    a: complex
+    Ns: sp.csr_matrix
+    powers: tuple
+    powers_h: tuple
+    n_inf: float
+    scale: float
 
 
 def _dense(name, a, shape):
@@ -133,14 +161,18 @@ class StructuredGenerator:
 
     # ---------------------------------------------------------------- structure
     def _nilpotent_part(self):
-        # S = a I + N with N strictly triangular: keep a, N (csr) and the doubling powers N^(2^i)
+        # S = a I + N with N strictly triangular: keep a, the scaled N / s (csr), its doubling
+        # powers (N / s)^(2^i), ||N||_inf and the power-of-two scale s (module docstring)
         d = self.sparse.diagonal()
         if not np.all(d == d[0]):
             return None
         a = float(d[0]) if np.isrealobj(d) else complex(d[0])
         N = (self.sparse - a * sp.identity(self.n, format="csc")).tocsr()
         N.eliminate_zeros()
-        powers, P, budget = [], N, _POWER_FILL_MAX * (self.sparse.nnz + self.n)
+        n_inf = float(abs(N).sum(axis=1).max()) if N.nnz else 0.0
+        scale = _power_of_two(n_inf)
+        Ns = (N * (1.0 / scale)).tocsr()                   # exact: 1 / scale is a power of two
+        powers, P, budget = [], Ns, _POWER_FILL_MAX * (self.sparse.nnz + self.n)
         while P.nnz:
             powers.append(P)
             budget -= P.nnz
@@ -148,8 +180,7 @@ class StructuredGenerator:
                 return None
             P = (P @ P).tocsr()
             P.eliminate_zeros()
-        n_inf = float(abs(N).sum(axis=1).max()) if N.nnz else 0.0
-        return a, N, powers, [p.conj().T.tocsr() for p in powers], n_inf
+        return _Nilpotent(a, Ns, tuple(powers), tuple(p.conj().T.tocsr() for p in powers), n_inf, scale)
 
     @property
     def n(self) -> int:
@@ -238,18 +269,19 @@ class StructuredGenerator:
         X = np.empty(Y.shape, complex)
         lu_cols = np.arange(Y.shape[1])
         if self._nilpotent is not None:
-            a, N, powers, powers_h, n_inf = self._nilpotent
-            t = 1.0 / (mu - a)
+            nil = self._nilpotent
+            powers = nil.powers_h if herm else nil.powers
+            t = 1.0 / (mu - nil.a)
             # columns whose doubling product could amplify round-off go to the sparse LU
             ok = np.ones(mu.size, bool)
             if powers:
-                ok = (2 ** len(powers) - 1) * np.log(np.abs(t) * n_inf) <= np.log(MOMENT_AMPLIFICATION_MAX)
+                ok = (2 ** len(powers) - 1) * np.log(np.abs(t) * nil.n_inf) <= np.log(MOMENT_AMPLIFICATION_MAX)
             lu_cols = np.flatnonzero(~ok)
             if herm:
-                t, powers = np.conj(t), powers_h
+                t = np.conj(t)
             t = t[ok]
             Xo = Y[:, ok].astype(complex)
-            tp = t.copy()
+            tp = t * nil.scale                      # N^(2^i) t^(2^i) = (N / s)^(2^i) (t s)^(2^i)
             for P in powers:
                 Xo = Xo + (P @ Xo) * tp
                 tp = tp * tp
@@ -351,8 +383,9 @@ class ProjectedResolvent:
         self._normA = None
 
     def _build_moments(self):
+        # moments of the scaled N / s: M_j / s^j (finite where M_j = X N^j Y overflows)
         g = self.gen
-        N = g._nilpotent[1]
+        N = g._nilpotent.Ns
         cols = g.left if g._input_is_left else np.hstack([g.left, g.input_left])
         rows = np.vstack([self.X, g.right])
         Yj = sp.csr_matrix(cols) if np.count_nonzero(cols) < 0.25 * cols.size else cols
@@ -371,13 +404,18 @@ class ProjectedResolvent:
         # several mu (m,), and where the moment sum would amplify round-off (m,) bool
         M, shape, scale = self._moments
         p = M.shape[0]
-        t = 1.0 / (mu - self.gen._nilpotent[0])
-        w = np.cumprod(np.broadcast_to(t[:, None], (mu.size, p)), axis=1)     # t^(j+1)
-        dw = -np.arange(1, p + 1) * w * t[:, None]                           # d t^(j+1) / dmu
+        nil = self.gen._nilpotent
+        t = 1.0 / (mu - nil.a)
+        ts = t * nil.scale
+        # t^(j+1) s^j, the weight of the scaled moment M_j / s^j (exact power-of-two scaling)
+        w = np.cumprod(np.broadcast_to(ts[:, None], (mu.size, p)), axis=1) * (1.0 / nil.scale)
+        dw = -np.arange(1, p + 1) * w * t[:, None]                           # d (t^(j+1)) / dmu s^j
         H = (w.real @ M + 1j * (w.imag @ M)).reshape(mu.size, *shape)        # real moments
         dH = (dw.real @ M + 1j * (dw.imag @ M)).reshape(mu.size, *shape)
-        bad = np.abs(w) @ scale > MOMENT_AMPLIFICATION_MAX * np.maximum(np.abs(H).max(axis=(1, 2)), 1e-300)
-        return H, dH, bad
+        # amplification above the limit, or a sum that is not finite: the sparse-LU path
+        good = np.abs(w) @ scale <= MOMENT_AMPLIFICATION_MAX * np.maximum(np.abs(H).max(axis=(1, 2)), 1e-300)
+        good &= np.isfinite(H).all(axis=(1, 2)) & np.isfinite(dH).all(axis=(1, 2))
+        return H, dH, ~good
 
     def _H(self, mu):
         H, dH, bad = self._H_many(np.array([complex(mu)]))
