@@ -20,31 +20,30 @@ from analyses.tracking import track_branches
 N_ROWS, N_STRIPS = 20, 15        # n_w = 300 wake states
 
 
-def structured_primitives(seed=1, same_input=True, uniform=True):
+def structured_primitives(seed=1, same_input=True, uniform=True, n_rows=N_ROWS, n_strips=N_STRIPS, dx=0.3):
     """Constructed set with a transported-wake structure (nothing here is a reference value).
 
-    S: block lower bidiagonal row transport (N_ROWS rows of N_STRIPS strips, rate 1/dx;
+    S: block lower bidiagonal row transport (n_rows rows of n_strips strips, rate 1/dx;
     `uniform=False` gives every state its own rate, so S is not a shifted nilpotent and
     the sparse-LU path is exercised); L injects into the first row, R is a small decaying
     feedback; B1 = L_B R_B with L_B = L (a wake driven through its first row) or a
     different 3-column L_B over the first two rows. Structure from random_primitives.
     """
-    n_w = N_ROWS * N_STRIPS
+    n_w = n_rows * n_strips
     base = random_primitives(seed, n_q=6, m=12, n_w=n_w)
     rng = np.random.default_rng(100 + seed)
-    dx = 0.3
     g = np.full(n_w, 1 / dx) if uniform else (1 + 0.5 * rng.random(n_w)) / dx
-    S1 = sp.diags([-g, g[N_STRIPS:]], [0, -N_STRIPS], format="csr")
-    L = np.zeros((n_w, N_STRIPS))
-    L[:N_STRIPS] = np.eye(N_STRIPS) / dx
-    rows = np.arange(n_w) // N_STRIPS
-    R = 0.05 * rng.standard_normal((N_STRIPS, n_w)) * np.exp(-0.2 * rows)
+    S1 = sp.diags([-g, g[n_strips:]], [0, -n_strips], format="csr")
+    L = np.zeros((n_w, n_strips))
+    L[:n_strips] = np.eye(n_strips) / dx
+    rows = np.arange(n_w) // n_strips
+    R = 0.05 * rng.standard_normal((n_strips, n_w)) * np.exp(-0.2 * rows)
     if same_input:
         LB = L
     else:
         LB = np.zeros((n_w, 3))
-        LB[:N_STRIPS] = rng.standard_normal((N_STRIPS, 3)) / dx
-        LB[N_STRIPS:2 * N_STRIPS] = 0.1 * rng.standard_normal((N_STRIPS, 3))
+        LB[:n_strips] = rng.standard_normal((n_strips, 3)) / dx
+        LB[n_strips:2 * n_strips] = 0.1 * rng.standard_normal((n_strips, 3))
     RB = rng.standard_normal((LB.shape[1], 12)) / np.sqrt(12)
     gen = StructuredGenerator(S1, L, R, LB, RB)
     C1 = 0.1 * rng.standard_normal((6, n_w)) * np.exp(-0.3 * rows)
@@ -92,6 +91,66 @@ def test_shifted_solves_equal_dense_solves(variant):
         G = lam / U * np.eye(n) - gen.sparse.toarray()
         assert _rel(gen.g_solve(lam / U, X), np.linalg.solve(G, X)) <= 1e-12
         assert _rel(gen.g_solve(lam / U, X, herm=True), np.linalg.solve(G.conj().T, X)) <= 1e-12
+
+
+# A fine wake: 140 rows at rate 1/dx = 500 /m. The moments X N^j Y grow like 370^j and the
+# doubling power N^128 like 500^128, both beyond the double range (1.8e308): the structured path
+# must still use its moment and doubling sums (stored for N / s, exact power-of-two scaling),
+# not hand every evaluation to the sparse LU or a dense eigen-solve.
+FINE = dict(n_rows=140, n_strips=2, dx=0.002)
+
+
+@pytest.mark.parametrize("same_input", (True, False))
+def test_fine_wake_moments_stay_finite_and_equal_dense_solves(same_input):
+    p, gen = structured_primitives(same_input=same_input, **FINE)
+    nil = gen._nilpotent
+    n_rows = FINE["n_rows"]
+    assert gen.shifted_nilpotent and nil.n_inf == 1 / FINE["dx"]
+    # the unscaled N^(p-1) and N^(2^7) have entries ||N||^139 ~ 1e375 and ||N||^128 ~ 1e345
+    assert (n_rows - 1) * np.log10(nil.n_inf) > 309 and len(nil.powers) == 8
+    assert 2 ** (len(nil.powers) - 1) * np.log10(nil.n_inf) > 309
+    proj = gen.projected(p.C1)
+    M = proj._moments[0]
+    assert M.shape[0] == n_rows and np.all(np.isfinite(M))
+    A, n = gen.A(), gen.n
+    rng = np.random.default_rng(4)
+    X = rng.standard_normal((n, 3)) + 1j * rng.standard_normal((n, 3))
+    U = 1.7
+    for lam in (0.3 + 2j, 4.5j, -1.5 + 0.5j):
+        assert proj._H(lam / U) is not None                 # the moment sum, no LU hand-over
+        M_ = lam * np.eye(n) - U * A
+        Z = np.linalg.solve(M_, gen.input_left)
+        P, dP = proj(lam, U)
+        # condition of lam I - U A ~ 1e3 (140 rows, |t| ||N|| ~ 1): LAPACK and the moment sums
+        # agree to ~1e-14; 1e-12 as for the coarse wake above
+        assert _rel(P, p.C1 @ Z) <= 1e-12
+        assert _rel(dP, -p.C1 @ np.linalg.solve(M_, Z)) <= 1e-12
+        s, c = rng.standard_normal((Z.shape[1], 2)), rng.standard_normal((p.n_q, 2))
+        assert _rel(proj.right([lam, lam], U, s), Z @ s) <= 1e-12
+        assert _rel(proj.left([lam, lam], U, c), np.linalg.solve(M_.conj().T, p.C1.conj().T @ c)) <= 1e-12
+        G = lam / U * np.eye(n) - gen.sparse.toarray()
+        assert _rel(gen.g_solve(lam / U, X), np.linalg.solve(G, X)) <= 1e-12
+        assert _rel(gen.g_solve(lam / U, X, herm=True), np.linalg.solve(G.conj().T, X)) <= 1e-12
+
+
+def test_fine_wake_tracking_never_forms_the_dense_pencil(monkeypatch):
+    p, gen = structured_primitives(**FINE)
+    grid = np.linspace(0.3, 3.0, 6)
+    ref = track_branches(p, grid, method="targeted")      # complex Schur form of the dense A1
+
+    def no_dense(*a, **k):
+        raise AssertionError("the structured path must not assemble the pencil or solve it densely")
+
+    # neither the Newton seeds nor any step may fall back to the assembled (n_w-sized) pencil
+    monkeypatch.setattr(tracking, "eig_dense", no_dense)
+    monkeypatch.setattr(tracking, "assemble", no_dense)
+    s = track_branches(p, grid, method="targeted", generator=gen)
+    assert s.n_branches == ref.n_branches == p.n_q and np.array_equal(s.speeds, ref.speeds)
+    ok = np.isfinite(ref.eigenvalues)
+    assert np.array_equal(np.isfinite(s.eigenvalues), ok)
+    # the same Newton iterations on Schur complements equal to ~1e-14 (as for the coarse wake)
+    assert np.max(np.abs(s.eigenvalues[ok] - ref.eigenvalues[ok]) / np.abs(ref.eigenvalues[ok])) <= 1e-10
+    assert s.max_residual() <= 1e-12
 
 
 def test_products_and_norm_equal_dense():

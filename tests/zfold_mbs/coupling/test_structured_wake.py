@@ -69,3 +69,36 @@ def test_flutter_speed_structured_equals_dense_wake(wing):
     d = eig_dense(pen.E, pen.L, select=lambda x: np.abs(x - lam) < 1.0)
     assert len(d) == 1 and abs(d.eigenvalues[0] - lam) <= 1e-9 * abs(lam)
     assert abs(d.eigenvalues[0].real) <= 1e-9 * abs(lam)
+
+
+def test_fine_wake_flutter_never_forms_the_dense_pencil(monkeypatch):
+    # Goland with a fine, long-rowed wake: 160 rows of c/200 (1/dx = 109 /m) on 2 x 2 panels,
+    # n_w = 320. The moments C1 N^j L of the row transport N would reach ~1e325 unscaled (beyond
+    # the double range): the structured path must keep its moment sums finite (stored for N / s)
+    # instead of failing its Newton seeds and falling back to a dense eigen-solve of the pencil.
+    import analyses.tracking as tracking
+
+    card = load_card(CARD)
+    grid = dataclasses.replace(card.grid, beam_elements=8, span_panels=2, chord_panels=2,
+                               wake_rows=160, wake_spacing=0.005)
+    wing = coupled_model(dataclasses.replace(card, grid=grid), reduce=False)
+    g, p = wing.wake_generator, wing.full
+    nil = g._nilpotent
+    _, _, scale = g.projected(p.C1)._moments
+    j = np.flatnonzero(scale > 0)
+    assert g.shifted_nilpotent and g.n == p.n_w == 320
+    assert np.all(np.isfinite(scale)) and np.max(np.log10(scale[j]) + j * np.log10(nil.scale)) > 309
+    speeds = np.linspace(100.0, 200.0, 11)
+    ref = flutter_analysis(p, speeds, method="targeted")        # complex Schur form of the dense A1
+
+    def no_dense(*a, **k):
+        raise AssertionError("the structured path must not assemble the pencil or solve it densely")
+
+    monkeypatch.setattr(tracking, "eig_dense", no_dense)
+    monkeypatch.setattr(tracking, "assemble", no_dense)
+    s = flutter_analysis(p, speeds, method="targeted", generator=g)
+    assert s.flutter_speed is not None and s.controlling_branch == ref.controlling_branch
+    # both converge Newton on Re lam to xtol = 1e-13 on Schur complements equal to ~1e-14
+    assert abs(s.flutter_speed - ref.flutter_speed) <= 1e-8 * ref.flutter_speed
+    assert abs(s.flutter_frequency - ref.flutter_frequency) <= 1e-8 * ref.flutter_frequency
+    assert s.tracked.max_residual() <= 1e-12
