@@ -7,7 +7,8 @@ wall / CPU seconds and peak RSS [MB]:
 * the kinked three-segment wing (``tests/data/kinked_wing_stiff.toml``: rigid joints, fold
   30 deg, 3 x 8 spanwise panels) at 24 chordwise panels with the wake at panel
   spacing (dx_w = c/24, 173 rows = 7.2 c): ``zfold flutter --full-order`` and the
-  reduced path (r_w = 4);
+  reduced path (r_w = 4); for comparison the same wing at 12 chordwise panels
+  (87 rows of c/12) in full order;
 * the paper's finest spatial reference, Eq. (24), on the baseline card at
   (eps_A, phi) = (-0.20, 0 deg): N_e = N_v = 16, N_u = 6, L_w/c = 9.6,
   dx_w/c = 0.15 (64 rows), reduced (r_w = 4) and full-order.
@@ -18,7 +19,11 @@ temporary folder (the same code path as the command).
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/fine_grid.py [--cases kinked24-full ...]
 
 Targets: kinked wing full order at 24 chordwise panels <= 30 s and <= 2 GB; Eq. (24)
-within 2 GB.
+within 2 GB. The full-order cases use the structured wake (``analyses.structured``): its
+moments X N^j Y of the row transport grow like (1/dx)^j and, at 173 rows of c/24,
+would pass the double range (~1e367) unscaled; they are stored for N / s (s a power of
+two), without which the Newton seeds fail and tracking falls back to a dense
+eigen-solve of the whole 4210-state pencil (> 11 min, 2.4 GB).
 """
 from __future__ import annotations
 
@@ -54,10 +59,12 @@ def _cards(tmp: Path) -> dict[str, tuple[Path, bool]]:
     kinked = (ROOT / "tests" / "data" / "kinked_wing_stiff.toml").read_text()
     k24 = tmp / "kinked24.toml"
     k24.write_text(_grid(kinked, chord_panels=24, wake_rows=173, wake_spacing=1.0 / 24.0))
+    k12 = tmp / "kinked12.toml"
+    k12.write_text(_grid(kinked, chord_panels=12, wake_rows=87, wake_spacing=1.0 / 12.0))
     base = (ROOT / "models" / "zfold_baseline.toml").read_text()
     eq24 = tmp / "eq24.toml"
     eq24.write_text(_grid(base, beam_elements=16, span_panels=16, chord_panels=6, wake_rows=64, wake_spacing=0.15))
-    return {"kinked24-full": (k24, True), "kinked24-reduced": (k24, False),
+    return {"kinked24-full": (k24, True), "kinked24-reduced": (k24, False), "kinked12-full": (k12, True),
             "eq24-reduced": (eq24, False), "eq24-full": (eq24, True)}
 
 
