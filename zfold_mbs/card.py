@@ -9,12 +9,16 @@ default are documented in ``docs/model-card.md``.
 Validation is strict: unknown sections or keys, wrong types, missing
 required keys and impossible values raise :class:`zfold_mbs.errors.InputError`
 with one line naming the key, e.g. ``component[2].chord: must be > 0, got -0.1``
-(components and hinges are numbered from 1, root to tip).
+(components and hinges are numbered from 1, root to tip). The rules live in
+the dataclasses (``__post_init__``; the Card checks the rules that join
+sections), so a card made by ``parse_card``, ``dataclasses.replace`` or the
+``with_*`` copies is checked the same way with the same messages;
+``parse_card`` only reads the document (sections, keys, defaults).
 
 Public API
 ----------
 load_card(path) -> Card         read and validate a TOML file
-parse_card(data) -> Card        validate an already-parsed dict
+parse_card(data) -> Card        build (and so validate) a card from an already-parsed dict
 Card.with_configuration(offset=..., fold_deg=...)   copy with a new (eps_A, phi)
 Card.hinge_stiffness(k)         linear spring of hinge k [N m/rad] once J is known
 """
@@ -49,204 +53,7 @@ STRUCTURAL_BASES = ("auto", "family", "full")  # [reduction] structural_basis (z
 
 
 # ----------------------------------------------------------------------------
-# dataclasses
-# ----------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Model:
-    """[model]: name and reference frequency f0 [Hz] (None: not a fold study)."""
-
-    name: str
-    reference_frequency_hz: float | None = None
-
-    @property
-    def omega0(self) -> float | None:
-        """Reference circular frequency omega_0 = 2 pi f0 [rad/s], or None."""
-        f0 = self.reference_frequency_hz
-        return None if f0 is None else 2.0 * math.pi * f0
-
-
-@dataclass(frozen=True)
-class Air:
-    """[air]: density [kg/m^3]; symmetry_plane mirrors the wing about the root plane y = 0."""
-
-    density: float
-    symmetry_plane: bool = True
-
-
-@dataclass(frozen=True)
-class Configuration:
-    """[configuration]: structural-axis offset eps_A [chord fraction] (Eq. 17) and fold phi [deg]."""
-
-    offset: float
-    fold_deg: float
-
-    @property
-    def fold(self) -> float:
-        """Fold angle phi [rad]."""
-        return math.radians(self.fold_deg)
-
-    @property
-    def axis_chord_fraction(self) -> float:
-        """Structural-axis chord position x_S / c = 0.25 - eps_A (from the leading edge)."""
-        return 0.25 - self.offset
-
-
-@dataclass(frozen=True)
-class Component:
-    """One [[component]] (root to tip). SI units; see docs/model-card.md.
-
-    ``ea`` and ``ga`` are None when the card leaves them out: the structure
-    builder then makes the beam effectively inextensible and shear-rigid.
-    """
-
-    length: float
-    chord: float
-    mass_per_length: float
-    polar_inertia: float
-    ei_out: float
-    ei_in: float
-    gj: float
-    ea: float | None = None
-    ga: float | None = None
-    cg_offset: float = 0.0
-
-
-@dataclass(frozen=True)
-class Hinge:
-    """One [[hinge]] between component k and k+1.
-
-    Exactly one of ``stiffness`` [N m/rad] and ``frequency_ratio`` [-] is set;
-    with frequency_ratio r_J the stiffness is k = (r_J omega_0)^2 J with J the
-    inertia about the hinge axis of all outboard mass at phi = 0 (computed by
-    the structure builder). ``cubic_stiffness`` kbar3 [N m/rad^3]: the hinge
-    torque adds -beta kbar3 theta^3.
-    """
-
-    fold_sign: int
-    stiffness: float | None = None
-    frequency_ratio: float | None = None
-    cubic_stiffness: float = 0.0
-
-
-@dataclass(frozen=True)
-class Damping:
-    """[damping]: modal damping ratio zeta_s [-] of the reduced structural modes."""
-
-    modal_ratio: float = 0.0
-
-
-@dataclass(frozen=True)
-class Grid:
-    """[grid]: discretization per component and wake (wake_spacing = dx_w / c)."""
-
-    beam_elements: int
-    chord_panels: int
-    wake_rows: int
-    wake_spacing: float
-    span_panels: int | None = None  # None -> equal to beam_elements (aligned, Sec. III B)
-
-    @property
-    def span_panels_per_component(self) -> int:
-        """Spanwise panels per component (defaults to beam_elements)."""
-        return self.beam_elements if self.span_panels is None else self.span_panels
-
-    @property
-    def wake_length(self) -> float:
-        """Wake length L_w / c = wake_rows * wake_spacing [chords]."""
-        return self.wake_rows * self.wake_spacing
-
-
-@dataclass(frozen=True)
-class Reduction:
-    """[reduction]: retained structural order r_s, wake order r_w, vectors per family, structural basis.
-
-    ``structural_order`` None keeps all 3 * vectors_per_family * n_components
-    elastic vectors; ``wake_order`` None keeps the full explicit wake.
-    ``structural_basis`` "family" is the paper's basis (Eq. 23, 27); "full" keeps
-    every structural degree of freedom (``zfold_mbs.structure.basis``), without r_s;
-    "auto" (what a TOML card without structural_basis, vectors_per_family and
-    structural_order gets) is the family basis with as many vectors per family as
-    the flutter-relevant frequencies need (``zfold_mbs.structure.accuracy``).
-    """
-
-    structural_order: int | None = None
-    wake_order: int | None = None
-    vectors_per_family: int = 1
-    structural_basis: str = "family"
-
-
-@dataclass(frozen=True)
-class Flutter:
-    """[flutter]: speed range [m/s] searched for the flutter boundary, sampled at speed_count points."""
-
-    speed_min: float
-    speed_max: float
-    speed_count: int = 41
-
-
-@dataclass(frozen=True)
-class Card:
-    """A validated model card. Change it with :meth:`with_configuration` or
-    :func:`dataclasses.replace`; never mutate."""
-
-    model: Model
-    air: Air
-    configuration: Configuration
-    components: tuple[Component, ...]
-    hinges: tuple[Hinge, ...]
-    damping: Damping
-    grid: Grid
-    reduction: Reduction
-    flutter: Flutter
-    source: str = ""  # path the card was read from ("" for dicts)
-
-    @property
-    def n_components(self) -> int:
-        return len(self.components)
-
-    @property
-    def n_elastic(self) -> int:
-        """Number of elastic vectors available: 3 families x vectors_per_family x components
-        (family basis), or 6 x beam_elements x components (full basis: every node coordinate)."""
-        if self.reduction.structural_basis == "full":
-            return 6 * self.grid.beam_elements * self.n_components
-        return 3 * self.reduction.vectors_per_family * self.n_components
-
-    @property
-    def structural_order(self) -> int:
-        """Retained elastic vectors r_s (hinge coordinates come on top)."""
-        r = self.reduction.structural_order
-        return self.n_elastic if r is None else r
-
-    @property
-    def total_length(self) -> float:
-        """Sum of component lengths [m]."""
-        return sum(c.length for c in self.components)
-
-    def with_configuration(self, offset: float | None = None, fold_deg: float | None = None) -> "Card":
-        """Copy of the card with a new structural-axis offset and/or fold angle [deg] (validated)."""
-        conf = self.configuration
-        new = Configuration(
-            offset=conf.offset if offset is None else float(offset),
-            fold_deg=conf.fold_deg if fold_deg is None else float(fold_deg),
-        )
-        _check_configuration(new, self.components)
-        return dataclasses.replace(self, configuration=new)
-
-    def with_hinge_stiffness(self, stiffness: float | list[float] | tuple[float, ...]) -> "Card":
-        """Copy with explicit linear hinge stiffnesses [N m/rad] (one value for all, or one per hinge)."""
-        values = [stiffness] * len(self.hinges) if isinstance(stiffness, (int, float)) else list(stiffness)
-        if len(values) != len(self.hinges):
-            raise InputError(f"hinge: expected {len(self.hinges)} stiffness values, got {len(values)}")
-        hinges = []
-        for i, (h, k) in enumerate(zip(self.hinges, values), start=1):
-            _positive(f"hinge[{i}].stiffness", k)
-            hinges.append(dataclasses.replace(h, stiffness=float(k), frequency_ratio=None))
-        return dataclasses.replace(self, hinges=tuple(hinges))
-
-
-# ----------------------------------------------------------------------------
-# schema: section -> key -> (type, default)
+# schema: section -> key -> (type, default); the types are checked by the dataclasses
 # ----------------------------------------------------------------------------
 _FLOAT = "float"
 _INT = "int"
@@ -287,7 +94,7 @@ _SCHEMA: dict[str, dict[str, tuple[str, Any]]] = {
         "structural_order": (_INT, None),
         "wake_order": (_INT, None),
         "vectors_per_family": (_INT, 1),
-        "structural_basis": (_STR, None),  # None: chosen below (auto unless the card sets an order)
+        "structural_basis": (_STR, None),  # None: chosen by parse_card (auto unless the card sets an order)
     },
     "flutter": {"speed_min": (_FLOAT, _REQUIRED), "speed_max": (_FLOAT, _REQUIRED), "speed_count": (_INT, 41)},
 }
@@ -296,8 +103,11 @@ _ARRAYS = ("component", "hinge")
 _OPTIONAL_SECTIONS = ("damping", "reduction", "hinge")
 
 
+# ----------------------------------------------------------------------------
+# rules (called from the dataclasses' __post_init__)
+# ----------------------------------------------------------------------------
 def _typed(where: str, kind: str, value: Any) -> Any:
-    """Check the TOML type of one value; ints are accepted where floats are expected."""
+    """Check the type of one value; ints are accepted where floats are expected (returned as float)."""
     if kind == _FLOAT:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise InputError(f"{where}: expected a number, got {value!r}")
@@ -308,7 +118,7 @@ def _typed(where: str, kind: str, value: Any) -> Any:
     if kind == _INT:
         if isinstance(value, bool) or not isinstance(value, int):
             raise InputError(f"{where}: expected an integer, got {value!r}")
-        return value
+        return int(value)
     if kind == _BOOL:
         if not isinstance(value, bool):
             raise InputError(f"{where}: expected true or false, got {value!r}")
@@ -318,23 +128,14 @@ def _typed(where: str, kind: str, value: Any) -> Any:
     return value
 
 
-def _read_table(prefix: str, section: str, table: Any) -> dict[str, Any]:
-    if not isinstance(table, dict):
-        raise InputError(f"{prefix}: expected a table, got {table!r}")
-    schema = _SCHEMA[section]
-    for key in table:
-        if key not in schema:
-            raise InputError(f"{prefix}.{key}: unknown key (allowed: {', '.join(schema)})")
-    out = {}
-    for key, (kind, default) in schema.items():
-        where = f"{prefix}.{key}"
-        if key in table:
-            out[key] = _typed(where, kind, table[key])
-        elif default is _REQUIRED:
-            raise InputError(f"{where}: missing required key")
-        else:
-            out[key] = default
-    return out
+def _check_types(obj: Any, section: str, prefix: str) -> None:
+    """Type-check every field of `obj` against ``_SCHEMA[section]`` (None only where the default is None);
+    ints given for float fields are stored as floats."""
+    for key, (kind, default) in _SCHEMA[section].items():
+        value = getattr(obj, key)
+        if value is None and default is None:
+            continue
+        object.__setattr__(obj, key, _typed(f"{prefix}.{key}", kind, value))
 
 
 def _positive(where: str, value: float | int | None) -> None:
@@ -342,19 +143,379 @@ def _positive(where: str, value: float | int | None) -> None:
         raise InputError(f"{where}: must be > 0, got {value}")
 
 
-def _check_configuration(conf: Configuration, components: tuple[Component, ...]) -> None:
-    if not 0.0 <= conf.fold_deg < 90.0:
-        raise InputError(f"configuration.fold_deg: must lie in [0, 90) deg, got {conf.fold_deg}")
-    # the structural axis must lie inside the chord: 0 <= 0.25 - eps_A <= 1
-    if not -0.75 <= conf.offset <= 0.25:
-        raise InputError(f"configuration.offset: must lie in [-0.75, 0.25] (axis inside the chord), got {conf.offset}")
+# ----------------------------------------------------------------------------
+# dataclasses: each checks its own rules in __post_init__, the Card those that
+# join sections, so parse_card, dataclasses.replace and the with_* copies all
+# raise the same one-line messages
+# ----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Model:
+    """[model]: name and reference frequency f0 [Hz] (None: not a fold study)."""
+
+    name: str
+    reference_frequency_hz: float | None = None
+
+    def __post_init__(self):
+        _check_types(self, "model", "model")
+        _positive("model.reference_frequency_hz", self.reference_frequency_hz)
+
+    @property
+    def omega0(self) -> float | None:
+        """Reference circular frequency omega_0 = 2 pi f0 [rad/s], or None."""
+        f0 = self.reference_frequency_hz
+        return None if f0 is None else 2.0 * math.pi * f0
+
+
+@dataclass(frozen=True)
+class Air:
+    """[air]: density [kg/m^3]; symmetry_plane mirrors the wing about the root plane y = 0."""
+
+    density: float
+    symmetry_plane: bool = True
+
+    def __post_init__(self):
+        _check_types(self, "air", "air")
+        _positive("air.density", self.density)
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """[configuration]: structural-axis offset eps_A [chord fraction] (Eq. 17) and fold phi [deg]."""
+
+    offset: float
+    fold_deg: float
+
+    def __post_init__(self):
+        _check_types(self, "configuration", "configuration")
+        if not 0.0 <= self.fold_deg < 90.0:
+            raise InputError(f"configuration.fold_deg: must lie in [0, 90) deg, got {self.fold_deg}")
+        # the structural axis must lie inside the chord: 0 <= 0.25 - eps_A <= 1
+        if not -0.75 <= self.offset <= 0.25:
+            raise InputError(
+                f"configuration.offset: must lie in [-0.75, 0.25] (axis inside the chord), got {self.offset}")
+
+    @property
+    def fold(self) -> float:
+        """Fold angle phi [rad]."""
+        return math.radians(self.fold_deg)
+
+    @property
+    def axis_chord_fraction(self) -> float:
+        """Structural-axis chord position x_S / c = 0.25 - eps_A (from the leading edge)."""
+        return 0.25 - self.offset
+
+
+@dataclass(frozen=True)
+class Component:
+    """One [[component]] (root to tip). SI units; see docs/model-card.md.
+
+    ``ea`` and ``ga`` are None when the card leaves them out: the structure
+    builder then makes the beam effectively inextensible and shear-rigid.
+    Its rules are checked by :meth:`check` when it enters a :class:`Card`
+    (the messages name its position, ``component[2].chord``).
+    """
+
+    length: float
+    chord: float
+    mass_per_length: float
+    polar_inertia: float
+    ei_out: float
+    ei_in: float
+    gj: float
+    ea: float | None = None
+    ga: float | None = None
+    cg_offset: float = 0.0
+
+    def check(self, where: str) -> None:
+        """Raise InputError naming ``where.key`` for a mistyped or impossible value."""
+        _check_types(self, "component", where)
+        for key in ("length", "chord", "mass_per_length", "polar_inertia", "ei_out", "ei_in", "gj", "ea", "ga"):
+            _positive(f"{where}.{key}", getattr(self, key))
+        if not -1.0 < self.cg_offset < 1.0:
+            raise InputError(f"{where}.cg_offset: must lie in (-1, 1) chord, got {self.cg_offset}")
+        # the polar inertia about the structural axis contains the parallel-axis term m d^2
+        md2 = self.mass_per_length * (self.cg_offset * self.chord) ** 2
+        if not self.polar_inertia > md2:
+            raise InputError(f"{where}.polar_inertia: must exceed mass_per_length*(cg_offset*chord)^2 = "
+                             f"{md2:.6g}, got {self.polar_inertia}")
+
+
+@dataclass(frozen=True)
+class Hinge:
+    """One [[hinge]] between component k and k+1.
+
+    Exactly one of ``stiffness`` [N m/rad] and ``frequency_ratio`` [-] is set;
+    with frequency_ratio r_J the stiffness is k = (r_J omega_0)^2 J with J the
+    inertia about the hinge axis of all outboard mass at phi = 0 (computed by
+    the structure builder). ``cubic_stiffness`` kbar3 [N m/rad^3]: the hinge
+    torque adds -beta kbar3 theta^3. Checked by :meth:`check` when it enters a
+    :class:`Card` (messages name its position, ``hinge[1].fold_sign``).
+    """
+
+    fold_sign: int
+    stiffness: float | None = None
+    frequency_ratio: float | None = None
+    cubic_stiffness: float = 0.0
+
+    def check(self, where: str, model: Model) -> None:
+        """Raise InputError naming ``where.key``; a frequency ratio needs ``model.reference_frequency_hz``."""
+        _check_types(self, "hinge", where)
+        if self.fold_sign not in (-1, 1):
+            raise InputError(f"{where}.fold_sign: must be +1 or -1, got {self.fold_sign}")
+        if (self.stiffness is None) == (self.frequency_ratio is None):
+            raise InputError(f"{where}.stiffness: give exactly one of stiffness and frequency_ratio")
+        _positive(f"{where}.stiffness", self.stiffness)
+        _positive(f"{where}.frequency_ratio", self.frequency_ratio)
+        if self.frequency_ratio is not None and model.reference_frequency_hz is None:
+            raise InputError(f"{where}.frequency_ratio: needs model.reference_frequency_hz")
+
+
+@dataclass(frozen=True)
+class Damping:
+    """[damping]: modal damping ratio zeta_s [-] of the reduced structural modes."""
+
+    modal_ratio: float = 0.0
+
+    def __post_init__(self):
+        _check_types(self, "damping", "damping")
+        if not 0.0 <= self.modal_ratio < 1.0:
+            raise InputError(f"damping.modal_ratio: must lie in [0, 1), got {self.modal_ratio}")
+
+
+@dataclass(frozen=True)
+class Grid:
+    """[grid]: discretization per component and wake (wake_spacing = dx_w / c)."""
+
+    beam_elements: int
+    chord_panels: int
+    wake_rows: int
+    wake_spacing: float
+    span_panels: int | None = None  # None -> equal to beam_elements (aligned, Sec. III B)
+
+    def __post_init__(self):
+        _check_types(self, "grid", "grid")
+        for key in ("beam_elements", "span_panels", "chord_panels", "wake_rows", "wake_spacing"):
+            _positive(f"grid.{key}", getattr(self, key))
+
+    @property
+    def span_panels_per_component(self) -> int:
+        """Spanwise panels per component (defaults to beam_elements)."""
+        return self.beam_elements if self.span_panels is None else self.span_panels
+
+    @property
+    def wake_length(self) -> float:
+        """Wake length L_w / c = wake_rows * wake_spacing [chords]."""
+        return self.wake_rows * self.wake_spacing
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """[reduction]: retained structural order r_s, wake order r_w, vectors per family, structural basis.
+
+    ``structural_order`` None keeps all 3 * vectors_per_family * n_components
+    elastic vectors; ``wake_order`` None keeps the full explicit wake.
+    ``structural_basis`` "family" is the paper's basis (Eq. 23, 27); "full" keeps
+    every structural degree of freedom (``zfold_mbs.structure.basis``), without r_s;
+    "auto" (what a TOML card without structural_basis, vectors_per_family and
+    structural_order gets) is the family basis with as many vectors per family as
+    the flutter-relevant frequencies need (``zfold_mbs.structure.accuracy``).
+    The upper bounds of the orders depend on the components and grid (checked by the Card).
+    """
+
+    structural_order: int | None = None
+    wake_order: int | None = None
+    vectors_per_family: int = 1
+    structural_basis: str = "family"
+
+    def __post_init__(self):
+        _check_types(self, "reduction", "reduction")
+        _positive("reduction.vectors_per_family", self.vectors_per_family)
+        if self.structural_basis not in STRUCTURAL_BASES:
+            raise InputError(f"reduction.structural_basis: must be one of {', '.join(map(repr, STRUCTURAL_BASES))}, "
+                             f"got {self.structural_basis!r}")
+        if self.structural_basis == "full" and self.structural_order is not None:
+            raise InputError(f"reduction.structural_order: not used with structural_basis = 'full' (it keeps every "
+                             f"structural degree of freedom); remove it, got {self.structural_order}")
+        if self.structural_basis == "auto" and self.structural_order is not None:
+            raise InputError("reduction.structural_order: not used with structural_basis = 'auto' (it chooses the "
+                             "vectors per family itself); remove it or set structural_basis = 'family'")
+
+
+@dataclass(frozen=True)
+class Flutter:
+    """[flutter]: speed range [m/s] searched for the flutter boundary, sampled at speed_count points."""
+
+    speed_min: float
+    speed_max: float
+    speed_count: int = 41
+
+    def __post_init__(self):
+        _check_types(self, "flutter", "flutter")
+        _positive("flutter.speed_min", self.speed_min)
+        if not self.speed_max > self.speed_min:
+            raise InputError(f"flutter.speed_max: must exceed speed_min = {self.speed_min}, got {self.speed_max}")
+        if self.speed_count < 2:
+            raise InputError(f"flutter.speed_count: must be >= 2, got {self.speed_count}")
+
+
+_SECTION_TYPES = {"model": Model, "air": Air, "configuration": Configuration, "damping": Damping,
+                  "grid": Grid, "reduction": Reduction, "flutter": Flutter}
+
+
+@dataclass(frozen=True)
+class Card:
+    """A validated model card. Change it with :meth:`with_configuration` or
+    :func:`dataclasses.replace`; never mutate. Every construction checks the
+    rules that join sections (component and hinge rules with their position,
+    hinge count, retained orders against the components and grid)."""
+
+    model: Model
+    air: Air
+    configuration: Configuration
+    components: tuple[Component, ...]
+    hinges: tuple[Hinge, ...]
+    damping: Damping
+    grid: Grid
+    reduction: Reduction
+    flutter: Flutter
+    source: str = ""  # path the card was read from ("" for dicts)
+
+    def __post_init__(self):
+        for name, cls in _SECTION_TYPES.items():
+            if not isinstance(getattr(self, name), cls):
+                raise InputError(f"[{name}]: expected a {cls.__name__}, got {type(getattr(self, name)).__name__}")
+        for name, cls in (("component", Component), ("hinge", Hinge)):
+            items = getattr(self, name + "s")
+            if not isinstance(items, (tuple, list)) or not all(isinstance(x, cls) for x in items):
+                raise InputError(f"{name}: expected a sequence of {cls.__name__}, got {items!r}")
+            object.__setattr__(self, name + "s", tuple(items))
+        self._check_components()
+        self._check_hinges()
+        self._check_orders()
+
+    def _check_components(self) -> None:
+        if not self.components:
+            raise InputError("component: at least one [[component]] is required")
+        for i, c in enumerate(self.components, start=1):
+            c.check(f"component[{i}]")
+
+    def _check_hinges(self) -> None:
+        n_hinges = len(self.components) - 1
+        if len(self.hinges) != n_hinges:
+            raise InputError(f"hinge: expected {n_hinges} [[hinge]] (components - 1), got {len(self.hinges)}")
+        for i, h in enumerate(self.hinges, start=1):
+            h.check(f"hinge[{i}]", self.model)
+
+    def _check_orders(self) -> None:
+        red, grid, n = self.reduction, self.grid, len(self.components)
+        n_elastic = 3 * red.vectors_per_family * n
+        if red.structural_order is not None and not 1 <= red.structural_order <= n_elastic:
+            raise InputError(
+                f"reduction.structural_order: must lie in [1, {n_elastic}] (3 x vectors_per_family x components), "
+                f"got {red.structural_order}")
+        n_wake = grid.wake_rows * grid.span_panels_per_component * n
+        if red.wake_order is not None and not 1 <= red.wake_order <= n_wake:
+            raise InputError(f"reduction.wake_order: must lie in [1, number of wake states], got {red.wake_order}")
+        if red.vectors_per_family * 2 > grid.beam_elements:
+            raise InputError(
+                f"reduction.vectors_per_family: {red.vectors_per_family} vectors per family need at least "
+                f"{2 * red.vectors_per_family} beam elements, grid.beam_elements is {grid.beam_elements}")
+
+    @property
+    def n_components(self) -> int:
+        return len(self.components)
+
+    @property
+    def n_elastic(self) -> int:
+        """Number of elastic vectors available: 3 families x vectors_per_family x components
+        (family basis), or 6 x beam_elements x components (full basis: every node coordinate)."""
+        if self.reduction.structural_basis == "full":
+            return 6 * self.grid.beam_elements * self.n_components
+        return 3 * self.reduction.vectors_per_family * self.n_components
+
+    @property
+    def structural_order(self) -> int:
+        """Retained elastic vectors r_s (hinge coordinates come on top)."""
+        r = self.reduction.structural_order
+        return self.n_elastic if r is None else r
+
+    @property
+    def total_length(self) -> float:
+        """Sum of component lengths [m]."""
+        return sum(c.length for c in self.components)
+
+    def with_configuration(self, offset: float | None = None, fold_deg: float | None = None) -> "Card":
+        """Copy of the card with a new structural-axis offset and/or fold angle [deg] (validated)."""
+        conf = self.configuration
+        new = Configuration(offset=conf.offset if offset is None else offset,
+                            fold_deg=conf.fold_deg if fold_deg is None else fold_deg)
+        return dataclasses.replace(self, configuration=new)
+
+    def with_hinge_stiffness(self, stiffness: float | list[float] | tuple[float, ...]) -> "Card":
+        """Copy with explicit linear hinge stiffnesses [N m/rad] (one value for all, or one per hinge)."""
+        values = [stiffness] * len(self.hinges) if isinstance(stiffness, (int, float)) else list(stiffness)
+        if len(values) != len(self.hinges):
+            raise InputError(f"hinge: expected {len(self.hinges)} stiffness values, got {len(values)}")
+        hinges = tuple(dataclasses.replace(h, stiffness=k, frequency_ratio=None) for h, k in zip(self.hinges, values))
+        return dataclasses.replace(self, hinges=hinges)
 
 
 # ----------------------------------------------------------------------------
-# parsing
+# parsing: TOML document -> dataclasses (the rules are the dataclasses')
 # ----------------------------------------------------------------------------
+def _check_sections(data: Any) -> None:
+    """The document is a table whose sections are known, with every required section present."""
+    if not isinstance(data, dict):
+        raise InputError(f"card: expected a TOML document (table), got {type(data).__name__}")
+    for section in data:
+        if section not in _SCHEMA:
+            raise InputError(f"{section}: unknown section (allowed: {', '.join(_SCHEMA)})")
+    for section in _TABLES:
+        if section not in data and section not in _OPTIONAL_SECTIONS:
+            raise InputError(f"[{section}]: missing required section")
+
+
+def _read_table(prefix: str, section: str, table: Any) -> dict[str, Any]:
+    """Keys of one table: unknown keys rejected, required keys present, defaults filled in."""
+    if not isinstance(table, dict):
+        raise InputError(f"{prefix}: expected a table, got {table!r}")
+    schema = _SCHEMA[section]
+    for key in table:
+        if key not in schema:
+            raise InputError(f"{prefix}.{key}: unknown key (allowed: {', '.join(schema)})")
+    out = {}
+    for key, (_, default) in schema.items():
+        if key in table:
+            out[key] = table[key]
+        elif default is _REQUIRED:
+            raise InputError(f"{prefix}.{key}: missing required key")
+        else:
+            out[key] = default
+    return out
+
+
+def _read_array(data: dict[str, Any], section: str) -> list[dict[str, Any]]:
+    """The tables of one array of tables ``[[section]]``, numbered from 1 in the messages."""
+    raw = data.get(section, [])
+    if not isinstance(raw, list):
+        raise InputError(f"{section}: expected an array of tables [[{section}]], got {type(raw).__name__}")
+    return [_read_table(f"{section}[{i}]", section, t) for i, t in enumerate(raw, start=1)]
+
+
+def _choose_structural_basis(raw: dict[str, Any], table: dict[str, Any]) -> None:
+    """Default of [reduction] structural_basis: 'auto' (the accurate basis, docs/structure-basis.md)
+    unless the card names an order (vectors_per_family or structural_order), then 'family'; an
+    explicit 'auto' with vectors_per_family is refused (auto chooses them itself)."""
+    chose = "vectors_per_family" in raw or "structural_order" in raw
+    if table["structural_basis"] is None:
+        table["structural_basis"] = "family" if chose else "auto"
+    elif table["structural_basis"] == "auto" and "vectors_per_family" in raw:
+        raise InputError("reduction.vectors_per_family: not used with structural_basis = 'auto' (it chooses the "
+                         "vectors per family itself); remove it or set structural_basis = 'family'")
+
+
 def parse_card(data: dict[str, Any], source: str = "") -> Card:
-    """Validate a parsed TOML document and return a :class:`Card`.
+    """Build a :class:`Card` from a parsed TOML document (the dataclasses validate it).
 
     Parameters
     ----------
@@ -368,125 +529,13 @@ def parse_card(data: dict[str, Any], source: str = "") -> Card:
     InputError
         One line naming the offending key.
     """
-    if not isinstance(data, dict):
-        raise InputError(f"card: expected a TOML document (table), got {type(data).__name__}")
-    for section in data:
-        if section not in _SCHEMA:
-            raise InputError(f"{section}: unknown section (allowed: {', '.join(_SCHEMA)})")
-    for section in _TABLES:
-        if section not in data and section not in _OPTIONAL_SECTIONS:
-            raise InputError(f"[{section}]: missing required section")
-    tables = {s: _read_table(s, s, data.get(s, {})) for s in _TABLES}
-
-    arrays: dict[str, list[dict[str, Any]]] = {}
-    for section in _ARRAYS:
-        raw = data.get(section, [])
-        if not isinstance(raw, list):
-            raise InputError(f"{section}: expected an array of tables [[{section}]], got {type(raw).__name__}")
-        arrays[section] = [_read_table(f"{section}[{i}]", section, t) for i, t in enumerate(raw, start=1)]
-
-    if not arrays["component"]:
-        raise InputError("component: at least one [[component]] is required")
-    components = []
-    for i, c in enumerate(arrays["component"], start=1):
-        for key in ("length", "chord", "mass_per_length", "polar_inertia", "ei_out", "ei_in", "gj", "ea", "ga"):
-            _positive(f"component[{i}].{key}", c[key])
-        if not -1.0 < c["cg_offset"] < 1.0:
-            raise InputError(f"component[{i}].cg_offset: must lie in (-1, 1) chord, got {c['cg_offset']}")
-        # the polar inertia about the structural axis contains the parallel-axis term m d^2
-        md2 = c["mass_per_length"] * (c["cg_offset"] * c["chord"]) ** 2
-        if not c["polar_inertia"] > md2:
-            raise InputError(
-                f"component[{i}].polar_inertia: must exceed mass_per_length*(cg_offset*chord)^2 = {md2:.6g}, "
-                f"got {c['polar_inertia']}"
-            )
-        components.append(Component(**c))
-    components = tuple(components)
-
-    model = Model(**tables["model"])
-    _positive("model.reference_frequency_hz", model.reference_frequency_hz)
-
-    n_hinges = len(components) - 1
-    if len(arrays["hinge"]) != n_hinges:
-        raise InputError(
-            f"hinge: expected {n_hinges} [[hinge]] (components - 1), got {len(arrays['hinge'])}"
-        )
-    hinges = []
-    for i, h in enumerate(arrays["hinge"], start=1):
-        if h["fold_sign"] not in (-1, 1):
-            raise InputError(f"hinge[{i}].fold_sign: must be +1 or -1, got {h['fold_sign']}")
-        if (h["stiffness"] is None) == (h["frequency_ratio"] is None):
-            raise InputError(f"hinge[{i}].stiffness: give exactly one of stiffness and frequency_ratio")
-        _positive(f"hinge[{i}].stiffness", h["stiffness"])
-        _positive(f"hinge[{i}].frequency_ratio", h["frequency_ratio"])
-        if h["frequency_ratio"] is not None and model.reference_frequency_hz is None:
-            raise InputError(f"hinge[{i}].frequency_ratio: needs model.reference_frequency_hz")
-        hinges.append(Hinge(**h))
-
-    air = Air(**tables["air"])
-    _positive("air.density", air.density)
-
-    conf = Configuration(**tables["configuration"])
-    _check_configuration(conf, components)
-
-    damping = Damping(**tables["damping"])
-    if not 0.0 <= damping.modal_ratio < 1.0:
-        raise InputError(f"damping.modal_ratio: must lie in [0, 1), got {damping.modal_ratio}")
-
-    grid = Grid(**tables["grid"])
-    for key in ("beam_elements", "span_panels", "chord_panels", "wake_rows", "wake_spacing"):
-        _positive(f"grid.{key}", getattr(grid, key))
-
-    raw_red = data.get("reduction", {})
-    if tables["reduction"]["structural_basis"] is None:
-        # a card that names no structural order gets the accurate default (docs/structure-basis.md)
-        chose = "vectors_per_family" in raw_red or "structural_order" in raw_red
-        tables["reduction"]["structural_basis"] = "family" if chose else "auto"
-    red = Reduction(**tables["reduction"])
-    _positive("reduction.vectors_per_family", red.vectors_per_family)
-    if red.structural_basis not in STRUCTURAL_BASES:
-        raise InputError(f"reduction.structural_basis: must be one of {', '.join(map(repr, STRUCTURAL_BASES))}, "
-                         f"got {red.structural_basis!r}")
-    if red.structural_basis == "full" and red.structural_order is not None:
-        raise InputError(f"reduction.structural_order: not used with structural_basis = 'full' (it keeps every "
-                         f"structural degree of freedom); remove it, got {red.structural_order}")
-    if red.structural_basis == "auto" and ("structural_order" in raw_red or "vectors_per_family" in raw_red):
-        key = "structural_order" if "structural_order" in raw_red else "vectors_per_family"
-        raise InputError(f"reduction.{key}: not used with structural_basis = 'auto' (it chooses the vectors per "
-                         f"family itself); remove it or set structural_basis = 'family'")
-    n_elastic = 3 * red.vectors_per_family * len(components)
-    if red.structural_order is not None and not 1 <= red.structural_order <= n_elastic:
-        raise InputError(
-            f"reduction.structural_order: must lie in [1, {n_elastic}] (3 x vectors_per_family x components), "
-            f"got {red.structural_order}"
-        )
-    if red.wake_order is not None and not 1 <= red.wake_order <= grid.wake_rows * grid.span_panels_per_component * len(components):
-        raise InputError(f"reduction.wake_order: must lie in [1, number of wake states], got {red.wake_order}")
-    if red.vectors_per_family * 2 > grid.beam_elements:
-        raise InputError(
-            f"reduction.vectors_per_family: {red.vectors_per_family} vectors per family need at least "
-            f"{2 * red.vectors_per_family} beam elements, grid.beam_elements is {grid.beam_elements}"
-        )
-
-    flutter = Flutter(**tables["flutter"])
-    _positive("flutter.speed_min", flutter.speed_min)
-    if not flutter.speed_max > flutter.speed_min:
-        raise InputError(f"flutter.speed_max: must exceed speed_min = {flutter.speed_min}, got {flutter.speed_max}")
-    if flutter.speed_count < 2:
-        raise InputError(f"flutter.speed_count: must be >= 2, got {flutter.speed_count}")
-
-    return Card(
-        model=model,
-        air=air,
-        configuration=conf,
-        components=components,
-        hinges=tuple(hinges),
-        damping=damping,
-        grid=grid,
-        reduction=red,
-        flutter=flutter,
-        source=source,
-    )
+    _check_sections(data)
+    tables = {s: _read_table(s, s, data.get(s, {})) for s in _SECTION_TYPES}
+    _choose_structural_basis(data.get("reduction", {}), tables["reduction"])
+    sections = {s: cls(**tables[s]) for s, cls in _SECTION_TYPES.items()}
+    components = tuple(Component(**c) for c in _read_array(data, "component"))
+    hinges = tuple(Hinge(**h) for h in _read_array(data, "hinge"))
+    return Card(components=components, hinges=hinges, source=source, **sections)
 
 
 def load_card(path: str | Path) -> Card:
@@ -497,12 +546,24 @@ def load_card(path: str | Path) -> Card:
     FileNotFoundError
         The file does not exist.
     InputError
-        The TOML is malformed or a key is unknown, missing, mistyped or impossible.
+        The path is a directory or unreadable, the file is not UTF-8 TOML, or a key is
+        unknown, missing, mistyped or impossible.
     """
     path = Path(path)
-    with path.open("rb") as fh:
-        try:
-            data = tomllib.load(fh)
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError(f"{path}: not valid TOML: {str(exc).splitlines()[0]}") from None
+    if path.is_dir():
+        raise InputError(f"{path}: is a directory, not a model card")
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the model card ({exc.strerror or exc})") from None
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not a UTF-8 text file (byte {exc.start}); a model card is TOML text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: not valid TOML: {str(exc).splitlines()[0]}") from None
+    if not data:
+        raise InputError(f"{path}: empty model card (no sections)")
     return parse_card(data, source=str(path))

@@ -12,7 +12,26 @@ import tempfile
 from pathlib import Path
 from typing import Any, Iterator
 
-__all__ = ["atomic_path", "write_text", "to_json", "write_json", "save_figure"]
+from zfold_mbs.errors import InputError
+
+__all__ = ["atomic_path", "check_output_dir", "save_figure", "to_json", "write_json", "write_text"]
+
+
+def check_output_dir(path: str | os.PathLike, option: str = "--out") -> Path:
+    """Check, before any work, that `path` is or can become a writable folder.
+
+    Raises InputError naming `option` when `path` or one of its parents is an existing
+    file, or the nearest existing folder is not writable.
+    """
+    path = Path(path)
+    for p in (path, *path.parents):
+        if p.exists():
+            if not p.is_dir():
+                raise InputError(f"{option}: {p} is a file, not a folder")
+            if not os.access(p, os.W_OK | os.X_OK):
+                raise InputError(f"{option}: {p} is not writable")
+            break
+    return path
 
 
 @contextlib.contextmanager

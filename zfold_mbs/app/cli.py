@@ -1,8 +1,12 @@
 """The `zfold` command line.
 
 Subcommands live in `zfold_mbs.app.commands`, one module each. Any input error
-(model card, option value, unreachable speed range) ends with one line on
-stderr and exit code 2; nothing prints a bare traceback for bad input.
+(model card, option value, unreadable card, unwritable output folder,
+unreachable speed range) ends with one line on stderr and exit code 2. A
+computation that fails on valid input (an Exudyn solve, ...) ends with one
+line saying what failed and exit code 3; ``--debug`` (before or after the
+subcommand) shows the traceback instead. Non-finite option values (``nan``,
+``inf``) are rejected for every float option.
 """
 from __future__ import annotations
 
@@ -21,11 +25,12 @@ import sys
 
 from aero.errors import AeroInputError
 from analyses.errors import AnalysisInputError
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 
 __all__ = ["USER_ERRORS", "build_parser", "main"]
 
 USER_ERRORS = (InputError, AeroInputError, AnalysisInputError)
+EXIT_INPUT, EXIT_INTERNAL = 2, 3
 
 
 def _command_modules():
@@ -50,12 +55,33 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="zfold", description="Aeroelasticity of folding wings (Exudyn + UVLM).")
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an internal failure")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for mod in _command_modules():
         p = sub.add_parser(mod.NAME, help=getattr(mod, "HELP", ""), description=getattr(mod, "HELP", ""))
         mod.add_arguments(p)
-        p.set_defaults(_run=mod.run)
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="show the traceback of an internal failure")
+        p.set_defaults(_run=mod.run, _parser=p)
     return parser
+
+
+def _check_finite_options(args: argparse.Namespace) -> None:
+    """Every float option value is finite (argparse's float() accepts 'nan' and 'inf')."""
+    import math
+
+    for action in args._parser._actions:
+        value = getattr(args, action.dest, None)
+        values = value if isinstance(value, list) else [value]
+        for v in values:
+            if isinstance(v, float) and not math.isfinite(v):
+                name = action.option_strings[0] if action.option_strings else action.dest
+                raise InputError(f"{name}: must be finite, got {v}")
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -63,16 +89,44 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
         parser.print_help()
-        return 2
+        return EXIT_INPUT
+    where = f"zfold {args.command}"
     try:
+        _check_finite_options(args)
+        if getattr(args, "out", None) is not None:  # before any work: --out must be a usable folder
+            from zfold_mbs.io import check_output_dir
+
+            check_output_dir(args.out)
         return int(args._run(args) or 0)
     except USER_ERRORS as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        print(f"zfold {args.command}: error: {msg}", file=sys.stderr)
-        return 2
+        print(f"{where}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_INPUT
     except FileNotFoundError as exc:
-        print(f"zfold {args.command}: error: file not found: {exc.filename}", file=sys.stderr)
-        return 2
+        print(f"{where}: error: file not found: {exc.filename}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print(f"{where}: interrupted (results written so far are complete files)", file=sys.stderr)
+        return 130
+    except OSError as exc:
+        if args.debug:
+            raise
+        if exc.filename is not None:  # a path the user gave (card, --out) cannot be used
+            print(f"{where}: error: {exc.filename}: {exc.strerror or exc}", file=sys.stderr)
+            return EXIT_INPUT
+        print(f"{where}: internal error: {type(exc).__name__}: {_one_line(exc)} (--debug shows the traceback)",
+              file=sys.stderr)
+        return EXIT_INTERNAL
+    except SolverError as exc:
+        if args.debug:
+            raise
+        print(f"{where}: failed: {_one_line(exc)} (--debug shows the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
+    except Exception as exc:  # noqa: BLE001 - an internal failure: one line, exit 3
+        if args.debug:
+            raise
+        print(f"{where}: internal error: {type(exc).__name__}: {_one_line(exc)} (--debug shows the traceback)",
+              file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -80,7 +80,7 @@ from zfold_mbs.coupling.attachment import AttachedLattice, attach
 from zfold_mbs.structure.basis import StructuralModel, structural_model
 from zfold_mbs.structure.beams import SECTION_TO_NODE
 from zfold_mbs.card import Card
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.simulation.manoeuvre import FoldSchedule, InitialState
 from zfold_mbs.structure.builder import Structure, build_structure
 
@@ -334,16 +334,21 @@ class Simulation:
         signs = np.array([h.fold_sign for h in self.card.hinges], dtype=float)
         self._signs = signs
         sched = self.schedule
+        # Exudyn's static solver runs its load steps over a pseudo-time 0..1 s and evaluates the
+        # offset user functions there: the static solves of the initial state (_static_equilibrium,
+        # _relax_to) must see the schedule at t = 0, not 1 s into the fold (it made the loaded
+        # start a half-folded equilibrium that violated the drive at t = 0 by the fold at 1 s)
+        self._dynamic = False
         if not sched.is_fixed:
             if s.fold_drive == "prescribed":
                 for h, joint in enumerate(st.hinge_joints):
                     sg = float(signs[h])
 
                     def offset(mbs_, t, item, par, sg=sg):
-                        return [0.0, 0.0, 0.0, 0.0, sg * float(sched.increment(t)), 0.0]
+                        return [0.0, 0.0, 0.0, 0.0, sg * float(sched.increment(t if self._dynamic else 0.0)), 0.0]
 
                     def offset_t(mbs_, t, item, par, sg=sg):
-                        return [0.0, 0.0, 0.0, 0.0, sg * float(sched.rate(t)), 0.0]
+                        return [0.0, 0.0, 0.0, 0.0, sg * float(sched.rate(t if self._dynamic else 0.0)), 0.0]
 
                     mbs.SetObjectParameter(joint, "constrainedAxes", [1] * 6)
                     mbs.SetObjectParameter(joint, "offsetUserFunction", offset)
@@ -420,27 +425,44 @@ class Simulation:
             set_load(lf, "loadVector", f)
             set_load(lt, "loadVector", m)
 
-    def _static_equilibrium(self, max_iterations: int = 10, tol: float = 1e-7) -> None:
+    def _static_equilibrium(self, max_iterations: int = 20, tol: float = 1e-7) -> None:
         """Nonlinear static aeroelastic equilibrium (fixed point): march the wake to steady state
         at the current shape, apply its pulled-back loads (plus gravity), solve the nonlinear
         statics, repeat until the shape changes by less than ``tol`` [m]. Converges below the
-        divergence speed (the aeroelastic stiffness U^2 D1 N_q1 is smaller than K there)."""
+        divergence speed (the aeroelastic stiffness U^2 D1 N_q1 is smaller than K there). The
+        applied loads are Aitken-relaxed (Irons-Tuck): on a soft wing the plain iteration
+        alternates with a contraction of about -0.4 per step and stops 0.5 % short after ten
+        iterations; relaxed, it reaches tol in a few. The last shape change is kept in
+        ``static_change`` [m] (and the run summary) as the residual of the start."""
         mbs = self.structure.mbs
         prev = None
+        applied, r_prev, omega = None, None, 1.0
         for it in range(max_iterations):
             c = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
             if self.element is not None:
                 kin = self.node_state(c, np.zeros_like(c))
                 for _ in range(self.element.uvlm.settings.wake_rows + 5):
                     loads = self.element.step(*kin)
-                self._set_node_loads(loads.node_forces, loads.node_moments)
+                new = np.concatenate([loads.node_forces, loads.node_moments])
+                if applied is not None:
+                    r = new - applied
+                    if r_prev is not None:
+                        dr = (r - r_prev).ravel()
+                        if float(dr @ dr) > 0.0:
+                            omega = float(np.clip(-omega * (r_prev.ravel() @ dr) / (dr @ dr), 0.05, 1.5))
+                    new, r_prev = applied + omega * r, r
+                applied = new
+                n = self.structure.n_stations
+                self._set_node_loads(applied[:n], applied[n:])
             try:
                 mbs.SolveStatic(self._static_settings())
             except Exception as exc:  # noqa: BLE001
-                raise InputError(f"initial state: static aeroelastic solve failed ({exc}); "
-                                 "speed beyond divergence?") from exc
+                raise SolverError(f"initial state: static aeroelastic solve failed at iteration {it + 1} "
+                                  f"({str(exc).strip()}); speed beyond divergence, or a load the structure "
+                                  "cannot carry (gravity on a soft card)?") from exc
             pos = self.node_state(np.asarray(mbs.systemData.GetODE2Coordinates()), np.zeros_like(c))[0]
-            if prev is not None and np.abs(pos - prev).max() < tol:
+            self.static_change = math.inf if prev is None else float(np.abs(pos - prev).max())
+            if self.static_change < tol:
                 break
             prev = pos
             if self.element is None:
@@ -470,7 +492,8 @@ class Simulation:
         try:
             mbs.SolveStatic(self._static_settings())
         except Exception as exc:  # noqa: BLE001
-            raise InputError(f"initial state: static solve for the initial shape failed ({exc})") from exc
+            raise SolverError(f"initial state: static solve for the initial shape failed ({str(exc).strip()}); "
+                              "try a smaller amplitude") from exc
         self._set_node_loads(np.zeros_like(forces), np.zeros_like(moments))
 
     # ------------------------------------------------------------------ state
@@ -501,6 +524,7 @@ class Simulation:
         self._march_initial_wake()
         mbs.SetPreStepUserFunction(coupling.prestep)
         ok = True
+        self._dynamic = True
         try:
             mbs.SolveDynamic(self._dynamic_settings(), exu.DynamicSolverType.GeneralizedAlpha)
         except Exception as exc:  # noqa: BLE001
@@ -511,20 +535,32 @@ class Simulation:
             bar.n = round(s.duration, 6)
             bar.set_postfix_str(f"RTF {s.duration / wall:.2f}")
             bar.close()
-        if coupling.error is not None:
-            raise RuntimeError(f"simulation stopped at step {coupling.step}: {coupling.error}") from coupling.error
+        failure = None
+        if coupling.error is not None:  # histories up to the failure are kept (completed: false)
+            failure = (f"time integration stopped at step {coupling.step} of {self.n_steps} "
+                       f"(t = {coupling.step * self.dt:.4g} s): {str(coupling.error).strip() or 'solver error'}")
         # final state
         c = np.asarray(mbs.systemData.GetODE2Coordinates())
         c_t = np.asarray(mbs.systemData.GetODE2Coordinates_t())
         pos, R, vel, om = self.node_state(c, c_t)
         t_end = self.n_steps * self.dt
-        recorder.record(t_end, pos, R, coupling.loads)
-        if s.snapshot_every is not None:
-            recorder.snapshots.append(self._snapshot(t_end, pos, R))
+        if failure is None:
+            recorder.record(t_end, pos, R, coupling.loads)
+            if s.snapshot_every is not None:
+                recorder.snapshots.append(self._snapshot(t_end, pos, R))
         hist = recorder.histories()
+        if failure is not None:
+            t_end, ok = (float(hist["t"][-1]) if len(hist["t"]) else 0.0), False
         summary = self._summary(hist, t_end, wall, coupling, ok)
-        return SimulationResult(histories=hist, summary=summary, snapshots=recorder.snapshots, final_positions=pos,
-                                final_frames=R, final_velocities=vel, final_omegas=om)
+        if s.initial.kind == "static":  # how well the start is an equilibrium (fixed-point residual)
+            summary["static_iterations"] = self.static_iterations
+            summary["static_last_change_m"] = self.static_change if self.element is not None else 0.0
+        result = SimulationResult(histories=hist, summary=summary, snapshots=recorder.snapshots,
+                                  final_positions=pos, final_frames=R, final_velocities=vel, final_omegas=om)
+        if failure is not None:
+            summary["failure"] = failure
+            raise SolverError(failure, partial=result) from coupling.error
+        return result
 
     def _march_initial_wake(self) -> None:
         """March the wake with the structure held at its initial state (no rates)."""
@@ -558,7 +594,8 @@ class Simulation:
 
     def _summary(self, hist: dict, t_end: float, wall: float, coupling: "_Coupling", ok: bool) -> dict:
         s = self.settings
-        final_hinges = [float(hist[f"theta{h + 1}{h + 2}_deg"][-1]) for h in range(len(self.card.hinges))]
+        final_hinges = [float(hist[f"theta{h + 1}{h + 2}_deg"][-1]) if len(hist["t"]) else math.nan
+                        for h in range(len(self.card.hinges))]
         return {
             "card": self.card.model.name,
             "speed_m_s": s.speed,
@@ -576,7 +613,7 @@ class Simulation:
             "fold_from_deg": math.degrees(self.schedule.phi_from),
             "fold_to_deg": math.degrees(self.schedule.phi_to),
             "final_hinge_angles_deg": final_hinges,
-            "max_hinge_schedule_error_deg": float(np.max(hist["hinge_schedule_error_deg"])),
+            "max_hinge_schedule_error_deg": float(np.max(hist["hinge_schedule_error_deg"], initial=0.0)),
             "completed": ok,
         }
 

@@ -12,7 +12,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from zfold_mbs.structure.basis import structural_model
-from zfold_mbs.card import Configuration, load_card
+from zfold_mbs.card import load_card
 from zfold_mbs.structure.hinges import hinge_stiffnesses
 
 MODELS = Path(__file__).resolve().parents[3] / "models"
@@ -177,10 +177,12 @@ def test_fold_sweep_is_smooth_and_even(baseline):
     assert step.max() < 0.30
     # the isolated first bending branch is smooth: |second difference| < 0.5 % (measured 0.27 %)
     assert second[:, 0].max() < 5e-3
-    # even in phi: the mirror image (phi -> -phi, bypassing the card's [0, 90) check) has the
+    # even in phi: the mirror image (phi -> -phi; the card keeps phi in [0, 90), so the mirror is
+    # made by negating every fold_sign, the reference hinge rotation being fold_sign * phi) has the
     # same spectrum, to the precision of Exudyn's stiffness matrix (entries ~1e-10 max|K|, see
     # test_structure; the effectively rigid EA limits the soft modes to ~1e-6 relative)
-    mirror = dataclasses.replace(baseline, configuration=Configuration(offset=-0.2, fold_deg=-30.0))
+    flipped = tuple(dataclasses.replace(h, fold_sign=-h.fold_sign) for h in baseline.hinges)
+    mirror = dataclasses.replace(baseline, hinges=flipped).with_configuration(fold_deg=30.0)
     np.testing.assert_allclose(structural_model(mirror).full.frequencies_hz[:10], 
                                structural_model(baseline.with_configuration(fold_deg=30.0)).full.frequencies_hz[:10], rtol=1e-5)
 

@@ -17,6 +17,9 @@ Writes DIR/histories.csv (``t`` [s], tip twist per component [deg],
 [m], ``lift_N`` (full span), ``root_bending_moment_Nm``), DIR/summary.json
 (``real_time_factor``, ``duration_s``, ``final_hinge_angles_deg``, ...),
 DIR/histories.png and DIR/animation.gif (wing and wake); all atomically.
+If the time integration fails, histories.csv and summary.json hold the
+steps up to the failure (``completed: false``, ``failure``) and the exit
+code is 3.
 """
 from __future__ import annotations
 
@@ -27,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from zfold_mbs.card import load_card
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 
 NAME = "simulate"
 HELP = "time-domain simulation (Exudyn + UVLM): fold manoeuvres, free responses"
@@ -137,8 +140,15 @@ def run(args: argparse.Namespace) -> int:
                            alpha=math.radians(args.alpha_deg), gravity=args.gravity, initial=initial,
                            geometry=args.geometry, dt=args.dt, substeps=args.substeps, snapshot_every=snap)
     sim = Simulation(card, settings, model=model)
-    result = sim.run(progress=not args.quiet)
     out = Path(args.out)
+    try:
+        result = sim.run(progress=not args.quiet)
+    except SolverError as exc:
+        if exc.partial is not None:  # keep the histories up to the failure (summary: completed false)
+            write_csv(out / "histories.csv", exc.partial.histories)
+            write_json(out / "summary.json", exc.partial.summary)
+        raise SolverError(f"{exc}; histories up to there in {out} (completed: false); try a smaller --dt, "
+                          "more --substeps, a slower fold or a lower speed") from exc
     write_csv(out / "histories.csv", result.histories)
     write_json(out / "summary.json", result.summary)
     title = f"{card.model.name}, U = {args.speed:g} m/s"
