@@ -11,7 +11,7 @@ import importlib
 __version__ = "0.1.0"
 
 _EXPORTS = {  # module -> the public names re-exported here
-    "zfold_mbs.errors": ("InputError",),
+    "zfold_mbs.errors": ("InputError", "SolverError"),
     "zfold_mbs.card": ("Card", "load_card", "parse_card"),
     "zfold_mbs.structure.builder": ("Structure", "build_structure"),
     "zfold_mbs.structure.linearize": ("linearize",),

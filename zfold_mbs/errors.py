@@ -2,9 +2,6 @@
 
 __all__ = ["InputError", "SolverError"]
 
-__all__ = ["InputError"]
-
-
 class InputError(ValueError):
     """Invalid user input; the message is one line and names the file, key, option or value."""
 
