@@ -123,3 +123,78 @@ def test_invalid_toml_is_input_error(tmp_path):
     p.write_text("[model\nname = 1\n")
     with pytest.raises(InputError, match="not valid TOML"):
         load_card(p)
+
+
+def test_empty_directory_and_non_utf8_cards_are_input_errors(tmp_path):
+    (tmp_path / "empty.toml").write_text("")
+    (tmp_path / "latin1.toml").write_bytes('[model]\nname = "Flügel"\n'.encode("latin-1"))
+    (tmp_path / "binary.toml").write_bytes(bytes(range(256)))
+    for name, text in (("empty.toml", "empty model card"), ("latin1.toml", "not a UTF-8"),
+                       ("binary.toml", "not a UTF-8"), (".", "is a directory")):
+        with pytest.raises(InputError) as info:
+            load_card(tmp_path / name)
+        msg = str(info.value)
+        assert "\n" not in msg and text in msg and str(tmp_path / name) in msg
+
+
+# (path into the TOML document, invalid value, the same change made on the Card by dataclasses.replace)
+def _replace_component(i, **kw):
+    return lambda c: dataclasses.replace(c, components=tuple(
+        dataclasses.replace(x, **kw) if j == i else x for j, x in enumerate(c.components)))
+
+
+def _replace_hinge(i, **kw):
+    return lambda c: dataclasses.replace(c, hinges=tuple(
+        dataclasses.replace(x, **kw) if j == i else x for j, x in enumerate(c.hinges)))
+
+
+def _replace_section(name, **kw):
+    return lambda c: dataclasses.replace(c, **{name: dataclasses.replace(getattr(c, name), **kw)})
+
+
+REPLACED = [
+    (("component", 1, "chord"), -0.1, _replace_component(1, chord=-0.1)),
+    (("component", 2, "gj"), math.nan, _replace_component(2, gj=math.nan)),
+    (("component", 0, "polar_inertia"), 1e-6, _replace_component(0, polar_inertia=1e-6)),
+    (("component", 0, "cg_offset"), 1.5, _replace_component(0, cg_offset=1.5)),
+    (("hinge", 0, "fold_sign"), 2, _replace_hinge(0, fold_sign=2)),
+    (("hinge", 1, "frequency_ratio"), -1.0, _replace_hinge(1, frequency_ratio=-1.0)),
+    (("air", "density"), 0.0, _replace_section("air", density=0.0)),
+    (("air", "symmetry_plane"), 1, _replace_section("air", symmetry_plane=1)),
+    (("configuration", "fold_deg"), 95.0, _replace_section("configuration", fold_deg=95.0)),
+    (("configuration", "offset"), "-0.2", _replace_section("configuration", offset="-0.2")),
+    (("grid", "beam_elements"), 1, _replace_section("grid", beam_elements=1)),  # < 2 x vectors per family
+    (("grid", "wake_spacing"), math.inf, _replace_section("grid", wake_spacing=math.inf)),
+    (("reduction", "structural_order"), 10, _replace_section("reduction", structural_order=10)),
+    (("reduction", "structural_basis"), "modal", _replace_section("reduction", structural_basis="modal")),
+    (("damping", "modal_ratio"), 1.0, _replace_section("damping", modal_ratio=1.0)),
+    (("flutter", "speed_count"), 1, _replace_section("flutter", speed_count=1)),
+    (("model", "reference_frequency_hz"), -4.5, _replace_section("model", reference_frequency_hz=-4.5)),
+]
+
+
+@pytest.mark.parametrize("path, value, change", REPLACED, ids=[".".join(map(str, p)) for p, _, _ in REPLACED])
+def test_replace_checks_the_same_rules_with_the_same_message_as_parsing(path, value, change):
+    # the rules live in the dataclasses: a card changed by dataclasses.replace is rejected with
+    # exactly the one-line message that parsing the same value from TOML gives
+    data = _baseline_dict()
+    _set(path, value)(data)
+    with pytest.raises(InputError) as parsed:
+        parse_card(data)
+    card = parse_card(_baseline_dict())
+    with pytest.raises(InputError) as replaced:
+        change(card)
+    assert str(replaced.value) == str(parsed.value)
+    assert "\n" not in str(parsed.value)
+
+
+def test_with_copies_check_the_card_rules():
+    card = load_card(MODELS / "zfold_baseline.toml")
+    with pytest.raises(InputError, match=r"^hinge\[2\]\.stiffness: must be > 0, got -1"):
+        card.with_hinge_stiffness([1.0, -1.0])
+    with pytest.raises(InputError, match=r"^configuration\.offset: must be finite"):
+        card.with_configuration(offset=math.nan)
+    with pytest.raises(InputError, match=r"^hinge: expected 2 \[\[hinge\]\]"):
+        dataclasses.replace(card, hinges=card.hinges[:1])
+    # ints given where floats are expected are stored as floats (as when parsed from TOML)
+    assert type(card.with_configuration(fold_deg=30).configuration.fold_deg) is float
