@@ -50,6 +50,13 @@ __all__ = [
 
 _REQUIRED = object()  # sentinel: key has no default
 STRUCTURAL_BASES = ("auto", "family", "full")  # [reduction] structural_basis (zfold_mbs.structure.basis)
+STIFFNESS_RATIO_MAX = 1e6  # largest ratio of ei_out, ei_in, gj within one component
+# magnitude band of every positive card value [SI]: beyond it the structural and aerodynamic
+# eigen solves overflow or lose every digit (found by the property-based card tests)
+VALUE_MIN, VALUE_MAX = 1e-9, 1e12
+GRID_MAX = {"beam_elements": 200, "span_panels": 200, "chord_panels": 100, "wake_rows": 2000}  # per component
+SPEED_COUNT_MAX = 10001
+FREQUENCY_RATIO_MAX = 100.0  # hinge r_J: a hinge 100 x stiffer than omega0 is locked for every study
 
 
 # ----------------------------------------------------------------------------
@@ -141,6 +148,8 @@ def _check_types(obj: Any, section: str, prefix: str) -> None:
 def _positive(where: str, value: float | int | None) -> None:
     if value is not None and not value > 0:
         raise InputError(f"{where}: must be > 0, got {value}")
+    if value is not None and not VALUE_MIN <= value <= VALUE_MAX:
+        raise InputError(f"{where}: must lie in [{VALUE_MIN:g}, {VALUE_MAX:g}] (SI units), got {value}")
 
 
 # ----------------------------------------------------------------------------
@@ -231,6 +240,13 @@ class Component:
         _check_types(self, "component", where)
         for key in ("length", "chord", "mass_per_length", "polar_inertia", "ei_out", "ei_in", "gj", "ea", "ga"):
             _positive(f"{where}.{key}", getattr(self, key))
+        # a beam whose stiffnesses differ by more than STIFFNESS_RATIO_MAX is beyond what the
+        # double-precision eigen solves resolve (the fuzzed cards found mechanisms and failed solves)
+        stiff = {k: getattr(self, k) for k in ("ei_out", "ei_in", "gj")}
+        hi, lo = max(stiff, key=stiff.get), min(stiff, key=stiff.get)
+        if stiff[hi] > STIFFNESS_RATIO_MAX * stiff[lo]:
+            raise InputError(f"{where}.{hi}: must be at most {STIFFNESS_RATIO_MAX:.0e} x {lo} = "
+                             f"{STIFFNESS_RATIO_MAX * stiff[lo]:.6g}, got {stiff[hi]}")
         if not -1.0 < self.cg_offset < 1.0:
             raise InputError(f"{where}.cg_offset: must lie in (-1, 1) chord, got {self.cg_offset}")
         # the polar inertia about the structural axis contains the parallel-axis term m d^2
@@ -266,6 +282,11 @@ class Hinge:
             raise InputError(f"{where}.stiffness: give exactly one of stiffness and frequency_ratio")
         _positive(f"{where}.stiffness", self.stiffness)
         _positive(f"{where}.frequency_ratio", self.frequency_ratio)
+        if self.frequency_ratio is not None and self.frequency_ratio > FREQUENCY_RATIO_MAX:
+            raise InputError(f"{where}.frequency_ratio: must be <= {FREQUENCY_RATIO_MAX:g}, got {self.frequency_ratio}")
+        if abs(self.cubic_stiffness) > VALUE_MAX:
+            raise InputError(f"{where}.cubic_stiffness: must lie in [-{VALUE_MAX:g}, {VALUE_MAX:g}], "
+                             f"got {self.cubic_stiffness}")
         if self.frequency_ratio is not None and model.reference_frequency_hz is None:
             raise InputError(f"{where}.frequency_ratio: needs model.reference_frequency_hz")
 
@@ -296,6 +317,9 @@ class Grid:
         _check_types(self, "grid", "grid")
         for key in ("beam_elements", "span_panels", "chord_panels", "wake_rows", "wake_spacing"):
             _positive(f"grid.{key}", getattr(self, key))
+        for key, top in GRID_MAX.items():
+            if getattr(self, key) is not None and getattr(self, key) > top:
+                raise InputError(f"grid.{key}: must be <= {top}, got {getattr(self, key)}")
 
     @property
     def span_panels_per_component(self) -> int:
@@ -354,8 +378,8 @@ class Flutter:
         _positive("flutter.speed_min", self.speed_min)
         if not self.speed_max > self.speed_min:
             raise InputError(f"flutter.speed_max: must exceed speed_min = {self.speed_min}, got {self.speed_max}")
-        if self.speed_count < 2:
-            raise InputError(f"flutter.speed_count: must be >= 2, got {self.speed_count}")
+        if not 2 <= self.speed_count <= SPEED_COUNT_MAX:
+            raise InputError(f"flutter.speed_count: must lie in [2, {SPEED_COUNT_MAX}], got {self.speed_count}")
 
 
 _SECTION_TYPES = {"model": Model, "air": Air, "configuration": Configuration, "damping": Damping,
@@ -398,6 +422,10 @@ class Card:
             raise InputError("component: at least one [[component]] is required")
         for i, c in enumerate(self.components, start=1):
             c.check(f"component[{i}]")
+            # the structure and lattice share one chord (one structural axis, one wake grid)
+            if c.chord != self.components[0].chord:
+                raise InputError(f"component[{i}].chord: must equal component[1].chord = "
+                                 f"{self.components[0].chord} (one chord for the whole wing), got {c.chord}")
 
     def _check_hinges(self) -> None:
         n_hinges = len(self.components) - 1

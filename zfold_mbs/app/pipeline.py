@@ -4,9 +4,10 @@ A study is a sequence of `Stage`s. Each stage is a pure function of the
 model card (and the results of earlier stages) returning a JSON-able dict
 and a Markdown fragment for the report. Results are cached under
 ``OUT/.cache/<stage>-<key>.json`` where the key hashes the card text, the
-stage name, the package version and a digest of every source file of the
-three packages (``aero``, ``analyses``, ``zfold_mbs``), so a rerun with the
-same card and code is fast and any code change recomputes.
+stage name, the package version, a digest of every source file of the
+three packages (``aero``, ``analyses``, ``zfold_mbs``) and every other file
+the stage declares it reads (``Stage.inputs``), so a rerun with the same
+card, inputs and code is fast and any change recomputes.
 Every file is written atomically: an interrupted run leaves complete files
 from earlier stages and nothing half-written.
 """
@@ -48,11 +49,15 @@ class Stage:
     run : callable
         ``run(card_path, out_dir, previous) -> StageOutput``; ``previous``
         maps earlier stage names to their ``results`` dicts.
+    inputs : tuple of Path
+        Files the stage reads besides the model card (e.g. a second card); their
+        content is part of the cache key, so editing one recomputes the stage.
     """
 
     name: str
     title: str
     run: Callable[[Path, Path, dict[str, dict]], StageOutput]
+    inputs: tuple[Path, ...] = ()
 
 
 @dataclass
@@ -85,7 +90,21 @@ def _stage_key(stage: Stage, card_text: str) -> str:
     for part in (card_text, stage.name, __version__, code_digest(), src):
         h.update(part.encode())
         h.update(b"\0")
+    for path in stage.inputs:
+        path = Path(path)
+        h.update(str(path.name).encode())
+        h.update(path.read_bytes() if path.is_file() else b"<missing>")
+        h.update(b"\0")
     return h.hexdigest()[:16]
+
+
+def _read_cache(cfile: Path) -> StageOutput | None:
+    """A cached stage output, or None when absent or unreadable (then the stage is recomputed)."""
+    try:
+        data = json.loads(cfile.read_text())
+        return StageOutput(data["results"], data["markdown"], tuple(data.get("figures", ())))
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
 
 
 def run_study(card_path: Path, out_dir: Path, stages: list[Stage], title: str,
@@ -109,9 +128,8 @@ def run_study(card_path: Path, out_dir: Path, stages: list[Stage], title: str,
         key = _stage_key(stage, card_text)
         cfile = cache / f"{stage.name}-{key}.json"
         t0 = time.perf_counter()
-        if use_cache and cfile.exists():
-            data = json.loads(cfile.read_text())
-            out = StageOutput(data["results"], data["markdown"], tuple(data.get("figures", ())))
+        out = _read_cache(cfile) if use_cache else None
+        if out is not None:
             study.cached[stage.name] = True
         else:
             out = stage.run(card_path, out_dir, dict(study.results))

@@ -26,6 +26,7 @@ __all__ = [
 ]
 
 REPO_MODELS = Path(__file__).resolve().parents[2] / "models"
+GOLAND_CARD = REPO_MODELS / "goland.toml"  # read by the goland stage (part of its cache key)
 
 
 def default_card() -> Path:
@@ -65,7 +66,7 @@ def stage_goland(card_path: Path, out_dir: Path, previous: dict) -> StageOutput:
     from zfold_mbs.flutter.study import flutter_study
     from zfold_mbs.structure.accuracy import structure_record
 
-    card = load_card(REPO_MODELS / "goland.toml")
+    card = load_card(GOLAND_CARD)
     cm = coupled_model(card)
     rows, res = [], {}
     for name, full in (("reduced", False), ("full_order", True)):
@@ -142,7 +143,8 @@ def stages() -> list[Stage]:
 
     return [
         Stage("structure", "Structure: natural frequencies (Sec. III A)", stage_structure),
-        Stage("goland", "Goland wing flutter vs SHARPy (docs/references.md Sec. 4)", stage_goland),
+        Stage("goland", "Goland wing flutter vs SHARPy (docs/references.md Sec. 4)", stage_goland,
+              inputs=(GOLAND_CARD,)),
         Stage("flutter_map", "Flutter map and calibration targets (Sec. IV A, Figs. 8, G1, G2)", stage_flutter_map),
         Stage("branches", "High-low-high sequence: root loci, V-g/V-f, shares, ancestors (Sec. IV B-C, Figs. 9-12)",
               stage_branches),

@@ -376,6 +376,18 @@ class StructuralModel:
         return set_tangent_state(self.structure, self.full_vector(q))
 
 
+def _check_positive_definite(full_hz: np.ndarray, lam: np.ndarray) -> None:
+    """The clamped structure has no mechanism and no negative stiffness: every full-order and reduced
+    eigenvalue finite and > 0 (otherwise frequencies would be clipped to 0 without a word)."""
+    if not (np.all(np.isfinite(full_hz)) and np.all(np.isfinite(lam))):
+        raise InputError("structure: the natural frequencies are not finite; the card's section properties are "
+                         "beyond double precision (check masses and stiffnesses)")
+    if full_hz[0] <= 0.0 or lam.min() <= 0.0:
+        f = min(float(full_hz[0]), float(np.sign(lam.min()) * np.sqrt(abs(lam.min())) / (2 * np.pi)))
+        raise InputError(f"structure: not positive definite (lowest natural frequency {f:.3g} Hz); a component "
+                         "stiffness is too small against the others for double precision")
+
+
 def structural_model(
     card: Card, n_elements: int | None = None, beta: float = 1.0, loaded: bool = True, basis: str | None = None,
     frequency_limit_hz: float | None = None,
@@ -525,6 +537,7 @@ def _reduced_pencil(Phi: np.ndarray, fo: FullOrderSystem, basis: str):
     K_s = Phi.T @ fo.K @ Phi
     M_s, K_s = 0.5 * (M_s + M_s.T), 0.5 * (K_s + K_s.T)
     lam, X = sla.eigh(K_s, M_s) if basis == "family" else _flexibility_eigh(K_s, M_s)  # X^T M_s X = I
+    _check_positive_definite(fo.frequencies_hz, lam)
     return M_s, K_s, np.sqrt(np.clip(lam, 0.0, None)), X
 
 

@@ -108,3 +108,13 @@ def test_full_order_goland_tracking(study):
     for g, share in dense.items():
         assert crit.participation[g] == pytest.approx(share, abs=1e-12)
     assert residuals(pen.E, pen.L, np.array([p.eigenvalue]), p.right[:, None], p.left[:, None]).max() < 1e-10
+
+
+def test_readme_goland_row(study):
+    # README results table, Goland row: "167.2 m/s, 69.5 rad/s" for the reduced and the full-order
+    # wake (zfold reproduce, stage goland). Regression pin to the printed digits (half a unit of
+    # the last one); the reference comparison (SHARPy, 3 %) is the test above.
+    assert study.flutter_speed == pytest.approx(167.2, abs=0.05)
+    assert study.flutter_frequency == pytest.approx(69.5, abs=0.05)
+    U, w = full_order_neutral(study)
+    assert U == pytest.approx(167.2, abs=0.05) and w == pytest.approx(69.5, abs=0.05)
