@@ -97,7 +97,9 @@ def stage_flutter_map(card_path: Path, out_dir: Path, previous: dict) -> StageOu
     card = load_card(card_path)
     fmap = flutter_map(card, MapGrid.paper(), workers=2, progress=False)
     sub = out_dir / "flutter_map"
-    doc = fmap.to_dict()
+    from zfold_mbs.flutter.resolution import map_resolution
+
+    doc = {**fmap.to_dict(), "crossing_resolution": map_resolution(fmap, card)}
     io.write_json(sub / "flutter_map.json", doc)
     io.write_text(sub / "flutter_map.csv", fmap.to_csv())
     figs = [f"flutter_map/{p.name}" for p in write_figures(fmap, sub, card.model.name)]

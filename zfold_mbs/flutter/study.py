@@ -61,6 +61,7 @@ from analyses.tracking import Stepper, TrackedBranches, track_branches
 from zfold_mbs.card import Card
 from zfold_mbs.coupling.primitives import CoupledModel, coupled_model
 from zfold_mbs.errors import InputError
+from zfold_mbs.flutter.resolution import study_resolution
 from zfold_mbs.flutter.rule import INERT_DAMPING, ROWS_PER_WAVELENGTH, crossings, name_branches
 from zfold_mbs.io import to_json
 
@@ -182,6 +183,8 @@ class FlutterStudy:
                 for b in self.branches
             ],
             "residuals": dict(self.residuals),
+            "crossing_resolution": study_resolution(self.card, self.branches, self.flutter_speed,
+                                                    self.flutter_frequency),
         }
 
     def to_json(self, **kw) -> str:

@@ -118,3 +118,16 @@ def test_readme_goland_row(study):
     assert study.flutter_frequency == pytest.approx(69.5, abs=0.05)
     U, w = full_order_neutral(study)
     assert U == pytest.approx(167.2, abs=0.05) and w == pytest.approx(69.5, abs=0.05)
+
+
+def test_study_json_carries_its_crossing_resolution(study):
+    # rows per shed wavelength 2 pi U / (omega dx_w) of the controlling crossing (Eq. 73 validity)
+    from zfold_mbs.flutter.resolution import ROWS_PER_WAVELENGTH
+
+    card = study.card
+    rec = study.to_dict()["crossing_resolution"]
+    ref = 2 * np.pi * study.flutter_speed / (study.flutter_frequency * card.grid.wake_spacing
+                                              * card.components[0].chord)
+    assert rec["controlling_rows_per_wavelength"] == pytest.approx(ref, rel=1e-12)
+    assert rec["controlling_resolved"] is bool(ref >= ROWS_PER_WAVELENGTH)
+    assert rec["unresolved_branches"] == [b.label for b in study.branches if b.status == "unresolved"]

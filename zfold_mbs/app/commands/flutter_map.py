@@ -69,7 +69,9 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     fmap = flutter_map(card, grid, n_branches=args.branches, workers=args.workers,
                        switch_tol_deg=args.switch_tol, progress=not args.quiet)
-    write_json(out / "flutter_map.json", fmap.to_dict())
+    from zfold_mbs.flutter.resolution import map_resolution
+
+    write_json(out / "flutter_map.json", {**fmap.to_dict(), "crossing_resolution": map_resolution(fmap, card)})
     write_text(out / "flutter_map.csv", fmap.to_csv())
     figs = []
     if not args.no_figures:
