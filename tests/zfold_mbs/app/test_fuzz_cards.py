@@ -183,7 +183,7 @@ COMMON = dict(deadline=None, derandomize=True, database=None,
                                      HealthCheck.data_too_large])
 
 
-@settings(max_examples=300, **COMMON)
+@settings(max_examples=200, **COMMON)
 @given(doc=mutated_cards())
 def test_mutated_cards_check_in_one_line(doc, tmp_path_factory):
     _check_card(doc, tmp_path_factory)

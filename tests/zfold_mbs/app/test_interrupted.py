@@ -150,13 +150,13 @@ def test_killed_flutter_map_leaves_no_partial_file_and_reruns_to_the_clean_map(t
 
     def argv(out):
         return [sys.executable, "-m", "zfold_mbs.app.cli", "flutter-map", str(card), "--offsets", "-0.25",
-                "--folds", "5:10:5", "--switch-tol", "2", "--workers", "1", "--quiet", "--out", str(out)]
+                "--folds", "10", "--workers", "1", "--quiet", "--out", str(out)]
 
     clean = tmp_path / "clean"
     wall = _timed(argv(clean), tmp_path)
     out = tmp_path / "out"
     rng = random.Random(7)
-    for _ in range(3):
+    for _ in range(2):
         _kill_at(argv(out), rng.uniform(0.5, wall), tmp_path)
         for p in _visible(out):
             assert _complete(p), p

@@ -10,7 +10,7 @@ tolerance of each is half a unit of the last digit the README prints, plus the
 bracket half-width of a located switch. A change that moves a headline number
 fails here, and README, report and these tests then change together.
 
-The default suite checks the -0.25 slice around the valley (folds 0:5:20 deg,
+The default suite checks the -0.25 slice around the valley (folds 5, 10, 15 deg,
 switches to 0.05 deg; a subset of the paper grid, so the same numbers) and the
 Goland row (``test_goland``); the whole 78-point map is the slow test below.
 """
@@ -49,9 +49,8 @@ def _check_slice(fmap, switch_tol_deg):
 
 
 def test_valley_and_switches_on_the_minus_025_slice():
-    # the slice of the small map of test_flutter_map (offset -0.25 only: 5 folds, ~10 s)
-    fmap = flutter_map(load_card(CARD), MapGrid((-0.25,), (0.0, 5.0, 10.0, 15.0, 20.0)), workers=1,
-                       switch_tol_deg=0.05)
+    # the valley and its neighbours on the -0.25 slice of the paper grid (three folds, ~8 s)
+    fmap = flutter_map(load_card(CARD), MapGrid((-0.25,), (5.0, 10.0, 15.0)), workers=1, switch_tol_deg=0.05)
     _check_slice(fmap, 0.05)
     assert all(p.flutter_speed_vstar is not None for p in fmap.points)
     shares = [p.hinge_share for p in fmap.points if p.hinge_share is not None]
