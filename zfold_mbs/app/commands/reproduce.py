@@ -29,7 +29,8 @@ def run(args: argparse.Namespace) -> int:
 
     card = Path(args.card) if args.card else default_card()
     if not card.is_file():
-        raise InputError(f"--card: no such file {card}")
+        raise InputError(f"--card: {card} is a directory, not a model card" if card.is_dir()
+                         else f"--card: no such file {card}")
     load_card(card)  # validate before any work
     t0 = time.perf_counter()
     study = run_study(card, Path(args.out), stages(), "zfold reproduce", use_cache=not args.no_cache)
