@@ -11,6 +11,7 @@ near the writes.
 import json
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -76,8 +77,18 @@ def _timed(argv, cwd):
 
 
 def _sections(report: Path) -> list[str]:
-    """report.md without its header (the header holds wall times and cache flags)."""
-    return report.read_text().split("\n## ")[1:]
+    """report.md without its header (the header holds wall times and cache flags), durations
+    in the text ("Wall time 25 s") masked."""
+    return [re.sub(r"\d+(\.\d+)?\s?s\b", "<t> s", sec) for sec in report.read_text().split("\n## ")[1:]]
+
+
+def _without_timings(obj):
+    """A results document without its ``timings_s`` records (wall times differ between runs)."""
+    if isinstance(obj, dict):
+        return {k: _without_timings(v) for k, v in obj.items() if k != "timings_s"}
+    if isinstance(obj, list):
+        return [_without_timings(v) for v in obj]
+    return obj
 
 
 def test_killed_staged_study_resumes_to_the_clean_result(tmp_path):
@@ -170,7 +181,8 @@ def test_killed_flutter_map_leaves_no_partial_file_and_reruns_to_the_clean_map(t
 
 @pytest.mark.slow
 def test_killed_reproduce_resumes_to_the_clean_results(tmp_path):
-    # the whole study (about a minute on 2 cores from scratch); three kills at random moments
+    # the whole study (minutes on 2 cores from scratch); three kills at random moments; results
+    # compared without their timings_s records and with durations in the report text masked
     def argv(out):
         return [sys.executable, "-m", "zfold_mbs.app.cli", "reproduce", "--out", str(out)]
 
@@ -184,5 +196,6 @@ def test_killed_reproduce_resumes_to_the_clean_results(tmp_path):
         for p in _visible(out):
             assert _complete(p), p
     subprocess.run(argv(out), cwd=tmp_path, env=ENV, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    assert json.loads((out / "results.json").read_text())["stages"] == ref["stages"]
+    got = json.loads((out / "results.json").read_text())["stages"]
+    assert _without_timings(got) == _without_timings(ref["stages"])
     assert _sections(out / "report.md") == _sections(clean / "report.md")
