@@ -10,7 +10,7 @@ from __future__ import annotations
 import importlib
 
 _EXPORTS = {  # module -> the public names re-exported here
-    "analyses.errors": ("AnalysisInputError",),
+    "analyses.errors": ("AnalysisInputError", "AnalysisFailure"),
     "analyses.descriptor": ("StateBlocks", "Primitives", "Pencil", "assemble"),
     "analyses.eigen": ("EigenResult", "eig_dense", "residuals"),
     "analyses.flutter": ("NeutralPoint", "FlutterResult", "CrossingRule", "first_crossings", "name_low_high",

@@ -32,11 +32,15 @@ from scipy.optimize import linear_sum_assignment
 
 from analyses.descriptor import Primitives, assemble
 from analyses.eigen import EigenResult, TargetedSolver, eig_dense, phase_gauge
-from analyses.errors import AnalysisInputError
+from analyses.errors import AnalysisFailure, AnalysisInputError
 from analyses.sensitivity import dlambda_dspeed
 from analyses.structured import StructuredGenerator
 
-__all__ = ["TrackedBranches", "overlap_matrix", "assign", "Stepper", "march", "track_branches"]
+__all__ = ["DENSE_SEED_MAX_STATES", "TrackedBranches", "overlap_matrix", "assign", "Stepper", "march", "track_branches"]
+
+#: largest pencil (states) whose dense spectrum may seed a targeted track when Newton seeding fails
+#: (a 3000-state complex QZ takes about a minute on one core; larger ones stall silently)
+DENSE_SEED_MAX_STATES = 3000
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,8 +196,14 @@ def _seed(stepper: Stepper, U0, n_branches, freq_min, structural) -> EigenResult
             keep = keep[:n_branches]
         try:
             return stepper.targeted.solve(U0, 1j * om[keep], guesses=modes[:, keep].astype(complex))
-        except AnalysisInputError:
-            pass  # two seeds fell into one Newton basin: seed once from the dense spectrum
+        except AnalysisInputError as exc:
+            # two seeds fell into one Newton basin: seed once from the dense spectrum, unless the
+            # pencil is so large that the O(n^3) dense solve would stall for minutes unannounced
+            n = 2 * p.n_q + p.n_w
+            if n > DENSE_SEED_MAX_STATES:
+                raise AnalysisFailure(f"targeted eigen solve at the first speed U={U0:g} failed ({exc}); "
+                                      f"the dense fallback of the {n}-state pencil is above "
+                                      f"{DENSE_SEED_MAX_STATES} states and is not attempted") from exc
     pen = assemble(p, U0)
     res = eig_dense(pen.E, pen.L, select=lambda lam: lam.imag > freq_min)
     idx = np.arange(len(res))

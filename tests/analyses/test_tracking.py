@@ -81,3 +81,34 @@ def test_bad_grids_raise():
         track_branches(p, [1.0, 0.5])
     with pytest.raises(AnalysisInputError, match="overlap_min"):
         track_branches(p, [0.5, 1.0], overlap_min=1.5)
+
+
+def test_failed_targeted_seed_on_a_large_pencil_fails_loudly(monkeypatch):
+    # when Newton seeding fails, the dense fallback is allowed only up to DENSE_SEED_MAX_STATES:
+    # above it the track stops with a one-line AnalysisFailure instead of a silent O(n^3) stall
+    import analyses.tracking as tr
+    from analyses.eigen import TargetedSolver
+    from analyses.errors import AnalysisFailure
+
+    p = random_primitives(seed=3)
+    grid = np.linspace(0.5, 1.5, 5)
+    reference = track_branches(p, grid, method="targeted")
+    real_solve = TargetedSolver.solve
+    calls = {"n": 0}
+
+    def first_call_fails(self, *a, **k):   # the seeding solve fails, later steps work
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise AnalysisInputError("two seeds converged to one eigenvalue")
+        return real_solve(self, *a, **k)
+
+    monkeypatch.setattr(TargetedSolver, "solve", first_call_fails)
+    n = 2 * p.n_q + p.n_w
+    monkeypatch.setattr(tr, "DENSE_SEED_MAX_STATES", n - 1)
+    with pytest.raises(AnalysisFailure, match=f"{n}-state pencil"):
+        track_branches(p, grid, method="targeted")
+    # at the limit the dense spectrum seeds the track, which then equals the Newton-seeded one
+    calls["n"] = 0
+    monkeypatch.setattr(tr, "DENSE_SEED_MAX_STATES", n)
+    fallback = track_branches(p, grid, method="targeted")
+    assert match_distance(fallback.eigenvalues[:, -1], reference.eigenvalues[:, -1]) < 1e-8
