@@ -222,9 +222,20 @@ def objective_terms(ev: SliceEvaluation, t: Targets) -> dict[str, float]:
 
 
 def evaluate_slice(card: Card, t: Targets, *, n_branches: int = 6, overlap_min: float = 0.9,
-                   max_depth: int = 3) -> SliceEvaluation:
-    """L/H on the target slice, named at (card offset, first fold) and continued as in the map."""
-    evaluate = PointCache(card, n_branches)
+                   max_depth: int = 3, engine=None) -> SliceEvaluation:
+    """L/H on the target slice, named at (card offset, first fold) and continued as in the map.
+
+    `engine` (``zfold_mbs.studies.engine.Engine``): the reference and slice configurations are
+    analysed on it first (the same engine as the map); continuation and any halved steps follow
+    in-process. The numbers do not depend on it.
+    """
+    seed = ()
+    if engine is not None:
+        from zfold_mbs.studies.flutter_map import _pool_eval
+
+        confs = [(card.configuration.offset, t.folds_deg[0])] + [(t.offset, f) for f in t.folds_deg]
+        seed = engine.map(_pool_eval, [(card, e, f, n_branches) for e, f in dict.fromkeys(confs)])
+    evaluate = PointCache(card, n_branches, seed)
     cont = _Continuer(evaluate, overlap_min, max_depth)
     f0 = t.folds_deg[0]
     ref = evaluate(card.configuration.offset, f0)
@@ -274,14 +285,24 @@ def _bounded_penalty(d: Design) -> float:
 
 def calibrate(card: Card, targets: Targets | None = None, *, start: Design | None = None,
               max_evaluations: int = 120, initial_step: float = 0.15, identical: bool = False,
-              callback=None) -> CalibrationResult:
+              callback=None, workers: int = 1, scheduler: str | None = None,
+              engine=None) -> CalibrationResult:
     """Nelder-Mead on J over the design variables from `start` (default: the card's own design).
 
     Deterministic: fixed initial simplex (each coordinate moved by `initial_step`; cg by a
     third of it), no random restarts. `identical=True` keeps the components identical
     (GJ_out / GJ_root = 1, cg_out = cg_root; five variables). `callback(n, J, terms)` is
-    called after each evaluation.
+    called after each evaluation. Each evaluation's slice runs on `engine` (or on a dask engine of
+    `workers` processes / `scheduler` kept for the whole search; ``zfold_mbs.studies.engine``).
     """
+    from zfold_mbs.studies.engine import engine_for
+
+    with engine_for(engine, workers, scheduler) as eng:
+        return _calibrate(card, targets, start, max_evaluations, initial_step, identical, callback,
+                          eng if eng.distributed else None)
+
+
+def _calibrate(card, targets, start, max_evaluations, initial_step, identical, callback, engine):
     from scipy.optimize import minimize
 
     t = targets or Targets()
@@ -311,7 +332,7 @@ def calibrate(card: Card, targets: Targets | None = None, *, start: Design | Non
             terms = {"total": 1e3 + pen}
         else:
             try:
-                terms = objective_terms(evaluate_slice(apply_design(card, d), t), t)
+                terms = objective_terms(evaluate_slice(apply_design(card, d), t, engine=engine), t)
             except InputError:
                 terms = {"total": 1e3}
         history.append((np.array(x), terms["total"], terms))
@@ -324,7 +345,7 @@ def calibrate(card: Card, targets: Targets | None = None, *, start: Design | Non
     best = min(range(len(history)), key=lambda i: history[i][1])
     d = Design.from_vector(history[best][0])
     out = apply_design(card, d)
-    ev = evaluate_slice(out, t)
+    ev = evaluate_slice(out, t, engine=engine)
     return CalibrationResult(design=d, card=out, terms=objective_terms(ev, t), slice=ev,
                              history=tuple((h[0], h[1]) for h in history), evaluations=len(history))
 
@@ -340,7 +361,7 @@ def _vector_bounds(identical: bool) -> tuple[list[int], list[tuple[float, float]
 
 def global_search(card: Card, targets: Targets | None = None, *, identical: bool = True, popsize: int = 5,
                   maxiter: int = 9, seed: int = 0, include_card: bool = True, objective=None,
-                  callback=None) -> CalibrationResult:
+                  callback=None, workers: int = 1, scheduler: str | None = None, engine=None) -> CalibrationResult:
     """Differential evolution (scipy, 'best1bin', Latin-hypercube start, no polish) on J over the box.
 
     The box is :data:`BOUNDS` in the design variables of :class:`Design` (log-scaled where
@@ -350,8 +371,17 @@ def global_search(card: Card, targets: Targets | None = None, *, identical: bool
     (``workers=1``); deterministic for a given `seed`. `include_card` puts the card's own design
     (made identical when asked, clipped to the box) into the initial population.
     `objective(design) -> dict` with a 'total' key replaces the slice objective (tests use a
-    cheap one). `callback(n, J, terms)` is called after each evaluation.
+    cheap one). `callback(n, J, terms)` is called after each evaluation. Each evaluation's slice
+    runs on the study engine as in :func:`calibrate` (`workers`, `scheduler` or an open `engine`).
     """
+    from zfold_mbs.studies.engine import engine_for
+
+    with engine_for(engine, workers, scheduler) as eng:
+        return _global_search(card, targets, identical, popsize, maxiter, seed, include_card, objective, callback,
+                              eng if eng.distributed else None)
+
+
+def _global_search(card, targets, identical, popsize, maxiter, seed, include_card, objective, callback, engine):
     from scipy.optimize import differential_evolution
 
     if popsize < 1 or maxiter < 0:
@@ -379,7 +409,7 @@ def global_search(card: Card, targets: Targets | None = None, *, identical: bool
             terms = dict(objective(d))
         else:
             try:
-                terms = objective_terms(evaluate_slice(apply_design(card, d), t), t)
+                terms = objective_terms(evaluate_slice(apply_design(card, d), t, engine=engine), t)
             except InputError:
                 terms = {"total": 1e3}
         history.append((np.array(x), float(terms["total"]), terms))
@@ -402,7 +432,7 @@ def global_search(card: Card, targets: Targets | None = None, *, identical: bool
     if objective is not None:
         return CalibrationResult(design=d, card=out, terms=history[best][2], slice=None,
                                  history=tuple((h[0], h[1]) for h in history), evaluations=len(history))
-    ev = evaluate_slice(out, t)
+    ev = evaluate_slice(out, t, engine=engine)
     return CalibrationResult(design=d, card=out, terms=objective_terms(ev, t), slice=ev,
                              history=tuple((h[0], h[1]) for h in history), evaluations=len(history))
 

@@ -474,7 +474,8 @@ def _pool_switch(args):
 def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6, workers: int = 1,
                 overlap_min: float = 0.9, max_depth: int = 3, switch_tol_deg: float = 0.01,
                 reference_offset: float | None = None, progress: bool = False,
-                locate_switches: bool = True) -> FlutterMap:
+                locate_switches: bool = True, scheduler: str | None = None,
+                engine=None) -> FlutterMap:
     """Continued L/H neutral speeds, envelope and controlling-branch switches over a grid.
 
     Parameters
@@ -482,31 +483,28 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
     card : Card                 model card (its configuration only selects the reference offset)
     grid : MapGrid              default :meth:`MapGrid.paper`
     n_branches : int            lowest structural branches tracked per configuration
-    workers : int               processes for the grid points (1: in-process)
+    workers : int               dask worker processes for the grid points and switches (1: in-process)
     overlap_min : float         continuation overlap below which a fold/offset step is halved
     max_depth : int             maximum halvings per grid step
     switch_tol_deg : float      final bracket width of a located switch [deg]
     reference_offset : float    offset of the naming configuration (default: card's, snapped to grid)
     progress : bool             tqdm progress bars on stderr
     locate_switches : bool      bisect the switches (False: points only)
+    scheduler : str             address of an existing dask scheduler (instead of a local cluster)
+    engine : Engine             an open ``zfold_mbs.studies.engine.Engine`` to run on (overrides
+                                workers/scheduler; left open). The numbers do not depend on it.
     """
+    from zfold_mbs.studies.engine import engine_for
+
     grid = grid or MapGrid.paper()
     if not 0.0 < overlap_min < 1.0:
         raise InputError(f"overlap_min: must lie in (0, 1), got {overlap_min}")
     if not switch_tol_deg > 0:
         raise InputError(f"switch_tol_deg: must be > 0, got {switch_tol_deg}")
     tasks = [(card, e, f, n_branches) for e in grid.offsets for f in grid.folds_deg]
-    pool = None
-    if workers > 1:
-        import multiprocessing as mp
-
-        pool = mp.get_context("fork").Pool(workers)
-    try:
+    with engine_for(engine, workers, scheduler) as pool:
         bar = _bar(progress, len(tasks), "flutter map")
-        results = []
-        for r in (pool.imap(_pool_eval, tasks, chunksize=1) if pool else map(_pool_eval, tasks)):
-            results.append(r)
-            bar.update()
+        results = pool.map(_pool_eval, tasks, bar)
         bar.close()
         table = evaluate = PointCache(card, n_branches, results)
         cont = _Continuer(evaluate, overlap_min, max_depth)
@@ -536,16 +534,11 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
                     for e in grid.offsets for f_a, f_b in zip(grid.folds_deg[:-1], grid.folds_deg[1:])
                     if _differs(table[(e, f_a)], labels[(e, f_a)][0], table[(e, f_b)], labels[(e, f_b)][0])]
             sbar = _bar(progress, len(jobs), "switches")
-            for s, n in (pool.imap(_pool_switch, jobs, chunksize=1) if pool else map(_pool_switch, jobs)):
+            for s, n in pool.map(_pool_switch, jobs, sbar):
                 if s is not None:
                     switches.append(s)
                 n_extra += n
-                sbar.update()
             sbar.close()
-    finally:
-        if pool is not None:
-            pool.close()
-            pool.join()
     return FlutterMap(grid=grid, points=points, switches=tuple(switches), extra_evaluations=n_extra)
 
 

@@ -1,4 +1,5 @@
-"""`zfold calibrate CARD [--out DIR] [--max-evaluations N] [--step S] [--identical] [--global ...]`.
+"""`zfold calibrate CARD [--out DIR] [--max-evaluations N] [--step S] [--identical] [--global ...]
+    [--workers N | --scheduler ADDRESS]`.
 
 Chooses the unpublished section properties of a Z-fold card (mass, radius of
 gyration, EI_out, EI_in, GJ root/outboard, cg offsets) by Nelder-Mead on the
@@ -40,6 +41,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--generations", type=int, default=9,
                         help="--global: generations after the initial population (default 9)")
     parser.add_argument("--seed", type=int, default=0, help="--global: random seed (default 0)")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="dask worker processes for each slice evaluation (default 1: in-process)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="run on an existing dask cluster (tcp://host:port) instead")
 
 
 def target_table(result, targets) -> list[dict]:
@@ -84,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--step: must be > 0, got {args.step}")
     if args.global_search and (args.popsize < 1 or args.generations < 0):
         raise InputError(f"--popsize must be >= 1 and --generations >= 0, got {args.popsize}, {args.generations}")
+    if args.workers < 1:
+        raise InputError(f"--workers: must be >= 1, got {args.workers}")
     card = load_card(args.card)
     targets = Targets()
     t0 = time.perf_counter()
@@ -111,10 +118,12 @@ def run(args: argparse.Namespace) -> int:
         bar.update()
     elif args.global_search:
         result = global_search(card, targets, identical=args.identical, popsize=args.popsize,
-                               maxiter=args.generations, seed=args.seed, callback=callback)
+                               maxiter=args.generations, seed=args.seed, callback=callback, workers=args.workers,
+                               scheduler=args.scheduler)
     else:
         result = calibrate(card, targets, max_evaluations=args.max_evaluations, initial_step=args.step,
-                           identical=args.identical, callback=callback)
+                           identical=args.identical, callback=callback, workers=args.workers,
+                           scheduler=args.scheduler)
     bar.close()
     rows = target_table(result, targets)
     out = Path(args.out)

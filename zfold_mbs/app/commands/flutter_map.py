@@ -1,4 +1,4 @@
-"""`zfold flutter-map CARD --out DIR [--offsets A:B:S] [--folds A:B:S] [--workers N] ...`.
+"""`zfold flutter-map CARD --out DIR [--offsets A:B:S] [--folds A:B:S] [--workers N | --scheduler ADDRESS] ...`.
 
 Continued L/H neutral speeds and frequencies at every (eps_A, phi) of a grid,
 the controlling branch, the envelope V_f* (Eq. 31) and the switches of the
@@ -46,7 +46,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="structural-axis offsets eps_A (default -0.35:-0.10:0.05)")
     parser.add_argument("--folds", default="0:60:5", metavar="A:B:S",
                         help="fold angles [deg] (default 0:60:5)")
-    parser.add_argument("--workers", type=int, default=2, help="worker processes for the grid (default 2)")
+    parser.add_argument("--workers", type=int, default=2,
+                        help="dask worker processes of a local cluster for the grid (default 2; 1: in-process)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="run on an existing dask cluster (tcp://host:port) instead of a local one")
     parser.add_argument("--branches", type=int, default=6, help="tracked structural branches per point (default 6)")
     parser.add_argument("--switch-tol", type=float, default=0.01, metavar="DEG",
                         help="bracket width of located switches [deg] (default 0.01)")
@@ -67,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     card = load_card(args.card)
     out = Path(args.out)
     t0 = time.perf_counter()
-    fmap = flutter_map(card, grid, n_branches=args.branches, workers=args.workers,
+    fmap = flutter_map(card, grid, n_branches=args.branches, workers=args.workers, scheduler=args.scheduler,
                        switch_tol_deg=args.switch_tol, progress=not args.quiet)
     from zfold_mbs.flutter.resolution import map_resolution
 

@@ -1,0 +1,164 @@
+"""Execution engine of the studies: one pure function over many independent points, serial or on dask.distributed.
+
+Every multi-point study (``zfold sweep``, the flutter map of Eq. 30-31, the
+calibration slice) hands its points to an :class:`Engine`. The points are
+independent (one linearization and speed sweep each), so the engine only
+decides *where* they run; the numbers do not depend on it: each point is the
+same deterministic function call with one BLAS thread, in this process or in
+a worker process, so a serial run and a distributed run give bit-identical
+results (tested).
+
+Backends
+--------
+* ``workers=1`` and no scheduler: in-process, in order (no dask import).
+* ``workers=N > 1``: a ``dask.distributed.LocalCluster`` of N worker processes
+  with one thread each (no dashboard, scheduler on a free port), started on
+  first use and closed with the engine.
+* ``scheduler="tcp://host:port"``: an existing dask cluster; the worker
+  machines need the same ``zfold-mbs`` installed. Users who outgrow one
+  machine point the same command at their cluster.
+
+Fault tolerance is dask's: a task whose worker dies is rescheduled on another
+worker (``distributed.scheduler.allowed-failures``, default 3, before the task
+fails). A task may therefore *run* twice, but each task index is reported once:
+:meth:`Engine.as_completed` yields every index exactly once, so callers that
+store results by point key neither lose nor duplicate a point.
+
+Public API
+----------
+Engine(workers=1, scheduler=None)     context manager
+Engine.map(fn, tasks, bar=None) -> list          results in task order
+Engine.as_completed(fn, tasks) -> iterator of (index, result) in completion order
+engine_for(engine, workers, scheduler)           reuse a given engine or make a private one
+"""
+from __future__ import annotations
+
+import contextlib
+import logging
+import uuid
+from typing import Any, Callable, Iterator, Sequence
+
+from zfold_mbs.errors import InputError
+
+__all__ = ["Engine", "engine_for"]
+
+
+class Engine:
+    """Where a study's points run (module docstring). Use as a context manager or call :meth:`close`.
+
+    Parameters
+    ----------
+    workers : int           worker processes of a local cluster (1: in-process, serial)
+    scheduler : str | None  address of an existing dask scheduler (``tcp://host:8786``); overrides workers
+    """
+
+    def __init__(self, workers: int = 1, scheduler: str | None = None):
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise InputError(f"--workers: must be an integer >= 1, got {workers!r}")
+        if scheduler is not None and not str(scheduler).strip():
+            raise InputError("--scheduler: empty address")
+        self.workers, self.scheduler = workers, scheduler
+        self._client = None
+        self._cluster = None
+
+    # ------------------------------------------------------------------ setup
+    @property
+    def distributed(self) -> bool:
+        """True when points run on dask.distributed (local cluster or scheduler)."""
+        return self.scheduler is not None or self.workers > 1
+
+    @property
+    def client(self):
+        """The ``dask.distributed.Client`` (started on first use); None for the serial engine."""
+        if self._client is None and self.distributed:
+            self._start()
+        return self._client
+
+    def _start(self) -> None:
+        from distributed import Client, LocalCluster
+
+        if self.scheduler is not None:
+            try:
+                self._client = Client(self.scheduler, timeout="20s")
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise InputError(f"--scheduler: cannot connect to {self.scheduler!r}: "
+                                 f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+            return
+        # one thread per worker (the kernels are small dense linear algebra: processes, not threads,
+        # give the parallelism); no dashboard (it would compete for port 8787 between users)
+        self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                     dashboard_address=None, silence_logs=logging.ERROR)
+        self._client = Client(self._cluster)
+
+    def close(self) -> None:
+        """Close the client and the local cluster (if this engine started one)."""
+        if self._client is not None:
+            with contextlib.suppress(Exception):
+                self._client.close()
+        if self._cluster is not None:
+            with contextlib.suppress(Exception):
+                self._cluster.close()
+        self._client = self._cluster = None
+
+    def __enter__(self) -> "Engine":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        where = self.scheduler or (f"local cluster of {self.workers} processes" if self.workers > 1 else "serial")
+        return f"Engine({where})"
+
+    # ------------------------------------------------------------------ work
+    def as_completed(self, fn: Callable[[Any], Any], tasks: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+        """Yield ``(index, fn(tasks[index]))`` once per task, in completion order.
+
+        An exception raised by `fn` is re-raised here (remaining tasks are cancelled).
+        """
+        tasks = list(tasks)
+        if not tasks:
+            return
+        if not self.distributed:
+            for i, t in enumerate(tasks):
+                yield i, fn(t)
+            return
+        from distributed import as_completed
+
+        client = self.client
+        tag = uuid.uuid4().hex[:12]
+        keys = [f"zfold-{getattr(fn, '__name__', 'task')}-{tag}-{i}" for i in range(len(tasks))]
+        futures = client.map(fn, tasks, key=keys, pure=False, retries=0)
+        index = {f.key: i for i, f in enumerate(futures)}
+        seen: set[int] = set()
+        try:
+            for fut in as_completed(futures):
+                i = index[fut.key]
+                if i in seen:  # defensive: as_completed reports each future once
+                    continue
+                seen.add(i)
+                yield i, fut.result()
+        finally:
+            pending = [f for f in futures if not f.done()]
+            if pending:
+                client.cancel(pending)
+
+    def map(self, fn: Callable[[Any], Any], tasks: Sequence[Any], bar=None) -> list:
+        """``[fn(t) for t in tasks]`` in task order; ``bar.update()`` after each completed task."""
+        tasks = list(tasks)
+        out: list = [None] * len(tasks)
+        for i, r in self.as_completed(fn, tasks):
+            out[i] = r
+            if bar is not None:
+                bar.update()
+        return out
+
+
+@contextlib.contextmanager
+def engine_for(engine: Engine | None, workers: int = 1, scheduler: str | None = None) -> Iterator[Engine]:
+    """Yield `engine` if given (left open for the caller), else a private one closed on exit."""
+    if engine is not None:
+        yield engine
+        return
+    with Engine(workers=workers, scheduler=scheduler) as e:
+        yield e
