@@ -17,7 +17,7 @@ sections), so a card made by ``parse_card``, ``dataclasses.replace`` or the
 
 Public API
 ----------
-load_card(path) -> Card         read and validate a TOML file
+load_card(path) -> Card         read and validate a TOML file (or a shipped card by name, zfold_mbs.cards)
 parse_card(data) -> Card        build (and so validate) a card from an already-parsed dict
 Card.with_configuration(offset=..., fold_deg=...)   copy with a new (eps_A, phi)
 Card.hinge_stiffness(k)         linear spring of hinge k [N m/rad] once J is known
@@ -578,6 +578,10 @@ def load_card(path: str | Path) -> Card:
         unknown, missing, mistyped or impossible.
     """
     path = Path(path)
+    if not path.exists():  # a shipped card by name ("goland"), else FileNotFoundError naming the choices
+        from zfold_mbs.cards import find_card
+
+        path = find_card(path)
     if path.is_dir():
         raise InputError(f"{path}: is a directory, not a model card")
     try:

@@ -54,8 +54,11 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from zfold_mbs import __version__
+
     parser = _Parser(prog="zfold", description="Aeroelasticity of folding wings (Exudyn + UVLM).")
     parser.add_argument("--debug", action="store_true", help="show the traceback of an internal failure")
+    parser.add_argument("--version", action="version", version=f"zfold-mbs {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for mod in _command_modules():
         p = sub.add_parser(mod.NAME, help=getattr(mod, "HELP", ""), description=getattr(mod, "HELP", ""))
@@ -102,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{where}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_INPUT
     except FileNotFoundError as exc:
-        print(f"{where}: error: file not found: {exc.filename}", file=sys.stderr)
+        why = exc.strerror if exc.strerror and exc.strerror != "No such file or directory" else ""
+        print(f"{where}: error: file not found: {exc.filename}" + (f" ({why})" if why else ""), file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
         print(f"{where}: interrupted (results written so far are complete files)", file=sys.stderr)

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 
 from zfold_mbs.card import load_card
+from zfold_mbs.cards import find_card
 from zfold_mbs.app.pipeline import Stage, StageOutput
 
 __all__ = [
-    "REPO_MODELS",
     "default_card",
     "stage_structure",
     "SHARPY_GOLAND",
@@ -25,13 +25,12 @@ __all__ = [
     "stages",
 ]
 
-REPO_MODELS = Path(__file__).resolve().parents[2] / "models"
-GOLAND_CARD = REPO_MODELS / "goland.toml"  # read by the goland stage (part of its cache key)
+GOLAND_CARD = find_card("goland")  # shipped card (zfold_mbs.cards); read by the goland stage (part of its cache key)
 
 
 def default_card() -> Path:
-    """The calibrated Z-fold baseline card shipped in ``models/``."""
-    return REPO_MODELS / "zfold_baseline.toml"
+    """The calibrated Z-fold baseline card shipped with the package (``models/``, zfold_mbs.cards)."""
+    return find_card("zfold_baseline")
 
 
 def stage_structure(card_path: Path, out_dir: Path, previous: dict) -> StageOutput:

@@ -85,9 +85,11 @@ class Engine:
                                  f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
             return
         # one thread per worker (the kernels are small dense linear algebra: processes, not threads,
-        # give the parallelism); no dashboard (it would compete for port 8787 between users)
+        # give the parallelism); no dashboard (it would compete for port 8787 between users); cluster
+        # logs silenced: on a loaded machine a worker heartbeat racing the shutdown logs a traceback
+        # that means nothing. Task errors still reach the caller as exceptions.
         self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                     dashboard_address=None, silence_logs=logging.ERROR)
+                                     dashboard_address=None, silence_logs=logging.CRITICAL)
         self._client = Client(self._cluster)
 
     def close(self) -> None:

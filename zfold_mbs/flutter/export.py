@@ -1,0 +1,230 @@
+"""Coupled aeroelastic state space (A, B, C, D) of one configuration at one speed (Eq. 19-21), for export.
+
+The descriptor system of Eq. (21) at speed U,
+
+    E x' = L x + G u,     E = blkdiag(I, M_e, I),   x = [q, v, z_w],
+
+is nonsingular in E (M_e = M_s - Ddot1 N_v of Eq. 20 is the structural mass
+plus the apparent mass, positive definite), so it has the standard form
+
+    x' = A x + B u,   y = C x + D u,    A = E^-1 L,   B = E^-1 G,
+
+with the same eigenvalues as the pencil (E, L): at U = V_f the flutter pair
+lies on the imaginary axis (tested). The wake is the card's reduced wake
+(balanced truncation of order r_w, Eq. 35) unless ``full_order=True``.
+
+States (2 n_q + n_w): ``q_<label>`` the structural coordinates of Eq. (23)
+(component vectors IP1, B1, T1, ... [m or rad per unit], hinge rotations
+theta12, ... [rad]), ``v_<label>`` their rates, ``wake_<j>`` the wake states.
+
+Inputs (n_q): the generalized structural force on each coordinate, G = [0; I; 0].
+On an elastic coordinate it is ``Q_<label>`` [N per unit coordinate: the virtual
+work of the applied loads over that vector]; on a hinge coordinate it is the hinge
+torque ``tau_<label>`` [N m] (the hinge coordinate is the relative rotation of
+everything outboard about the hinge axis, so a torque pair across the hinge does
+virtual work tau d theta).
+
+Outputs: every structural coordinate by its label (``IP1``, ..., the hinge
+rotations theta12, theta23 among them; a ``.`` in a label is written ``_``,
+IP1.2 -> IP1_2, as python-control wants), then per component k (1-based, root to tip)
+``tip_twist_k`` [rad] (small rotation of the component's tip section about its
+own spanwise axis e_y) and ``tip_deflection_k`` [m] (tip displacement of the
+structural axis along the section normal e_z). D = 0.
+
+Public API
+----------
+LinearModel                            A, B, C, D, names, speed, configuration; to_scipy(), to_control(), save()
+linear_model(card, speed, *, offset=None, fold_deg=None, full_order=False) -> LinearModel
+load_linear_model(path) -> dict        read a .mat / .npz export back (names as lists of str)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from zfold_mbs.card import Card, load_card
+from zfold_mbs.errors import InputError
+from zfold_mbs.io import atomic_path
+
+__all__ = ["FORMATS", "LinearModel", "linear_model", "load_linear_model"]
+
+FORMATS = (".mat", ".npz")
+
+
+@dataclass(frozen=True, eq=False)
+class LinearModel:
+    """Standard-form state space x' = A x + B u, y = C x + D u of one configuration (module docstring).
+
+    Attributes
+    ----------
+    A : (n, n), B : (n, m), C : (p, n), D : (p, m)   real; SI units of the named signals
+    state_names, input_names, output_names : tuple[str, ...]
+    speed : float          U [m/s]
+    offset : float         eps_A (chord fraction)
+    fold_deg : float       phi [deg]
+    full_order : bool      full-order wake (else the card's reduced wake)
+    model_name : str
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    speed: float
+    offset: float
+    fold_deg: float
+    full_order: bool = False
+    model_name: str = ""
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def n_states(self) -> int:
+        return self.A.shape[0]
+
+    def eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of A [1/s], sorted by decreasing real part."""
+        lam = np.linalg.eigvals(self.A)
+        return lam[np.argsort(-lam.real, kind="stable")]
+
+    def to_scipy(self):
+        """``scipy.signal.StateSpace`` (continuous time). Names are not kept by scipy."""
+        from scipy.signal import StateSpace
+
+        return StateSpace(self.A, self.B, self.C, self.D)
+
+    def to_control(self):
+        """``control.StateSpace`` with named states, inputs and outputs (extra ``[control]``)."""
+        try:
+            import control
+        except ModuleNotFoundError:
+            raise ModuleNotFoundError("python-control is not installed; install the extra: "
+                                      "pip install 'zfold-mbs[control]'") from None
+        return control.ss(self.A, self.B, self.C, self.D, states=list(self.state_names),
+                          inputs=list(self.input_names), outputs=list(self.output_names),
+                          name=self.model_name or "zfold")
+
+    def to_dict(self) -> dict:
+        """Arrays and names (the keys of the exported file)."""
+        return {"A": self.A, "B": self.B, "C": self.C, "D": self.D,
+                "state_names": list(self.state_names), "input_names": list(self.input_names),
+                "output_names": list(self.output_names), "speed_m_s": float(self.speed),
+                "offset": float(self.offset), "fold_deg": float(self.fold_deg),
+                "full_order": bool(self.full_order), "model_name": self.model_name}
+
+    def save(self, path: str | Path) -> Path:
+        """Write a MATLAB ``.mat`` (scipy.io.savemat; names as cell arrays) or ``.npz``, atomically."""
+        path = Path(path)
+        if path.suffix not in FORMATS:
+            raise InputError(f"--out: file must end in {' or '.join(FORMATS)}, got {path.name!r}")
+        doc = self.to_dict()
+        with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+            if path.suffix == ".mat":
+                from scipy.io import savemat
+
+                names = {k: np.array(doc[k], dtype=object) for k in ("state_names", "input_names", "output_names")}
+                savemat(fh, {**doc, **names}, do_compression=True, oned_as="column")
+            else:
+                np.savez_compressed(fh, **{k: (np.array(v) if isinstance(v, list) else v) for k, v in doc.items()})
+        return path
+
+
+def load_linear_model(path: str | Path) -> dict:
+    """Read an export back: {'A', 'B', 'C', 'D' (arrays), '*_names' (lists of str), scalars}."""
+    path = Path(path)
+    if path.suffix == ".mat":
+        from scipy.io import loadmat
+
+        raw = loadmat(path, squeeze_me=True)
+    elif path.suffix == ".npz":
+        with np.load(path, allow_pickle=False) as z:
+            raw = {k: z[k] for k in z.files}
+    else:
+        raise InputError(f"{path}: expected a {' or '.join(FORMATS)} file")
+    out = {}
+    for k, v in raw.items():
+        if k.startswith("__"):
+            continue
+        if k.endswith("_names"):
+            out[k] = [str(s) for s in np.atleast_1d(v)]
+        elif k in ("A", "B", "C", "D"):
+            out[k] = np.atleast_2d(np.asarray(v, dtype=float))
+        else:
+            v = np.asarray(v).item()
+            out[k] = v
+    return out
+
+
+def _tip_rows(sm) -> tuple[list[str], np.ndarray]:
+    """Tip twist and tip deflection rows (per component) in q: names and (2 n_c, n_q)."""
+    st = sm.stations
+    comp = np.asarray(st.component)
+    s = np.asarray(st.s)
+    names, rows = [], []
+    for k in range(int(comp.max()) + 1):
+        idx = np.flatnonzero(comp == k)
+        i = idx[np.argmax(s[idx])]
+        R0 = np.asarray(st.R0[i])
+        names += [f"tip_twist_{k + 1}", f"tip_deflection_{k + 1}"]
+        rows += [R0[:, 1] @ sm.dtheta_dq[i], R0[:, 2] @ sm.du_dq[i]]
+    return names, np.array(rows)
+
+
+def linear_model(card: Card | str | Path, speed: float, *, offset: float | None = None,
+                 fold_deg: float | None = None, full_order: bool = False) -> LinearModel:
+    """The coupled state space of `card` at `speed` U [m/s] (module docstring).
+
+    Parameters
+    ----------
+    card : Card, or a card path or shipped card name
+    speed : float          U [m/s], > 0
+    offset, fold_deg : configuration eps_A and phi [deg] (default: the card's)
+    full_order : bool      keep every wake state (default: the card's reduced wake)
+    """
+    from analyses.descriptor import assemble
+    from zfold_mbs.coupling.primitives import coupled_model
+
+    if not isinstance(card, Card):
+        card = load_card(card)
+    try:
+        U = float(speed)
+    except (TypeError, ValueError):
+        raise InputError(f"--speed: expected a number in m/s, got {speed!r}") from None
+    if not (np.isfinite(U) and U > 0):
+        raise InputError(f"--speed: must be a finite speed > 0 m/s, got {speed!r}")
+    if fold_deg is not None and fold_deg != 0.0 and not card.hinges:
+        raise InputError(f"--fold: the card {card.model.name!r} has no hinges, so no fold angle {fold_deg:g} deg")
+    card = card.with_configuration(offset=offset, fold_deg=fold_deg)
+    cm = coupled_model(card, reduce=not full_order)
+    prims = cm.primitives(full_order)
+    pen = assemble(prims, U)
+    E, L = np.asarray(pen.E, dtype=float), np.asarray(pen.L, dtype=float)
+    n_q, n_w = prims.n_q, prims.n_w
+    n = 2 * n_q + n_w
+    G = np.zeros((n, n_q))
+    G[n_q:2 * n_q] = np.eye(n_q)
+    # E = blkdiag(I, M_e, I): invert only the M_e block (cheap and exact to round-off)
+    Me = E[n_q:2 * n_q, n_q:2 * n_q]
+    A = L.copy()
+    A[n_q:2 * n_q] = np.linalg.solve(Me, L[n_q:2 * n_q])
+    B = G.copy()
+    B[n_q:2 * n_q] = np.linalg.solve(Me, G[n_q:2 * n_q])
+    sm = cm.structure
+    labels = [x.replace(".", "_") for x in sm.labels]  # IP1.2 -> IP1_2: signal names without '.' (python-control)
+    hinge = set(np.concatenate([v for g, v in sm.block_indices.items() if g.startswith("J")] or [[]]).astype(int))
+    tip_names, tip_q = _tip_rows(sm)
+    C = np.zeros((n_q + len(tip_names), n))
+    C[:n_q, :n_q] = np.eye(n_q)
+    C[n_q:, :n_q] = tip_q
+    return LinearModel(
+        A=A, B=B, C=C, D=np.zeros((C.shape[0], n_q)),
+        state_names=tuple([f"q_{x}" for x in labels] + [f"v_{x}" for x in labels]
+                          + [f"wake_{j + 1}" for j in range(n_w)]),
+        input_names=tuple(f"tau_{x}" if i in hinge else f"Q_{x}" for i, x in enumerate(labels)),
+        output_names=tuple(labels + tip_names),
+        speed=U, offset=card.configuration.offset, fold_deg=card.configuration.fold_deg,
+        full_order=full_order, model_name=card.model.name)
