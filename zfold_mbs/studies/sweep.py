@@ -29,7 +29,7 @@ Public API
 ----------
 Vary.parse("KEY=START:STOP:N") -> Vary
 Sweep(card, varies)                      .points, .cards(), .size
-run_sweep(sweep, out, engine=None, progress=False, on_result=None) -> SweepResult
+run_sweep(sweep, out, engine=None, progress=False, on_result=None) -> SweepResult   .rows, .column(name)
 sweep_point(card) -> dict                one row (no inputs)
 """
 from __future__ import annotations
@@ -90,6 +90,12 @@ class Vary:
 
     key: str
     values: tuple[float, ...]
+
+    def __post_init__(self):
+        vals = tuple(float(v) for v in self.values)
+        if not vals or not all(math.isfinite(v) for v in vals):
+            raise InputError(f"--vary {self.key}: need at least one finite value, got {list(self.values)}")
+        object.__setattr__(self, "values", vals)
 
     @classmethod
     def parse(cls, text: str) -> "Vary":
@@ -243,6 +249,16 @@ class SweepResult:
     rows: tuple[dict, ...]
     computed: int
     reused: int
+
+    def column(self, name: str) -> np.ndarray:
+        """One column over the points as an array (floats, NaN where missing; strings as objects)."""
+        cols = list(self.keys) + list(RESULT_COLUMNS)
+        if name not in cols:
+            raise InputError(f"column: unknown {name!r} (have {', '.join(cols)})")
+        vals = [r.get(name) for r in self.rows]
+        if all(v is None or isinstance(v, (int, float)) for v in vals):
+            return np.array([np.nan if v is None else float(v) for v in vals])
+        return np.array(vals, dtype=object)
 
     @property
     def failed(self) -> tuple[dict, ...]:
