@@ -27,6 +27,9 @@ _EXPORTS = {  # module -> the public names re-exported here
     "zfold_mbs.plugin": ("LiftingSurface", "SurfaceAttachment", "attach_surfaces", "linear_model"),
     "zfold_mbs.structure.restoring": ("RestoringForce", "restoring_force"),
     "zfold_mbs.nonlinear.study": ("NormalFormStudy", "normal_form_study"),
+    "zfold_mbs.studies.engine": ("Engine",),
+    "zfold_mbs.studies.sweep": ("Sweep", "Vary", "run_sweep"),
+    "zfold_mbs.cards": ("find_card", "shipped_cards"),
 }
 _MODULE_OF = {name: mod for mod, names in _EXPORTS.items() for name in names}
 __all__ = sorted(_MODULE_OF)

@@ -89,7 +89,9 @@ class Engine:
         # logs silenced: on a loaded machine a worker heartbeat racing the shutdown logs a traceback
         # that means nothing. Task errors still reach the caller as exceptions.
         self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                     dashboard_address=None, silence_logs=logging.CRITICAL)
+                                     dashboard_address=None, silence_logs=logging.CRITICAL,
+                                     # the scheduler's small HTTP server (health routes) on a free port
+                                     scheduler_kwargs={"dashboard_address": ":0"})
         self._client = Client(self._cluster)
 
     def close(self) -> None:
