@@ -310,12 +310,14 @@ def run_sweep(sweep: Sweep, out: str | Path, *, engine=None, workers: int = 1, s
         todo.append((i, cards[i]))
     reused = len(first) - len(todo)
     bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(first), initial=len(first) - len(todo), desc="sweep", unit="pt")
     computed = 0
     with engine_for(engine, workers, scheduler) as eng:
+        if todo:
+            eng.client  # connect (or start the local cluster) before the bar: a bad address fails here
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=len(first), initial=len(first) - len(todo), desc="sweep", unit="pt")
         for _, (i, row) in eng.as_completed(_task, todo):
             rows[i] = row
             computed += 1

@@ -43,8 +43,11 @@ def engine():
 
 
 def _serial_rows(sweep):
-    return [{**dict(zip(sweep.keys, p)), **{c: sweep_point(c_).get(c) for c in RESULT_COLUMNS}}
-            for p, c_ in zip(sweep.points, sweep.cards())]
+    rows = []
+    for p, c in zip(sweep.points, sweep.cards()):
+        r = sweep_point(c)  # in this process, one after the other
+        rows.append({**dict(zip(sweep.keys, p)), **{k: r.get(k) for k in RESULT_COLUMNS}})
+    return rows
 
 
 def test_vary_values_and_cartesian_order(card):
@@ -156,3 +159,37 @@ def test_engine_rejects_bad_settings():
         Engine(workers=0)
     with pytest.raises(InputError, match="--scheduler"):
         Engine(scheduler=" ")
+
+
+def test_failed_point_is_reported_exit_3_and_retried_on_rerun(tmp_path, capsys, monkeypatch):
+    import zfold_mbs.flutter.study as study_mod
+
+    real = study_mod.flutter_study
+
+    def broken_at_10(card, **kw):
+        if card.configuration.fold_deg == 10.0:
+            raise RuntimeError("eigen-solver did not converge")
+        return real(card, **kw)
+    monkeypatch.setattr(study_mod, "flutter_study", broken_at_10)
+    args = ["sweep", str(TINY), "--vary", "configuration.fold_deg=0:10:2", "--out", str(tmp_path), "--workers", "1",
+            "--quiet"]
+    assert main(args) == 3
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "configuration.fold_deg=10" in err[0] and "did not converge" in err[0]
+    assert len(list((tmp_path / "points").glob("*.json"))) == 1  # the failed point is not stored
+    monkeypatch.setattr(study_mod, "flutter_study", real)
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "1 computed, 1 from" in out
+    doc = json.loads((tmp_path / "sweep.json").read_text())
+    assert doc["points"][1]["flutter_speed_m_s"] == real(load_card(TINY).with_configuration(fold_deg=10.0)).flutter_speed
+
+
+def test_cli_on_an_existing_cluster_by_scheduler_address(engine, tmp_path, capsys):
+    addr = engine.client.scheduler.address
+    assert main(["sweep", str(TINY), "--vary", "configuration.fold_deg=5:15:2", "--out", str(tmp_path),
+                 "--scheduler", addr, "--quiet"]) == 0
+    assert addr in capsys.readouterr().out
+    doc = json.loads((tmp_path / "sweep.json").read_text())
+    ref = [sweep_point(load_card(TINY).with_configuration(fold_deg=f))["flutter_speed_m_s"] for f in (5.0, 15.0)]
+    assert [p["flutter_speed_m_s"] for p in doc["points"]] == ref
