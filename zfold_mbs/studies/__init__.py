@@ -6,4 +6,6 @@
 ``calibration``          the calibrated baseline card: targets, objective, search (Sec. III-IV)
 ``verification``         spatial and reduced-order convergence, Table 3 (Sec. III B-C)
 ``verification_report``  its figures and table
+``engine``               where the points of a study run: in-process or dask.distributed (local or a cluster)
+``sweep``                Cartesian sweeps over card keys, one flutter study per point, resumable
 """
