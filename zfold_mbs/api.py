@@ -127,7 +127,11 @@ def sweep(card: Card | str | Path, vary: Mapping[str, Sequence[float] | tuple], 
     varies = []
     for key, spec in vary.items():
         if isinstance(spec, tuple) and len(spec) == 3:
-            varies.append(Vary.parse(f"{key}={spec[0]!r}:{spec[1]!r}:{spec[2]!r}"))
+            try:
+                a, b = float(spec[0]), float(spec[1])
+            except (TypeError, ValueError):
+                raise InputError(f"--vary {key}: expected (start, stop, n) numbers, got {spec!r}") from None
+            varies.append(Vary.parse(f"{key}={a!r}:{b!r}:{spec[2]}"))
         else:
             varies.append(Vary(key, tuple(float(v) for v in spec)))
     return run_sweep(Sweep(load_card(card), varies), out, workers=workers, scheduler=scheduler, progress=progress)

@@ -193,3 +193,14 @@ def test_cli_on_an_existing_cluster_by_scheduler_address(engine, tmp_path, capsy
     doc = json.loads((tmp_path / "sweep.json").read_text())
     ref = [sweep_point(load_card(TINY).with_configuration(fold_deg=f))["flutter_speed_m_s"] for f in (5.0, 15.0)]
     assert [p["flutter_speed_m_s"] for p in doc["points"]] == ref
+
+
+def test_api_sweep_ranges_and_explicit_values(card, tmp_path):
+    from zfold_mbs import api
+
+    res = api.sweep(TINY, {"configuration.fold_deg": (np.float64(0), 10, 2), "hinge.1.frequency_ratio": [1.15]},
+                    out=tmp_path)
+    assert res.keys == ("configuration.fold_deg", "hinge.1.frequency_ratio")
+    ref = [sweep_point(card.with_configuration(fold_deg=f))["flutter_speed_m_s"] for f in (0.0, 10.0)]
+    np.testing.assert_array_equal(res.column("flutter_speed_m_s"), ref)  # r_J23 = 1.15 is the card's own
+    assert list(res.column("configuration.fold_deg")) == [0.0, 10.0]
