@@ -17,14 +17,20 @@ import numpy as np
 import pytest
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+API_EXAMPLES = ("build_wing.py", "flutter_study.py", "folding_simulation.py")  # run here
 
 
 def _example(name: str):
     return runpy.run_path(str(EXAMPLES / f"{name}.py"), run_name=f"example_{name}")
 
 
-def test_every_example_is_tested():
-    assert {p.stem for p in EXAMPLES.glob("*.py")} == {"build_wing", "flutter_study", "folding_simulation"}
+def test_every_example_is_run_by_a_test():
+    # the three API examples run here; any other script in examples/ must be named by a test file
+    tests = Path(__file__).resolve().parents[1]
+    text = "\n".join(p.read_text() for p in tests.rglob("test_*.py"))
+    untested = [p.name for p in EXAMPLES.glob("*.py") if p.name not in text]
+    assert untested == []
+    assert set(API_EXAMPLES) <= {p.name for p in EXAMPLES.glob("*.py")}
 
 
 def test_build_wing_tip_mass_matches_euler_bernoulli():
