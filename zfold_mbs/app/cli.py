@@ -22,6 +22,7 @@ import argparse
 import importlib
 import pkgutil
 import sys
+from pathlib import Path
 
 from aero.errors import AeroInputError
 from analyses.errors import AnalysisInputError
@@ -99,7 +100,9 @@ def main(argv: list[str] | None = None) -> int:
         if getattr(args, "out", None) is not None:  # before any work: --out must be a usable folder
             from zfold_mbs.io import check_output_dir
 
-            check_output_dir(args.out)
+            # (a command whose --out is a FILE, e.g. `zfold export`, sets _out_is_file: its folder is checked)
+            out = Path(args.out).parent if getattr(args, "_out_is_file", False) else args.out
+            check_output_dir(out)
         return int(args._run(args) or 0)
     except USER_ERRORS as exc:
         print(f"{where}: error: {_one_line(exc)}", file=sys.stderr)

@@ -28,6 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fold", type=float, default=None, metavar="DEG", help="fold angle phi [deg] (default: card)")
     parser.add_argument("--full-order", action="store_true", help="keep every wake state (default: reduced wake)")
     parser.add_argument("--out", required=True, metavar="FILE", help="output file, .mat or .npz")
+    parser.set_defaults(_out_is_file=True)  # the CLI checks the folder of FILE before any work
 
 
 def run(args: argparse.Namespace) -> int:
