@@ -22,6 +22,7 @@ import argparse
 import importlib
 import pkgutil
 import sys
+from pathlib import Path
 
 from aero.errors import AeroInputError
 from analyses.errors import AnalysisInputError
@@ -54,8 +55,11 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from zfold_mbs import __version__
+
     parser = _Parser(prog="zfold", description="Aeroelasticity of folding wings (Exudyn + UVLM).")
     parser.add_argument("--debug", action="store_true", help="show the traceback of an internal failure")
+    parser.add_argument("--version", action="version", version=f"zfold-mbs {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for mod in _command_modules():
         p = sub.add_parser(mod.NAME, help=getattr(mod, "HELP", ""), description=getattr(mod, "HELP", ""))
@@ -96,13 +100,16 @@ def main(argv: list[str] | None = None) -> int:
         if getattr(args, "out", None) is not None:  # before any work: --out must be a usable folder
             from zfold_mbs.io import check_output_dir
 
-            check_output_dir(args.out)
+            # (a command whose --out is a FILE, e.g. `zfold export`, sets _out_is_file: its folder is checked)
+            out = Path(args.out).parent if getattr(args, "_out_is_file", False) else args.out
+            check_output_dir(out)
         return int(args._run(args) or 0)
     except USER_ERRORS as exc:
         print(f"{where}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_INPUT
     except FileNotFoundError as exc:
-        print(f"{where}: error: file not found: {exc.filename}", file=sys.stderr)
+        why = exc.strerror if exc.strerror and exc.strerror != "No such file or directory" else ""
+        print(f"{where}: error: file not found: {exc.filename}" + (f" ({why})" if why else ""), file=sys.stderr)
         return EXIT_INPUT
     except KeyboardInterrupt:
         print(f"{where}: interrupted (results written so far are complete files)", file=sys.stderr)
