@@ -51,7 +51,7 @@ import numpy as np
 from scipy.optimize import root
 
 from analyses.errors import AnalysisInputError
-from analyses.floquet import floquet_from_monodromy
+from analyses.floquet import FloquetResult, floquet_from_monodromy
 from analyses.normal_form.quotient import polar_quotient
 from analyses.orbits import integrate_field, to_complex, to_real
 from analyses.shooting import shoot_periodic
@@ -263,7 +263,7 @@ class NormalFormOrbit:
     period : T [tau].
     residual : Newton shooting residual ||Phi_T(x0) - x0||_inf.
     closure : independent relative endpoint closure (``shoot_periodic``).
-    multipliers : (4,) complex Floquet multipliers; trivial_index into them.
+    floquet : the orbit's :class:`~analyses.floquet.FloquetResult` (4 multipliers, trivial index).
     tau, z : (m,), (m, 2) one period sampled (for figures and peaks).
     iterations : Newton iterations.
     """
@@ -272,24 +272,24 @@ class NormalFormOrbit:
     period: float
     residual: float
     closure: float
-    multipliers: np.ndarray
-    trivial_index: int
+    floquet: FloquetResult
     tau: np.ndarray
     z: np.ndarray
     iterations: int
 
     @property
-    def trivial_distance(self) -> float:
-        """|rho_trivial - 1|."""
-        return float(abs(self.multipliers[self.trivial_index] - 1.0))
+    def multipliers(self) -> np.ndarray:
+        """(4,) complex Floquet multipliers."""
+        return self.floquet.multipliers
 
     @property
-    def nontrivial(self) -> np.ndarray:
-        return np.delete(self.multipliers, self.trivial_index)
+    def trivial_distance(self) -> float:
+        """|rho_trivial - 1|."""
+        return float(abs(self.floquet.trivial_multiplier - 1.0))
 
     @property
     def largest_nontrivial_modulus(self) -> float:
-        return float(np.max(np.abs(self.nontrivial)))
+        return self.floquet.largest_nontrivial_modulus
 
     @property
     def peak_amplitudes(self) -> tuple[float, float]:
@@ -333,8 +333,8 @@ def orbit_from_guess(field: DoubleHopfField, z0, period: float, *, samples: int 
     fl = floquet_from_monodromy(orb.monodromy, orb.period, field.real(orb.x0))
     tau = np.linspace(0.0, orb.period, samples)
     traj = integrate_field(field.real, orb.x0, (0.0, orb.period), tau, jac=field.jacobian, rtol=rtol, atol=atol)
-    return NormalFormOrbit(to_complex(orb.x0), orb.period, orb.residual, orb.closure, fl.multipliers,
-                           fl.trivial_index, tau, to_complex(traj.x), orb.iterations)
+    return NormalFormOrbit(to_complex(orb.x0), orb.period, orb.residual, orb.closure, fl, tau,
+                           to_complex(traj.x), orb.iterations)
 
 
 def unfolding_for_amplitudes(coefficients: dict, r_H_high: float, r_L_mixed: float,
