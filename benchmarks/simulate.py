@@ -18,6 +18,7 @@ The machine is shared: beside the wall-clock real-time factor the CPU-time one
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 

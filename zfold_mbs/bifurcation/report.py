@@ -42,7 +42,7 @@ def markdown(study: DoubleHopfStudy, variant: DoubleHopfStudy | None = None, var
     if p is None:
         lines.append("**No 1:2 point (Delta_12 = 0) on the high-angle curve inside the offset domain.**")
         return "\n".join(lines)
-    cs, cr = study.chart_solution, study.chart_residuals
+    cr = study.chart_residuals
     w0 = p.omega0
     lines.append("1:2 resonant point (Eq. 39, Table 4): Newton on (beta_L, beta_H, Delta_12) = 0 in the chart, "
                  "re-evaluated in the direct coupled descriptor (the Table 4 residuals), then polished in the "

@@ -97,7 +97,7 @@ def reconstruct(wnf: WingNormalForm, z0=Z0, *, periods: float = PERIODS, samples
     if samples < 2 or not (np.isfinite(periods) and periods > 0):
         raise InputError(f"samples must be >= 2 and periods > 0, got {samples}, {periods}")
     model, nf = wnf.model, wnf.normal_form
-    rho, w0 = wnf.rho_work, model.omega0
+    w0 = model.omega0
     t = np.linspace(0.0, periods * 2 * np.pi / w0, int(samples))
     zL0, zH0 = (complex(v) for v in z0)
     x0 = np.real(nf.reconstruct(_zeta4(zL0, zH0)))

@@ -28,7 +28,6 @@ both pairs at |z| = 1 (B3 tip twist 1 deg from L alone); amplitudes ``CHECK_FACT
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np

@@ -123,7 +123,7 @@ import exudyn as exu
 
 from zfold_mbs.card import Card, Component
 from zfold_mbs.errors import InputError
-from zfold_mbs.structure.basis import FAMILIES, _chain_card, _component_eigenvectors, structural_model
+from zfold_mbs.structure.basis import FAMILIES, _chain_card, _component_eigenvectors
 from zfold_mbs.structure.builder import build_structure
 from zfold_mbs.structure.hinges import hinge_stiffnesses
 from zfold_mbs.structure.linearize import linearize

@@ -5,7 +5,6 @@ per-configuration sweeps with continued labels) for the curves; ``resonant_point
 from the map-free start for the point; the paper's schema of Table 4 for the keys.
 """
 import json
-import math
 
 import pytest
 

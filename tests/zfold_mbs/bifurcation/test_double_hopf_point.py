@@ -7,7 +7,6 @@ differences of the direct descriptor (every configuration linearized afresh) and
 of the chart itself.
 """
 import json
-import math
 
 import numpy as np
 import pytest

@@ -8,7 +8,6 @@ The scheduling point is an input (a 1:2 double-Hopf point of the baseline card l
 Newton on Eq. 38 in the direct descriptor, rounded); the L and H eigenvalues are found on
 the pencil near the frequencies 0.1366 and 0.2732 omega0.
 """
-import math
 from math import factorial
 from pathlib import Path
 
