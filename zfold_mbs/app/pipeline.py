@@ -10,6 +10,15 @@ the stage declares it reads (``Stage.inputs``), so a rerun with the same
 card, inputs and code is fast and any change recomputes.
 Every file is written atomically: an interrupted run leaves complete files
 from earlier stages and nothing half-written.
+
+Concurrency. A stage names the stages whose results it reads (``needs``;
+``None``: every earlier stage, the sequential default). With ``workers > 1``
+the stages run as tasks on a dask cluster (``zfold_mbs.studies.engine``; a
+local one of ``workers`` processes, or ``scheduler``), each as soon as the
+stages it needs are done; a stage that distributes its own points (the flutter
+map) submits them to the same cluster. The numbers do not depend on it (every
+stage is the same deterministic function with one BLAS thread), the report
+keeps the stage order, and each finished stage is cached and written at once.
 """
 from __future__ import annotations
 
@@ -18,6 +27,7 @@ import hashlib
 import inspect
 import json
 import time
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -52,12 +62,20 @@ class Stage:
     inputs : tuple of Path
         Files the stage reads besides the model card (e.g. a second card); their
         content is part of the cache key, so editing one recomputes the stage.
+    needs : tuple of str, optional
+        Stages whose results ``previous`` must hold (the stage waits for them);
+        ``None`` (default): every earlier stage.
+    cost : float
+        Expected run time [s], an ordering hint only: of the stages ready together, a
+        concurrent run starts the costlier first (longest-first packing on the workers).
     """
 
     name: str
     title: str
     run: Callable[[Path, Path, dict[str, dict]], StageOutput]
     inputs: tuple[Path, ...] = ()
+    needs: tuple[str, ...] | None = None
+    cost: float = 0.0
 
 
 @dataclass
@@ -107,56 +125,137 @@ def _read_cache(cfile: Path) -> StageOutput | None:
         return None
 
 
+def _needs(stage: Stage, order: list[str]) -> tuple[str, ...]:
+    if stage.needs is None:
+        return tuple(order[: order.index(stage.name)])
+    unknown = [n for n in stage.needs if n not in order[: order.index(stage.name)]]
+    if unknown:
+        raise ValueError(f"stage {stage.name!r}: needs {unknown} that do not run before it")
+    return tuple(stage.needs)
+
+
+def _timed(run: Callable, card_path: Path, out_dir: Path, previous: dict) -> tuple[StageOutput, float]:
+    """Run one stage (in this process or as a dask task); returns its output and wall time [s]."""
+    t0 = time.perf_counter()
+    out = run(card_path, out_dir, previous)
+    return out, time.perf_counter() - t0
+
+
 def run_study(card_path: Path, out_dir: Path, stages: list[Stage], title: str,
-              use_cache: bool = True, progress: bool = True) -> StudyResult:
-    """Run `stages` in order, writing ``report.md`` and ``results.json`` in `out_dir`."""
+              use_cache: bool = True, progress: bool = True, workers: int = 1,
+              scheduler: str | None = None) -> StudyResult:
+    """Run `stages`, writing ``report.md`` and ``results.json`` in `out_dir`.
+
+    ``workers=1`` and no ``scheduler``: in order, in this process. Otherwise concurrently on
+    dask (module docstring, "Concurrency"); the results are the same.
+    """
     card_path = Path(card_path)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     cache = out_dir / ".cache"
     card_text = card_path.read_text()
+    order = [st.name for st in stages]
+    needs = {st.name: _needs(st, order) for st in stages}
     study = StudyResult()
-    sections: list[str] = []
+    outputs: dict[str, StageOutput] = {}
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(stages), unit="stage", desc=title, leave=True)
-    for stage in stages:
-        if bar is not None:
-            bar.set_postfix_str(stage.name)
-        key = _stage_key(stage, card_text)
-        cfile = cache / f"{stage.name}-{key}.json"
-        t0 = time.perf_counter()
-        out = _read_cache(cfile) if use_cache else None
-        if out is not None:
-            study.cached[stage.name] = True
-        else:
-            out = stage.run(card_path, out_dir, dict(study.results))
+
+    def cached(stage: Stage) -> tuple[Path, StageOutput | None]:
+        cfile = cache / f"{stage.name}-{_stage_key(stage, card_text)}.json"
+        return cfile, (_read_cache(cfile) if use_cache else None)
+
+    def finish(stage: Stage, cfile: Path, out: StageOutput, seconds: float, from_cache: bool) -> None:
+        if not from_cache:
             io.write_json(cfile, {"results": out.results, "markdown": out.markdown,
                                   "figures": list(out.figures)})
-            study.cached[stage.name] = False
-        study.timings_s[stage.name] = time.perf_counter() - t0
-        study.results[stage.name] = out.results
-        sections.append(f"## {stage.title}\n\n{out.markdown.strip()}\n")
+        study.cached[stage.name] = from_cache
+        study.timings_s[stage.name] = seconds
+        outputs[stage.name] = out
         # write after every stage so an interrupted run still has a valid report
-        _write_outputs(out_dir, title, card_path, sections, study)
+        _write_outputs(out_dir, title, card_path, stages, outputs, study)
         if bar is not None:
             bar.update(1)
+
+    def previous(stage: Stage) -> dict:
+        return {n: outputs[n].results for n in needs[stage.name]}
+
+    if workers <= 1 and scheduler is None:
+        for stage in stages:
+            if bar is not None:
+                bar.set_postfix_str(stage.name)
+            t0 = time.perf_counter()
+            cfile, out = cached(stage)
+            hit = out is not None
+            if not hit:
+                out, _ = _timed(stage.run, card_path, out_dir, previous(stage))
+            finish(stage, cfile, out, time.perf_counter() - t0, hit)
+    else:
+        _run_concurrently(stages, needs, cached, finish, previous, card_path, out_dir, workers, scheduler, bar)
     if bar is not None:
         bar.close()
+    study.results = {st.name: outputs[st.name].results for st in stages}
+    study.timings_s = {st.name: study.timings_s[st.name] for st in stages}
+    study.cached = {st.name: study.cached[st.name] for st in stages}
     return study
 
 
-def _write_outputs(out_dir: Path, title: str, card_path: Path, sections: list[str],
-                   study: StudyResult) -> None:
+def _run_concurrently(stages, needs, cached, finish, previous, card_path, out_dir, workers, scheduler, bar) -> None:
+    """Submit every stage whose needs are done; finish stages as their tasks complete."""
+    from distributed import wait
+
+    from zfold_mbs.studies.engine import Engine
+
+    done: set[str] = set()
+    running: dict = {}  # future -> (stage, cache file)
+    with Engine(workers=max(int(workers), 2), scheduler=scheduler) as engine:
+        client = engine.client
+        try:
+            while len(done) < len(stages):
+                for stage in stages:
+                    if stage.name in done or any(st.name == stage.name for st, _ in running.values()):
+                        continue
+                    if not all(n in done for n in needs[stage.name]):
+                        continue
+                    cfile, out = cached(stage)
+                    if out is not None:
+                        finish(stage, cfile, out, 0.0, True)
+                        done.add(stage.name)
+                        continue
+                    fut = client.submit(_timed, stage.run, card_path, out_dir, previous(stage),
+                                        key=f"zfold-stage-{stage.name}-{uuid.uuid4().hex[:8]}", pure=False,
+                                        retries=0, priority=float(stage.cost))
+                    running[fut] = (stage, cfile)
+                if not running:
+                    continue
+                if bar is not None:
+                    bar.set_postfix_str(", ".join(st.name for st, _ in running.values()))
+                finished, _ = wait(list(running), return_when="FIRST_COMPLETED")
+                for fut in finished:
+                    stage, cfile = running.pop(fut)
+                    out, seconds = fut.result()  # a stage's exception is re-raised here
+                    finish(stage, cfile, out, seconds, False)
+                    done.add(stage.name)
+        finally:
+            if running:
+                client.cancel(list(running))
+
+
+def _write_outputs(out_dir: Path, title: str, card_path: Path, stages: list[Stage],
+                   outputs: dict[str, StageOutput], study: StudyResult) -> None:
+    """report.md and results.json of the stages finished so far, in stage order."""
+    names = [st.name for st in stages if st.name in outputs]
+    sections = [f"## {st.title}\n\n{outputs[st.name].markdown.strip()}\n" for st in stages if st.name in outputs]
     timing = "\n".join(
         f"| {name} | {study.timings_s[name]:.1f} | {'yes' if study.cached[name] else 'no'} |"
-        for name in study.results
+        for name in names
     )
     header = (f"# {title}\n\nModel card: `{card_path}` · zfold-mbs {__version__}\n\n"
               f"| stage | wall time [s] | from cache |\n|---|---|---|\n{timing}\n\n")
     io.write_text(out_dir / "report.md", header + "\n".join(sections))
     io.write_json(out_dir / "results.json", {"card": str(card_path), "version": __version__,
-                                             "timings_s": study.timings_s,
-                                             "stages": study.results})
+                                             "timings_s": {n: study.timings_s[n] for n in names},
+                                             "stages": {n: outputs[n].results for n in names}})

@@ -135,26 +135,34 @@ def stage_flutter_map(card_path: Path, out_dir: Path, previous: dict) -> StageOu
 
 
 def stages() -> list[Stage]:
-    """The stages of `zfold reproduce`, in order."""
+    """The stages of `zfold reproduce`, in report order.
+
+    ``needs`` says which stages read another's results (only the branch figures read the map's
+    switches); ``cost`` is the serial run time measured on the baseline card [s] (2026-12-17,
+    idle 2-core machine), the order hint of a concurrent run.
+    """
     from zfold_mbs.studies.branch_figures import stage_branches
     from zfold_mbs.studies.verification_report import stage_verification
-    from zfold_mbs.bifurcation.report import stage_double_hopf
+    from zfold_mbs.bifurcation.report import stage_double_hopf, stage_model_form
     from zfold_mbs.nonlinear.report import stage_normal_form
     from zfold_mbs.nonlinear.orbit_report import stage_orbits
 
     return [
-        Stage("structure", "Structure: natural frequencies (Sec. III A)", stage_structure),
+        Stage("structure", "Structure: natural frequencies (Sec. III A)", stage_structure, needs=(), cost=0.1),
         Stage("goland", "Goland wing flutter vs SHARPy (docs/references.md Sec. 4)", stage_goland,
-              inputs=(GOLAND_CARD,)),
-        Stage("flutter_map", "Flutter map and calibration targets (Sec. IV A, Figs. 8, G1, G2)", stage_flutter_map),
+              inputs=(GOLAND_CARD,), needs=(), cost=2),
+        Stage("flutter_map", "Flutter map and calibration targets (Sec. IV A, Figs. 8, G1, G2)", stage_flutter_map,
+              needs=(), cost=28),
         Stage("branches", "High-low-high sequence: root loci, V-g/V-f, shares, ancestors (Sec. IV B-C, Figs. 9-12)",
-              stage_branches),
+              stage_branches, needs=("flutter_map",), cost=2),
         Stage("verification", "Spatial and reduced-order verification (Sec. III, Table 3, Figs. 3-7)",
-              stage_verification),
+              stage_verification, needs=(), cost=24),
         Stage("double_hopf", "Double-Hopf localization: curves, 1:2 point, unfolding (Sec. V A, V C, Table 4, "
-              "Figs. 13, 15)", stage_double_hopf),
+              "Figs. 13, 15)", stage_double_hopf, needs=(), cost=14),
+        Stage("model_form", "Double-Hopf model-form check: three structural vectors per family (Sec. V A)",
+              stage_model_form, needs=(), cost=35),
         Stage("normal_form", "1:2 normal form, quotient and reconstruction (Sec. V B-VI A, Tables 5-6, Figs. 14, 16-19)",
-              stage_normal_form),
+              stage_normal_form, needs=(), cost=9),
         Stage("orbits", "Periodic orbits, Floquet multipliers, cubic hinge (Sec. VI B, VII, Table 7, Figs. 20-22)",
-              stage_orbits),
+              stage_orbits, needs=(), cost=22),
     ]

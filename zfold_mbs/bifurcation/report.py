@@ -22,6 +22,25 @@ def _fmt(x, spec=".4g"):
     return "n/a" if x is None else format(x, spec)
 
 
+def _variant_lines(variant: DoubleHopfStudy | None, variant_note: str) -> list[str]:
+    """The model-form paragraph: the same study with three structural vectors per family."""
+    lines = ["\nModel form: the same study with three structural vectors per family "
+             "(29 coordinates instead of the paper's 11):\n"]
+    if variant is not None:
+        for r in variant.curve_folds([-0.35, -0.25, -0.15]):
+            lines.append(f"- offset {r['offset']:+.2f}: low-angle curve at {_fmt(r['low_fold_deg'], '.2f')} deg, "
+                         f"high-angle curve at {_fmt(r['high_fold_deg'], '.2f')} deg")
+    if variant is not None and variant.point is not None:
+        q = variant.point
+        lines.append(f"- 1:2 point ({q.offset:+.4f}, {q.fold_deg:.3f} deg, V* {q.vstar:.4f}), frequencies "
+                     f"({q.frequency_ratio('L'):.4f}, {q.frequency_ratio('H'):.4f}) omega_0.")
+    elif variant is not None:
+        lines.append("- no 1:2 point on its high-angle curve inside the offset domain.")
+    if variant_note:
+        lines.append(f"- {variant_note}")
+    return lines
+
+
 def markdown(study: DoubleHopfStudy, variant: DoubleHopfStudy | None = None, variant_note: str = "") -> str:
     """The report section (tables ours beside the paper)."""
     lines = []
@@ -76,41 +95,40 @@ def markdown(study: DoubleHopfStudy, variant: DoubleHopfStudy | None = None, var
                  "half-widths (0.05, 2.5 deg, 0.05). The paper states neither its raw units nor its V* width, so "
                  "only the shape of the scaled spectrum (full rank, strong anisotropy) compares.")
     if variant is not None or variant_note:
-        lines.append("\nModel form: the same study with three structural vectors per family "
-                     "(29 coordinates instead of the paper's 11):\n")
-        if variant is not None:
-            for r in variant.curve_folds([-0.35, -0.25, -0.15]):
-                lines.append(f"- offset {r['offset']:+.2f}: low-angle curve at {_fmt(r['low_fold_deg'], '.2f')} deg, "
-                             f"high-angle curve at {_fmt(r['high_fold_deg'], '.2f')} deg")
-        if variant is not None and variant.point is not None:
-            q = variant.point
-            lines.append(f"- 1:2 point ({q.offset:+.4f}, {q.fold_deg:.3f} deg, V* {q.vstar:.4f}), frequencies "
-                         f"({q.frequency_ratio('L'):.4f}, {q.frequency_ratio('H'):.4f}) omega_0.")
-        elif variant is not None:
-            lines.append("- no 1:2 point on its high-angle curve inside the offset domain.")
-        if variant_note:
-            lines.append(f"- {variant_note}")
+        lines.extend(_variant_lines(variant, variant_note))
     return "\n".join(lines)
 
 
 def stage_double_hopf(card_path: Path, out_dir: Path, previous: dict):
-    """Curves, 1:2 point, chart check and unfolding (Sec. V A, V C), with a three-vector model-form check."""
+    """Curves, 1:2 point, chart check and unfolding (Sec. V A, V C) of the card's model."""
     from zfold_mbs import io
     from zfold_mbs.app.pipeline import StageOutput
     from zfold_mbs.bifurcation.figures import write_figures
 
-    card = load_card(card_path)
-    study = double_hopf_study(card)
+    study = double_hopf_study(load_card(card_path))
     sub = out_dir / "double_hopf"
     doc = study.to_dict()
-    variant, note = None, ""
-    try:
-        variant = double_hopf_study(with_vectors_per_family(card, 3), seed_folds_deg=tuple(range(0, 65, 5)))
-        doc["variant_3_vectors"] = variant.to_dict()
-    except (InputError, DoubleHopfError) as exc:
-        note = f"no double-Hopf study with three vectors per family: {str(exc).splitlines()[0]}"
-        doc["variant_3_vectors"] = {"error": note}
     io.write_json(sub / "double_hopf.json", doc)
     figs = tuple(f"double_hopf/{p.name}" for p in write_figures(study, sub))
-    md = (markdown(study, variant, note) + "\n\n" + "\n".join(f"![{Path(f).stem}]({f})" for f in figs) + "\n")
+    md = (markdown(study) + "\n\n" + "\n".join(f"![{Path(f).stem}]({f})" for f in figs) + "\n")
     return StageOutput(doc, md, figs)
+
+
+def stage_model_form(card_path: Path, out_dir: Path, previous: dict):
+    """Model-form check of the double-Hopf study: three structural vectors per family (Sec. V A).
+
+    A stage of its own (it does not read the card study's results), so that a concurrent
+    ``zfold reproduce`` runs it beside the others.
+    """
+    from zfold_mbs import io
+    from zfold_mbs.app.pipeline import StageOutput
+
+    card = load_card(card_path)
+    try:
+        variant = double_hopf_study(with_vectors_per_family(card, 3), seed_folds_deg=tuple(range(0, 65, 5)))
+        doc, note = variant.to_dict(), ""
+    except (InputError, DoubleHopfError) as exc:
+        variant, note = None, f"no double-Hopf study with three vectors per family: {str(exc).splitlines()[0]}"
+        doc = {"error": note}
+    io.write_json(out_dir / "double_hopf" / "model_form_3_vectors.json", doc)
+    return StageOutput({"variant_3_vectors": doc}, "\n".join(_variant_lines(variant, note)).strip() + "\n")

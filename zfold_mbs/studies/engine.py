@@ -17,6 +17,13 @@ Backends
 * ``scheduler="tcp://host:port"``: an existing dask cluster; the worker
   machines need the same ``zfold-mbs`` installed. Users who outgrow one
   machine point the same command at their cluster.
+* inside a dask task (a study that is itself one task of a larger run, e.g. a
+  ``zfold reproduce`` stage): the engine runs the points in order, in that task.
+  A worker process cannot start a cluster of its own (no children of daemon
+  processes), and handing the points to the enclosing cluster would run two
+  Exudyn models in threads of one process (Exudyn is not thread-safe; measured:
+  its class factory fails). The enclosing run gets its parallelism from running
+  such studies side by side.
 
 Fault tolerance is dask's: a task whose worker dies is rescheduled on another
 worker (``distributed.scheduler.allowed-failures``, default 3, before the task
@@ -27,6 +34,7 @@ store results by point key neither lose nor duplicate a point.
 Public API
 ----------
 Engine(workers=1, scheduler=None)     context manager
+in_dask_task() -> bool                whether the caller runs as a task on a dask worker
 Engine.map(fn, tasks, bar=None) -> list          results in task order
 Engine.as_completed(fn, tasks) -> iterator of (index, result) in completion order
 engine_for(engine, workers, scheduler)           reuse a given engine or make a private one
@@ -35,12 +43,25 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import sys
 import uuid
 from typing import Any, Callable, Iterator, Sequence
 
 from zfold_mbs.errors import InputError
 
-__all__ = ["Engine", "engine_for"]
+__all__ = ["Engine", "engine_for", "in_dask_task"]
+
+
+def in_dask_task() -> bool:
+    """True when called from a task running on a dask worker (never imports dask itself)."""
+    dist = sys.modules.get("distributed")
+    if dist is None:  # a dask worker has imported it: without it this cannot be a task
+        return False
+    try:
+        dist.get_worker()
+    except ValueError:
+        return False
+    return True
 
 
 class Engine:
@@ -64,8 +85,8 @@ class Engine:
     # ------------------------------------------------------------------ setup
     @property
     def distributed(self) -> bool:
-        """True when points run on dask.distributed (local cluster or scheduler)."""
-        return self.scheduler is not None or self.workers > 1
+        """True when points run on dask.distributed (local cluster or scheduler; never inside a dask task)."""
+        return (self.scheduler is not None or self.workers > 1) and not in_dask_task()
 
     @property
     def client(self):

@@ -50,6 +50,7 @@ def test_unusable_card_is_one_line_exit_2(command, name, text, bad_cards, capsys
     (["simulate", BASELINE, "--speed", "3", "--duration", "1", "--out", "{file}/d"], "--out"),
     (["flutter-map", BASELINE, "--out", "{file}"], "--out"),
     (["reproduce", "--out", "{file}"], "--out"),
+    (["reproduce", "--out", "{dir}", "--workers", "0"], "--workers"),
     (["modes", GOLAND, "--offset", "nan"], "--offset"),
     (["flutter", GOLAND, "--fold", "inf"], "--fold"),
     (["simulate", BASELINE, "--speed", "3", "--duration=-inf", "--out", "{dir}"], "--duration"),

@@ -44,3 +44,64 @@ def test_interrupted_stage_leaves_complete_earlier_outputs(tmp_path):
     assert data["stages"] == {"sq": {"x2": 4.0}}
     assert "x^2 = 4.0" in (out / "report.md").read_text()
     assert not [p for p in out.rglob("*") if ".tmp" in p.name]
+
+
+# ---------------------------------------------------------------- concurrent stages (dask)
+def _rendezvous(card, out, prev):
+    """Writes its own flag, then waits for its partner's: completes only if both run at once."""
+    import time as _t
+    from pathlib import Path as _P
+
+    (out / "flags").mkdir(parents=True, exist_ok=True)
+    _P(out / "flags" / f"{card.stem}-{_t.time_ns()}").write_text("here")
+    t0 = _t.time()
+    while len(list((out / "flags").glob("*"))) < 2:
+        if _t.time() - t0 > 60:
+            raise RuntimeError("partner stage never started: the stages did not run concurrently")
+        _t.sleep(0.05)
+    x = float(card.read_text().split("=")[1])
+    return StageOutput({"x": x}, f"met, x = {x}")
+
+
+def _double_of_sq(card, out, prev):
+    return StageOutput({"y": 2.0 * prev["sq"]["x2"], "seen": sorted(prev)}, "double")
+
+
+def _pickle_by_value():
+    import sys
+
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])
+
+
+def test_concurrent_stages_run_side_by_side_and_match_the_sequential_run(tmp_path):
+    """Two independent stages meet (each waits for the other's flag file, so a sequential run
+    could not finish them); a stage with ``needs`` sees exactly those results; results and
+    report order equal the in-order run."""
+    _pickle_by_value()
+    card = tmp_path / "c.toml"
+    card.write_text("x = 3.0")
+    stages = [Stage("meet1", "Meet 1", _rendezvous, needs=()),
+              Stage("sq", "Square", _square, needs=()),
+              Stage("meet2", "Meet 2", _rendezvous, needs=(), cost=5.0),
+              Stage("dbl", "Double", _double_of_sq, needs=("sq",))]
+    conc = run_study(card, tmp_path / "conc", stages, "t", progress=False, workers=2)
+    seq = run_study(card, tmp_path / "seq", [stages[1], Stage("dbl", "Double", _double_of_sq, needs=("sq",))],
+                    "t", progress=False)
+    assert conc.results["dbl"] == seq.results["dbl"] == {"y": 18.0, "seen": ["sq"]}
+    assert conc.results["meet1"]["x"] == conc.results["meet2"]["x"] == 3.0
+    assert list(conc.results) == ["meet1", "sq", "meet2", "dbl"]
+    report = (tmp_path / "conc" / "report.md").read_text()
+    assert report.index("## Meet 1") < report.index("## Square") < report.index("## Meet 2") < report.index("## Double")
+    # the rerun is served from the cache, in order, without a cluster
+    again = run_study(card, tmp_path / "conc", stages, "t", progress=False)
+    assert all(again.cached.values()) and again.results == conc.results
+
+
+def test_a_stage_cannot_need_a_later_stage(tmp_path):
+    card = tmp_path / "c.toml"
+    card.write_text("x = 1.0")
+    with pytest.raises(ValueError, match="needs \\['sq'\\]"):
+        run_study(card, tmp_path / "o", [Stage("dbl", "Double", _double_of_sq, needs=("sq",)),
+                                         Stage("sq", "Square", _square)], "t", progress=False)
