@@ -361,7 +361,8 @@ def reflect(points: np.ndarray) -> np.ndarray:
     return np.asarray(points, dtype=float) * _REFLECT
 
 
-def lattice_from_stations(positions: Sequence[StationPositions], mirror: bool = False) -> Lattice:
+def lattice_from_stations(positions: Sequence[StationPositions], mirror: bool = False,
+                          check: bool = True) -> Lattice:
     """Build the geometric lattice from placed station positions.
 
     This is how a moving or deformed surface is re-lattice'd: place the
@@ -373,6 +374,11 @@ def lattice_from_stations(positions: Sequence[StationPositions], mirror: bool = 
     positions : sequence of StationPositions, one per surface
     mirror : bool
         Add images about ``y = 0`` (all stations must have ``y >= 0``).
+    check : bool
+        Validate shapes, finiteness, degenerate panels and the mirror side (default).
+        ``False`` is for a caller that re-lattices the *same* station sets every time
+        step and has checked its positions itself (the time-marching force element:
+        finite positions, shapes fixed by construction); the arithmetic is the same.
 
     Returns
     -------
@@ -386,6 +392,19 @@ def lattice_from_stations(positions: Sequence[StationPositions], mirror: bool = 
     for s, pos in enumerate(positions):
         c = np.asarray(pos.corners, dtype=float)
         v = np.asarray(pos.vertices, dtype=float)
+        if not check:
+            nu, nv = c.shape[0] - 1, c.shape[1] - 1
+            cr = cross(c[1:, 1:] - c[:-1, :-1], c[:-1, 1:] - c[1:, :-1])
+            a = 0.5 * np.linalg.norm(cr, axis=-1)
+            shapes.append((nu, nv))
+            corners.append(_frozen(c))
+            vertices.append(_frozen(v))
+            col.append(np.asarray(pos.collocation, dtype=float).reshape(-1, 3))
+            fp.append(np.asarray(pos.force_points, dtype=float).reshape(-1, 3))
+            nrm.append((cr / (2.0 * a[..., None])).reshape(-1, 3))
+            area.append(a.ravel())
+            bound.append((v[:-1, :-1] - v[:-1, 1:]).reshape(-1, 3))
+            continue
         if c.ndim != 3 or c.shape[2] != 3 or c.shape[0] < 2 or c.shape[1] < 2:
             raise AeroInputError(f"surface {s}: corners must have shape (nu+1, nv+1, 3), got {c.shape}")
         nu, nv = c.shape[0] - 1, c.shape[1] - 1
@@ -417,7 +436,7 @@ def lattice_from_stations(positions: Sequence[StationPositions], mirror: bool = 
         nrm.append((cr / (2.0 * a[..., None])).reshape(-1, 3))
         area.append(a.ravel())
         bound.append((v[:-1, :-1] - v[:-1, 1:]).reshape(-1, 3))
-    if mirror:
+    if mirror and check:
         ymin = min(min(np.min(c[..., 1]) for c in corners), min(np.min(v[..., 1]) for v in vertices))
         if ymin < -1e-9 * scale:
             raise AeroInputError(f"mirror=True needs every station at y >= 0, found y = {ymin:.3g} m")

@@ -67,7 +67,7 @@ from aero.kernels import cross
 from aero.lattice import Lattice, StationPositions, lattice_from_stations
 from aero.unsteady import StepResult, UnsteadySettings, UnsteadyUVLM
 from zfold_mbs.coupling.attachment import AttachedLattice
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 
 __all__ = ["AeroLoads", "MergedMap", "UVLMForceElement", "merge_maps", "pullback", "station_kinematics"]
 
@@ -284,13 +284,17 @@ class UVLMForceElement:
         positions : (n, 3) [m]; frames : (n, 3, 3); velocities : (n, 3) [m/s]; omegas : (n, 3) [rad/s]
         """
         X, rho, V = station_kinematics(self.map, positions, frames, velocities, omegas)
+        if not (np.isfinite(X).all() and np.isfinite(V).all()):
+            raise SolverError("UVLM force element: non-finite surface positions or velocities "
+                              "(the structural solution diverged)")
         v_cp, v_fp = V[self._cp], V[self._fp]
         if self.geometry == "linear":
             normals, areas = self._panel_geometry(X)
             u_n = np.einsum("pk,pk->p", normals, self.freestream - v_cp)
             res = self.uvlm.step(None, v_cp, v_fp, inflow_normal=u_n)
         else:
-            self.lattice = lattice_from_stations(self._surface_positions(X), mirror=self.mirror)
+            # the station sets are fixed by the attachment and X was checked above
+            self.lattice = lattice_from_stations(self._surface_positions(X), mirror=self.mirror, check=False)
             normals, areas = self.lattice.normals, self.lattice.areas
             res = self.uvlm.step(self.lattice, v_cp, v_fp)
         F = (areas * res.delta_p)[:, None] * normals

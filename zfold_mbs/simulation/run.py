@@ -341,14 +341,24 @@ class Simulation:
         self._dynamic = False
         if not sched.is_fixed:
             if s.fold_drive == "prescribed":
+                # Exudyn calls the offsets in every Newton iteration of every hinge at the same t:
+                # phi(t) and its rate are evaluated once per time (same values, fewer numpy calls)
+                memo = {"t": None, "inc": 0.0, "rate": 0.0}
+
+                def drive(t):
+                    t = t if self._dynamic else 0.0
+                    if memo["t"] != t:
+                        memo.update(t=t, inc=float(sched.increment(t)), rate=float(sched.rate(t)))
+                    return memo
+
                 for h, joint in enumerate(st.hinge_joints):
                     sg = float(signs[h])
 
                     def offset(mbs_, t, item, par, sg=sg):
-                        return [0.0, 0.0, 0.0, 0.0, sg * float(sched.increment(t if self._dynamic else 0.0)), 0.0]
+                        return [0.0, 0.0, 0.0, 0.0, sg * drive(t)["inc"], 0.0]
 
                     def offset_t(mbs_, t, item, par, sg=sg):
-                        return [0.0, 0.0, 0.0, 0.0, sg * float(sched.rate(t if self._dynamic else 0.0)), 0.0]
+                        return [0.0, 0.0, 0.0, 0.0, sg * drive(t)["rate"], 0.0]
 
                     mbs.SetObjectParameter(joint, "constrainedAxes", [1] * 6)
                     mbs.SetObjectParameter(joint, "offsetUserFunction", offset)
