@@ -21,7 +21,7 @@ import importlib.util
 import numpy as np
 
 __all__ = ["COMPILED", "grid_ring_normalwash_compiled", "grids_ring_normalwash_compiled", "segment_normalwash_compiled",
-           "warm_up"]
+           "transport_compiled", "warm_up"]
 
 COMPILED = importlib.util.find_spec("numba") is not None
 """numba is installed (the kernels are jitted, or loaded from its cache, on first use)."""
@@ -65,6 +65,22 @@ def grids_ring_normalwash_compiled(points: np.ndarray, normals: np.ndarray, grid
         raise ValueError(f"{len(ims)} images for {len(gs)} grids")
     _jit().ring_grids(pts, nrm, gs, ims if ims else gs, bool(ims), float(core_relative) ** 2, outs)
     return list(outs)
+
+
+def transport_compiled(lattice, gamma: np.ndarray, u_m: np.ndarray, upstream: np.ndarray,
+                       left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """``U_m . grad_s Gamma`` per panel (P,) of ``aero.unsteady.UnsteadyUVLM._transport`` in one
+    compiled loop. upstream (P,) panel ahead (-1 none); left/right (S,) edge codes
+    (-2 free, -1 mirror plane, k seam with surface k)."""
+    shapes = np.asarray(lattice.shapes, dtype=np.int64).reshape(-1, 2)
+    out = np.empty(len(gamma))
+    _jit().transport(np.ascontiguousarray(gamma, dtype=float), np.ascontiguousarray(upstream, dtype=np.int64),
+                     np.ascontiguousarray(lattice.normals), np.ascontiguousarray(u_m, dtype=float),
+                     np.ascontiguousarray(lattice.bound_vectors), np.ascontiguousarray(lattice.areas),
+                     np.asarray(lattice.panel_offsets, dtype=np.int64), np.ascontiguousarray(shapes[:, 0]),
+                     np.ascontiguousarray(shapes[:, 1]), left, right,
+                     tuple(np.ascontiguousarray(v, dtype=float) for v in lattice.vertices), out)
+    return out
 
 
 def segment_normalwash_compiled(points: np.ndarray, normals: np.ndarray, a: np.ndarray, b: np.ndarray,

@@ -5,7 +5,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["kernel", "ring_grid", "ring_grids"]
+__all__ = ["kernel", "ring_grid", "ring_grids", "transport"]
 
 
 # error_model="numpy": a zero divisor gives inf/nan like numpy (the cut-off selects 0.0 there);
@@ -86,3 +86,50 @@ def ring_grids(points, normals, grids, images, mirror, eps2, outs):  # pragma: n
     if mirror:
         for g in range(len(grids)):
             ring_grid(points, normals, images[g], eps2, outs[g], -1)
+
+
+@numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+def transport(gamma, up, normals, um, bound, areas, offsets, nus, nvs, left, right, vertices, out):  # pragma: no cover
+    """``aero.unsteady.UnsteadyUVLM._transport`` in one loop: out (P,) = -(KJ terms) / A.
+
+    left[s]: -2 free edge, -1 mirror plane, k >= 0 seam with surface k (its tip strip);
+    right[s]: -2 free edge, k >= 0 seam with surface k (its root strip).
+    """
+    for p in range(gamma.shape[0]):
+        g_up = gamma[up[p]] if up[p] >= 0 else 0.0
+        u0, u1, u2 = um[p, 0], um[p, 1], um[p, 2]
+        b0, b1, b2 = bound[p, 0], bound[p, 1], bound[p, 2]
+        c0, c1, c2 = u1 * b2 - u2 * b1, u2 * b0 - u0 * b2, u0 * b1 - u1 * b0
+        out[p] = (gamma[p] - g_up) * (normals[p, 0] * c0 + normals[p, 1] * c1 + normals[p, 2] * c2)
+    for s in range(nus.shape[0]):
+        nu, nv, o = nus[s], nvs[s], offsets[s]
+        v = vertices[s]
+        for i in range(nu):
+            for c in range(nv + 1):  # chordwise side segment c between strips c-1 and c
+                if c == 0:
+                    if left[s] == -1:
+                        g_l = gamma[o + i * nv]
+                    elif left[s] >= 0:
+                        g_l = gamma[offsets[left[s]] + i * nvs[left[s]] + nvs[left[s]] - 1]
+                    else:
+                        g_l = 0.0
+                else:
+                    g_l = gamma[o + i * nv + c - 1]
+                if c == nv:
+                    g_r = gamma[offsets[right[s]] + i * nvs[right[s]]] if right[s] >= 0 else 0.0
+                else:
+                    g_r = gamma[o + i * nv + c]
+                jump = g_r - g_l
+                s0 = v[i + 1, c, 0] - v[i, c, 0]
+                s1 = v[i + 1, c, 1] - v[i, c, 1]
+                s2 = v[i + 1, c, 2] - v[i, c, 2]
+                for q in range(2):  # the panel on the left (q = 0, its right side) and on the right
+                    j = c - 1 if q == 0 else c
+                    if j < 0 or j >= nv:
+                        continue
+                    p = o + i * nv + j
+                    u0, u1, u2 = um[p, 0], um[p, 1], um[p, 2]
+                    c0, c1, c2 = u1 * s2 - u2 * s1, u2 * s0 - u0 * s2, u0 * s1 - u1 * s0
+                    out[p] += 0.5 * (normals[p, 0] * c0 + normals[p, 1] * c1 + normals[p, 2] * c2) * jump
+    for p in range(gamma.shape[0]):
+        out[p] = -out[p] / areas[p]

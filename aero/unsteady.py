@@ -342,6 +342,12 @@ class UnsteadyUVLM:
         self._te = lattice.trailing_edge_panels
         self._up = lattice.upstream_panel
         self._neighbours = _edge_neighbours(lattice)
+        if self._compiled:  # the transport kernel's surface tables; compile/load before step 0
+            code = {None: -2, "mirror": -1}
+            self._edges = (np.array([code.get(lft, lft) for lft, _ in self._neighbours], dtype=np.int64),
+                           np.array([code.get(rgt, rgt) for _, rgt in self._neighbours], dtype=np.int64))
+            self._transport(lattice, np.zeros(lattice.n_panels), np.zeros((lattice.n_panels, 3)))
+            bound_influence(lattice, compiled=True)
         self.wake = WakeSheet([nv for _, nv in lattice.shapes], settings.wake_rows)
         p = lattice.n_panels
         self.gamma = np.zeros(p)
@@ -610,6 +616,10 @@ class UnsteadyUVLM:
         its edge strip. Returns ``-n . (U_m x l) net / A`` summed, so that
         ``Delta p = -rho (dGamma/dt + returned)``.
         """
+        if self._compiled:  # the same sums in one compiled loop (agrees to round-off, tested)
+            from aero._compiled import transport_compiled
+
+            return transport_compiled(lat, gamma, u_m, self._up, *self._edges)
         up = np.where(self._up >= 0, gamma[np.maximum(self._up, 0)], 0.0)
         kj = (gamma - up) * np.einsum("pk,pk->p", lat.normals, cross(u_m, lat.bound_vectors))
         off = lat.panel_offsets

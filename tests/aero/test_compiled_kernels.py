@@ -82,3 +82,26 @@ def test_several_grids_in_one_call_equal_one_call_per_grid_bitwise():
     w = wake_influence(_Lat, same_rows, compiled=True)
     ref = np.concatenate([grid_influence(p, nrm, g, True, compiled=True) for g in same_rows], axis=2)
     assert np.array_equal(w, ref)
+
+
+@pytest.mark.parametrize("mirror", [True, False])
+def test_compiled_transport_matches_the_numpy_sums(mirror):
+    """The time step's U_m . grad_s Gamma (Kutta-Joukowski on the ring segments) in one compiled
+    loop against the numpy expression: a kinked two-surface wing (a seam), with the mirror plane
+    at its root or a free root edge, random circulation and relative velocity; round-off only."""
+    from aero.lattice import Surface, build_lattice, flat_chart
+    from aero.unsteady import UnsteadySettings, UnsteadyUVLM
+
+    fold = np.deg2rad(25.0)
+    inner = flat_chart([0.0, 0.0, 0.0], [0.0, 0.5, 0.0], 0.3)
+    outer = flat_chart([0.0, 0.5, 0.0], [0.0, 0.5 + 0.5 * np.cos(fold), 0.5 * np.sin(fold)], 0.3)
+    lat = build_lattice([Surface(inner, 3, 4), Surface(outer, 3, 5)], mirror=mirror)
+    sol = UnsteadyUVLM(UnsteadySettings(freestream=(10.0, 0.0, 0.0), dt=1e-3, rho=1.2, wake_rows=4), lat)
+    rng = np.random.default_rng(11)
+    gamma = rng.normal(size=lat.n_panels)
+    u_m = np.array([10.0, 0.0, 0.0]) + rng.normal(scale=0.5, size=(lat.n_panels, 3))
+    fast = sol._transport(lat, gamma, u_m)
+    sol._compiled = False
+    ref = sol._transport(lat, gamma, u_m)
+    assert np.max(np.abs(fast - ref)) <= 1e-13 * np.max(np.abs(ref))
+    assert sol._neighbours == [("mirror" if mirror else None, 1), (0, None)]  # both edge kinds exercised
