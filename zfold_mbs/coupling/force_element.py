@@ -88,17 +88,23 @@ def _log_so3(R: np.ndarray) -> np.ndarray:
 
 
 def _exp_so3_column(v: np.ndarray, R: np.ndarray, col: int) -> np.ndarray:
-    """Column ``col`` of R exp(hat(v)) for (n, 3) v and (n, 3, 3) R, by Rodrigues."""
-    th = np.linalg.norm(v, axis=1)
+    """Column ``col`` of R exp(hat(v)) for (n, 3) v and (n, 3, 3) R, by Rodrigues.
+
+    exp(hat v) e = e + a v x e + b v x (v x e), a = sin(th)/th, b = (1 - cos th)/th^2, with the
+    cross products by a unit vector written out (the same floating-point operations as the
+    general cross product, whose products by 0 and 1 are exact).
+    """
+    th = np.sqrt(np.einsum("ij,ij->i", v, v))
     small = th < 1e-6
     ths = np.where(small, 1.0, th)
     a = np.where(small, 1.0 - th**2 / 6.0, np.sin(th) / ths)
     b = np.where(small, 0.5 - th**2 / 24.0, (1.0 - np.cos(th)) / ths**2)
-    e = np.zeros(3)
-    e[col] = 1.0
-    # exp(hat v) e = e + a v x e + b v x (v x e)
-    vxe = cross(v, e)
-    c = e + a[:, None] * vxe + b[:, None] * cross(v, vxe)
+    i, j, k = col, (col + 1) % 3, (col + 2) % 3
+    vi, vj, vk = v[:, i], v[:, j], v[:, k]
+    c = np.empty_like(v)
+    c[:, i] = 1.0 + b * (-(vj * vj) - vk * vk)
+    c[:, j] = a * vk + b * (vi * vj)
+    c[:, k] = -(a * vj) + b * (vi * vk)
     return np.einsum("nij,nj->ni", R, c)
 
 
