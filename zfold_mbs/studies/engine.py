@@ -47,7 +47,7 @@ import sys
 import uuid
 from typing import Any, Callable, Iterator, Sequence
 
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 
 __all__ = ["Engine", "engine_for", "in_dask_task"]
 
@@ -109,11 +109,17 @@ class Engine:
         # give the parallelism); no dashboard (it would compete for port 8787 between users); cluster
         # logs silenced: on a loaded machine a worker heartbeat racing the shutdown logs a traceback
         # that means nothing. Task errors still reach the caller as exceptions.
-        self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                     dashboard_address=None, silence_logs=logging.CRITICAL,
-                                     # the scheduler's small HTTP server (health routes) on a free port
-                                     scheduler_kwargs={"dashboard_address": ":0"})
-        self._client = Client(self._cluster)
+        try:
+            self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                         dashboard_address=None, silence_logs=logging.CRITICAL,
+                                         # the scheduler's small HTTP server (health routes) on a free port
+                                         scheduler_kwargs={"dashboard_address": ":0"})
+            self._client = Client(self._cluster)
+        except Exception as exc:  # noqa: BLE001 - sockets, process spawning: one line, with the way out
+            self.close()
+            raise SolverError(f"could not start a local dask cluster of {self.workers} workers "
+                              f"({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}); "
+                              "run with --workers 1 to stay in this process") from exc
 
     def close(self) -> None:
         """Close the client and the local cluster (if this engine started one)."""
