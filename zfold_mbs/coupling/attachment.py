@@ -19,9 +19,17 @@ checks). Its first variation about the straight reference component is
 
     dX = (1 - alpha)(du_a + dth_a x rho_g) + alpha (du_b + dth_b x rho_g),
 
-with rho_g = xi R0 e_x and the global station Jacobians du/dq, dtheta/dq of
-``zfold_mbs.structure.basis.StructuralModel``. The lattice itself is fixed by the chart
+with rho_g = xi R0 e_x and the global station Jacobians du/dq, dtheta/dq of the
+structure (the card wing: ``zfold_mbs.structure.basis.StructuralModel``; any Exudyn
+model: ``zfold_mbs.plugin.linear``). The lattice itself is fixed by the chart
 (leading edge at x = 0); eps_A enters only through the lever arm xi.
+
+Who builds the maps: ``zfold_mbs.plugin.attach.attach_surfaces`` places the
+stations of lifting surfaces on the carrier nodes of a MainSystem
+(:func:`station_map`, with the span fraction in place of the arc length) and
+``zfold_mbs.plugin.linear.attachment_maps`` turns carrier-node Jacobians into the
+linear maps (:func:`attached_lattice`); the card wing is one such user
+(``zfold_mbs.plugin.card_wing``).
 
 Normal-flow input (Eq. 13, 67, 68). At control point p with panel normal
 n = a / |a|, a = d1 x d2 from the panel-corner diagonals (exactly the normal of
@@ -46,13 +54,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from aero.lattice import Lattice, StationPositions, lattice_from_stations, station_coordinates
-from zfold_mbs.errors import InputError
+from aero.lattice import Lattice, StationPositions, lattice_from_stations
 from zfold_mbs.rotations import hat
 
-__all__ = ["StationMap", "AttachedLattice", "attach", "attached_lattice", "place_stations", "station_map"]
+__all__ = ["StationMap", "AttachedLattice", "attached_lattice", "place_stations", "station_map"]
 
-E_X = np.array([1.0, 0.0, 0.0])
 _KEYS = ("corners", "vertices", "collocation", "force_points")
 
 
@@ -174,42 +180,14 @@ def _normal_flow_maps(corners: np.ndarray, Jc: np.ndarray, normals: np.ndarray, 
     return Nq1, Nv
 
 
-def attach(model, chord_panels: int | None = None, span_panels: int | None = None,
-           mirror: bool | None = None) -> AttachedLattice:
-    """Attach the card's lattice to a ``StructuralModel`` and build the linear maps.
-
-    Parameters
-    ----------
-    model : zfold_mbs.structure.basis.StructuralModel
-    chord_panels, span_panels : int, optional
-        Panels per component (default from ``model.card.grid``).
-    mirror : bool, optional
-        Image about the root plane (default ``model.card.air.symmetry_plane``).
-    """
-    card = model.card
-    nu = card.grid.chord_panels if chord_panels is None else int(chord_panels)
-    nv = card.grid.span_panels_per_component if span_panels is None else int(span_panels)
-    mirror = card.air.symmetry_plane if mirror is None else bool(mirror)
-    if nu < 1 or nv < 1:
-        raise InputError(f"grid: chord_panels and span_panels must be >= 1, got {nu}, {nv}")
-    geo = model.stations
-    stations, maps = [], []
-    for k, comp in enumerate(card.components):
-        st = station_coordinates(k, nu, nv)
-        own = geo.stations(k)
-        maps.append({key: station_map(getattr(st, key), own, geo.s[own], comp.length, comp.chord,
-                                      model.axis_x) for key in _KEYS})
-        stations.append(st)
-    return attached_lattice(stations, maps, geo.r0, geo.R0, model.du_dq, model.dtheta_dq, mirror)
-
-
 def attached_lattice(stations, maps, r0: np.ndarray, R0: np.ndarray, du_dq: np.ndarray,
                      dtheta_dq: np.ndarray, mirror: bool) -> AttachedLattice:
     """Reference lattice and linear maps (J, N_q1, N_v, P_out) of placed station maps.
 
-    The structure-independent half of :func:`attach`: any structure that gives its
-    beam (carrier) stations as reference poses and global first-order Jacobians can
-    use it (the Exudyn plugin does, ``zfold_mbs.plugin``).
+    Structure-independent: any structure that gives its carrier stations as
+    reference poses and global first-order Jacobians can use it. The Exudyn plugin
+    does (``zfold_mbs.plugin.linear.attachment_maps``), and through it the card wing
+    (``zfold_mbs.plugin.card_wing``).
 
     Parameters
     ----------

@@ -3,14 +3,20 @@
 One configuration (offset eps_A, fold phi) of a model card becomes:
 
 1. the reduced structural model (``zfold_mbs.structure.basis``: M_s, C_s, K_s, Eq. 23, 27);
-2. the attached lattice and its linear maps N_q1, N_v, P_out
-   (``zfold_mbs.coupling.attachment``, Eq. 13, 16-17);
+2. the card's surfaces attached to the nodes of that model's own Exudyn system
+   through the plugin API (``zfold_mbs.plugin.card_wing.card_attachment``), and the
+   linear maps N_q1, N_v, P_out of the attachment (Eq. 13, 16-17) from the model's
+   analytic station Jacobians (``card_structure``);
 3. the speed-free linear UVLM of that (folded, undeformed) lattice
    (``aero.linear``: A1, B1, C1, D1, Ddot1 from control-point normal velocity
    to panel normal force, Eq. 19, 75);
 4. the primitive set P of ``analyses.descriptor`` with the aerodynamic output
    pulled back to generalized forces: C1 <- P_out C1, D1 <- P_out D1,
    Ddot1 <- P_out Ddot1 (Eq. 16, 18b).
+
+Steps 2-4 (and the reduced wake below) are the plugin's
+``zfold_mbs.plugin.linear.linear_model``: the card wing is one user of that API,
+with its own structural model in place of Exudyn's linearization.
 
 Full order keeps every transported-wake state. The reduced variant projects
 only the strictly proper wake part (Eq. 26, 35) with a balanced basis computed
@@ -26,14 +32,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
-import numpy as np
 
-from aero.linear import LinearUVLM, WakeSettings, build_linear
-from aero.gramians import SparsePlusLowRank
-from aero.reduction import BalancedWake, balanced_truncation
-from analyses.descriptor import Primitives, project_wake
+from aero.linear import LinearUVLM, WakeSettings
+from aero.reduction import BalancedWake
+from analyses.descriptor import Primitives
 from analyses.structured import StructuredGenerator
-from zfold_mbs.coupling.attachment import AttachedLattice, attach
+from zfold_mbs.coupling.attachment import AttachedLattice
+from zfold_mbs.plugin.attach import Attachment
+from zfold_mbs.plugin.card_wing import card_attachment, card_structure
+from zfold_mbs.plugin.linear import linear_model, wake_generator
 from zfold_mbs.structure.basis import StructuralModel, structural_model
 from zfold_mbs.card import Card
 from zfold_mbs.errors import InputError
@@ -55,6 +62,7 @@ class CoupledModel:
     ----------
     card : Card
     structure : StructuralModel
+    attachment : zfold_mbs.plugin.Attachment   the surfaces on the nodes of ``structure.structure.mbs``
     attached : AttachedLattice
     aero : LinearUVLM                 panel-level speed-free blocks
     full : Primitives                 full-order wake, generalized ports
@@ -66,6 +74,7 @@ class CoupledModel:
 
     card: Card
     structure: StructuralModel
+    attachment: Attachment
     attached: AttachedLattice
     aero: LinearUVLM
     full: Primitives
@@ -82,8 +91,7 @@ class CoupledModel:
         ``aero.linear.LinearUVLM``; pass it to ``TargetedSolver`` /
         ``track_branches(..., generator=...)`` for the full-order wake.
         """
-        S1, L, R = self.aero.wake_generator_factors()
-        return StructuredGenerator(S1, L, R, self.aero.input_left, self.aero.input_right)
+        return wake_generator(self.aero)
 
     def primitives(self, full_order: bool = False) -> Primitives:
         """The primitive set for the analysis: full-order wake or reduced."""
@@ -100,10 +108,6 @@ class CoupledModel:
         """V* = U / (b omega_0) (nomenclature), None without reference frequency."""
         w0 = self.omega0
         return None if (speed is None or w0 is None) else float(speed) / (self.semichord * w0)
-
-
-def _partitions(sm: StructuralModel) -> dict[str, np.ndarray]:
-    return {name: np.asarray(idx, dtype=int) for name, idx in sm.block_indices.items()}
 
 
 def coupled_model(card: Card, *, reduce: bool = True, wake_order: int | None = None,
@@ -124,21 +128,11 @@ def coupled_model(card: Card, *, reduce: bool = True, wake_order: int | None = N
         Reuse an already built structural model (must match the card and grid).
     """
     sm = structure if structure is not None else structural_model(card, n_elements=n_elements)
-    att = attach(sm, span_panels=span_panels)
-    lin = build_linear(att.lattice, wake_settings(card), density=card.air.density, keep_operators=False)
-    P_out = att.P_out
-    full = Primitives(A1=lin.A1, B1=lin.B1, C1=P_out @ lin.C1, D1=P_out @ lin.D1,
-                      Ddot1=P_out @ lin.Ddot1, Nq1=att.N_q1, Nv=att.N_v,
-                      Ms=sm.M_s, Cs=sm.C_s, Ks=sm.K_s, partitions=_partitions(sm))
-    semichord = 0.5 * card.components[0].chord
-    reduced, basis = None, None
     r_w = card.reduction.wake_order if wake_order is None else wake_order
-    if reduce and r_w is not None:
-        if r_w < 1:
-            raise InputError(f"reduction.wake_order: must be >= 1, got {r_w}")
-        b_in = lin.B1 @ np.hstack([att.N_q1, att.N_v / semichord])
-        a1 = SparsePlusLowRank(*lin.wake_generator_factors())
-        basis = balanced_truncation(a1, b_in, full.C1, int(r_w))
-        reduced = project_wake(full, basis.V, basis.W)
-    return CoupledModel(card=card, structure=sm, attached=att, aero=lin, full=full, reduced=reduced,
-                        wake_basis=basis, semichord=semichord)
+    if reduce and r_w is not None and r_w < 1:
+        raise InputError(f"reduction.wake_order: must be >= 1, got {r_w}")
+    att = card_attachment(sm.structure, span_panels=span_panels)
+    lm = linear_model(sm.structure.mbs, att, density=card.air.density, wake=wake_settings(card),
+                      structure=card_structure(sm, att), wake_order=int(r_w) if reduce and r_w is not None else None)
+    return CoupledModel(card=card, structure=sm, attachment=att, attached=lm.attached, aero=lm.aero, full=lm.full,
+                        reduced=lm.reduced, wake_basis=lm.wake_basis, semichord=lm.semichord)

@@ -5,7 +5,7 @@
 ``linear``       Exudyn's linearization + attachment Jacobians -> coupled primitives (Eq. 19-21)
 ``flutter``      flutter speeds, tracked branches and shares of any attached model (Eq. 22, 30-34)
 ``time_domain``  the UVLM force element registered in the user's system (pre-step loads)
-``card_wing``    a model card's wing written as surfaces on its own MainSystem (the card path as a user)
+``card_wing``    a model card's wing as surfaces on its own MainSystem: the card path is a user of this API
 
 Typical use (docs/plugin.md)::
 
@@ -16,14 +16,16 @@ Typical use (docs/plugin.md)::
     mbs.SolveDynamic(my_settings)
 """
 from zfold_mbs.plugin.attach import Attachment, NodeStates, attach_surfaces, node_states, station_states
-from zfold_mbs.plugin.card_wing import card_surfaces
+from zfold_mbs.plugin.card_wing import card_attachment, card_structure, card_surfaces
 # the function zfold_mbs.plugin.flutter.flutter is not re-exported: it would shadow its module
 from zfold_mbs.plugin.flutter import PluginBranch, PluginFlutter
-from zfold_mbs.plugin.linear import LinearModel, UserStructure, linear_model, linearize_structure
+from zfold_mbs.plugin.linear import (LinearModel, UserStructure, attachment_maps, linear_model, linearize_structure,
+                                    station_jacobians)
 from zfold_mbs.plugin.surface import Carrier, LiftingSurface, SurfaceAttachment, body, marker, node
-from zfold_mbs.plugin.time_domain import PluginForceElement, register_force_element, solve_dynamic
+from zfold_mbs.plugin.time_domain import NodeLoads, PluginForceElement, register_force_element, solve_dynamic
 
-__all__ = ["Attachment", "Carrier", "LiftingSurface", "LinearModel", "NodeStates", "PluginBranch", "PluginFlutter",
-           "PluginForceElement", "SurfaceAttachment", "UserStructure", "attach_surfaces", "body", "card_surfaces",
-           "linear_model", "linearize_structure", "marker", "node", "node_states",
-           "register_force_element", "solve_dynamic", "station_states"]
+__all__ = ["Attachment", "Carrier", "LiftingSurface", "LinearModel", "NodeLoads", "NodeStates", "PluginBranch",
+           "PluginFlutter", "PluginForceElement", "SurfaceAttachment", "UserStructure", "attach_surfaces",
+           "attachment_maps", "body", "card_attachment", "card_structure", "card_surfaces", "linear_model",
+           "linearize_structure", "marker", "node", "node_states", "register_force_element", "solve_dynamic",
+           "station_jacobians", "station_states"]

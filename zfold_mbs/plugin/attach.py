@@ -126,6 +126,11 @@ class Attachment:
         return int(self.station_node.size)
 
     @property
+    def arms(self) -> np.ndarray:
+        """(n, 3) [m] reference lever arms R_n0 d_i from the carrier node to the station (global)."""
+        return np.einsum("nij,nkj,nk->ni", self.R0, self.axes, self.offsets)
+
+    @property
     def reference_chord(self) -> float:
         """Chord of the first surface [m] (sets the semichord b of V* and of the wake scaling)."""
         return float(self.surfaces[0].surface.chord)

@@ -31,7 +31,7 @@ from analyses.flutter import CrossingRule, FlutterResult, flutter_analysis
 from analyses.participation import energy_shares, participation, state_groups
 from analyses.tracking import Stepper
 from zfold_mbs.errors import InputError
-from zfold_mbs.flutter.study import INERT_DAMPING
+from zfold_mbs.flutter.rule import INERT_DAMPING
 from zfold_mbs.plugin.linear import LinearModel
 
 __all__ = ["PluginBranch", "PluginFlutter", "flutter"]

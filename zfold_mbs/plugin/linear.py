@@ -59,7 +59,8 @@ from zfold_mbs.rotations import hat
 from zfold_mbs.errors import InputError
 from zfold_mbs.plugin.attach import Attachment, node_states
 
-__all__ = ["LinearModel", "UserStructure", "linear_model", "linearize_structure"]
+__all__ = ["LinearModel", "UserStructure", "attachment_maps", "linear_model", "linearize_structure",
+           "station_jacobians", "wake_generator"]
 
 _LG_TYPES = ("RigidBodyRotVecLG", "RigidBodyRotVecDataLG")
 
@@ -223,6 +224,49 @@ def _node_jacobians(mbs, att: Attachment, Phi: np.ndarray, fd_step: float):
     return du, dth, base
 
 
+def station_jacobians(att: Attachment, node_du_dq: np.ndarray, node_dtheta_dq: np.ndarray):
+    """Station Jacobians from carrier-node Jacobians (module docstring):
+    du_i = du_n + dtheta_n x (R_n0 d_i), dtheta_i = dtheta_n.
+
+    Parameters
+    ----------
+    att : Attachment
+    node_du_dq, node_dtheta_dq : (n_n, 3, n_q)   global first variations of the carrier nodes
+        (``att.nodes`` order) [m, rad per unit q]
+
+    Returns
+    -------
+    du_dq, dtheta_dq : (n, 3, n_q) of every station
+    """
+    du_n, dth_n = np.asarray(node_du_dq, dtype=float), np.asarray(node_dtheta_dq, dtype=float)
+    n_n = att.nodes.size
+    if du_n.ndim != 3 or du_n.shape[:2] != (n_n, 3) or dth_n.shape != du_n.shape:
+        raise InputError(f"node Jacobians: expected two arrays of shape ({n_n}, 3, n_q) (one per carrier node), "
+                         f"got {du_n.shape} and {dth_n.shape}")
+    j = att.station_node
+    dth = dth_n[j]
+    return du_n[j] - hat(att.arms) @ dth, dth          # dtheta x arm = -hat(arm) dtheta
+
+
+def attachment_maps(att: Attachment, node_du_dq: np.ndarray, node_dtheta_dq: np.ndarray) -> AttachedLattice:
+    """Reference lattice and linear attachment maps (station Jacobians, N_q1, N_v, P_out; Eq. 13, 16-17)
+    of the attached surfaces for given carrier-node Jacobians (:func:`station_jacobians`).
+
+    The node Jacobians come from :func:`linearize_structure` (finite differences of
+    Exudyn's node outputs along the basis) or from the user's own structural model
+    (the card wing passes the analytic ones of its Lie-group basis,
+    ``zfold_mbs.plugin.card_wing.card_structure``).
+    """
+    du, dth = station_jacobians(att, node_du_dq, node_dtheta_dq)
+    return attached_lattice(att.stations, att.maps, att.r0, att.R0, du, dth, att.mirror)
+
+
+def wake_generator(aero: LinearUVLM) -> StructuredGenerator:
+    """Structured A1 = S1 + L R, B1 = L_in R_in of the full-order wake (for the targeted solver)."""
+    S1, L, R = aero.wake_generator_factors()
+    return StructuredGenerator(S1, L, R, aero.input_left, aero.input_right)
+
+
 def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
                         coordinates: Sequence | None = None, basis: np.ndarray | None = None,
                         labels: Sequence[str] | None = None, groups: Mapping[str, Sequence] | None = None,
@@ -245,10 +289,8 @@ def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
     """
     M, K, D, C, N = _linearized(mbs, simulation_settings)
     Phi, names = _basis(mbs, M, K, C, N, modes, coordinates, basis, None if labels is None else tuple(labels))
-    du_n, dth_n, base = _node_jacobians(mbs, att, Phi, fd_step)
-    j = att.station_node
-    arm = np.einsum("nij,nj->ni", base.frames[j], att.offsets)
-    du = du_n[j] - hat(arm) @ dth_n[j]          # dtheta x arm = -hat(arm) dtheta
+    du_n, dth_n, _ = _node_jacobians(mbs, att, Phi, fd_step)
+    du, dth = station_jacobians(att, du_n, dth_n)
     Ms, Ks, Cs = Phi.T @ M @ Phi, Phi.T @ K @ Phi, Phi.T @ D @ Phi
     if damping is not None:
         extra = np.asarray(damping, dtype=float)
@@ -270,7 +312,7 @@ def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
                 raise InputError(f"groups[{gname!r}]: indices outside 0..{len(names) - 1}")
             grp[str(gname)] = np.array(idx, dtype=int)
     return UserStructure(M=M, K=K, D=D, C=C, N=N, Phi=Phi, labels=names, M_s=Ms, C_s=Cs, K_s=Ks,
-                         frequencies_hz=freqs, du_dq=du, dtheta_dq=dth_n[j].copy(), node_du_dq=du_n,
+                         frequencies_hz=freqs, du_dq=du, dtheta_dq=dth, node_du_dq=du_n,
                          node_dtheta_dq=dth_n, groups=grp)
 
 
@@ -304,8 +346,7 @@ class LinearModel:
     @cached_property
     def wake_generator(self) -> StructuredGenerator:
         """Structured A1 = S1 + L R, B1 = L_in R_in of :attr:`full` (for the targeted solver)."""
-        S1, L, R = self.aero.wake_generator_factors()
-        return StructuredGenerator(S1, L, R, self.aero.input_left, self.aero.input_right)
+        return wake_generator(self.aero)
 
     def primitives(self, full_order: bool = True) -> Primitives:
         """The full-order primitive set, or the reduced one when it exists and full_order is False."""
@@ -333,7 +374,7 @@ def linear_model(mbs, att: Attachment, *, density: float, wake: WakeSettings,
     if not isinstance(wake, WakeSettings):
         raise InputError(f"wake: must be aero.linear.WakeSettings, got {type(wake).__name__}")
     us = structure if structure is not None else linearize_structure(mbs, att, **basis_kw)
-    al = attached_lattice(att.stations, att.maps, att.r0, att.R0, us.du_dq, us.dtheta_dq, att.mirror)
+    al = attachment_maps(att, us.node_du_dq, us.node_dtheta_dq)
     lin = build_linear(al.lattice, wake, density=float(density), keep_operators=False)
     P = al.P_out
     full = Primitives(A1=lin.A1, B1=lin.B1, C1=P @ lin.C1, D1=P @ lin.D1, Ddot1=P @ lin.Ddot1,

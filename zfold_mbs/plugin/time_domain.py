@@ -51,7 +51,7 @@ from zfold_mbs.coupling.force_element import AeroLoads, UVLMForceElement
 from zfold_mbs.errors import InputError
 from zfold_mbs.plugin.attach import Attachment, NodeStates, node_states, station_states
 
-__all__ = ["PluginForceElement", "register_force_element", "solve_dynamic"]
+__all__ = ["NodeLoads", "PluginForceElement", "register_force_element", "solve_dynamic"]
 
 
 def _predict(ns: NodeStates, tau: float) -> NodeStates:
@@ -63,6 +63,33 @@ def _predict(ns: NodeStates, tau: float) -> NodeStates:
                       omegas=ns.omegas + tau * ns.alphas)
 
 
+class NodeLoads:
+    """One global ``LoadForceVector`` and ``LoadTorqueVector`` per node, on a ``MarkerNodeRigid``.
+
+    Parameters
+    ----------
+    mbs : exudyn MainSystem (items are added; assemble afterwards)
+    nodes : sequence of rigid node numbers
+    """
+
+    def __init__(self, mbs, nodes):
+        self.mbs = mbs
+        self.nodes = np.array([int(n) for n in nodes], dtype=int)
+        self.force_loads, self.torque_loads = [], []
+        for n in self.nodes:
+            mk = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=int(n)))
+            self.force_loads.append(mbs.AddLoad(eii.LoadForceVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0])))
+            self.torque_loads.append(mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0])))
+
+    def set(self, forces: np.ndarray, moments: np.ndarray) -> None:
+        """Write node forces and moments (n_n, 3) [N, N m], global frame, in ``nodes`` order."""
+        set_load = self.mbs.SetLoadParameter
+        for lf, lt, f, m in zip(self.force_loads, self.torque_loads, np.asarray(forces, dtype=float).tolist(),
+                                np.asarray(moments, dtype=float).tolist()):
+            set_load(lf, "loadVector", f)
+            set_load(lt, "loadVector", m)
+
+
 class PluginForceElement:
     """UVLM loads on the carrier nodes of a user's MainSystem (module docstring).
 
@@ -70,10 +97,16 @@ class PluginForceElement:
     (aerodynamic steps taken), ``last`` (the last :class:`AeroLoads`), ``history``
     (t [s], total force (3,) [N], total moment about the origin (3,) [N m] of the
     modelled half, per aerodynamic step, if ``record``), ``error`` (or None).
+
+    A driver with its own pre-step function and state predictor (the card's
+    ``zfold_mbs.simulation.run.Simulation``) calls :meth:`loads_at` with its own
+    predicted node states and writes the loads itself; ``loads`` passes the
+    :class:`NodeLoads` of the carrier nodes it already has (default: new ones).
     """
 
     def __init__(self, mbs, att: Attachment, freestream, density: float, dt: float, wake_rows: int,
-                 geometry: str = "linear", substeps: int = 1, predictor: bool = True, record: bool = True):
+                 geometry: str = "linear", substeps: int = 1, predictor: bool = True, record: bool = True,
+                 loads: NodeLoads | None = None):
         if not (math.isfinite(dt) and dt > 0):
             raise InputError(f"dt: must be > 0 s, got {dt!r}")
         if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
@@ -96,11 +129,16 @@ class PluginForceElement:
         self.error: Exception | None = None
         self._calls = 0
         self._t_prev: float | None = None
-        self.force_loads, self.torque_loads = [], []
-        for n in att.nodes:
-            mk = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=int(n)))
-            self.force_loads.append(mbs.AddLoad(eii.LoadForceVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0])))
-            self.torque_loads.append(mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0])))
+        if loads is None:
+            loads = NodeLoads(mbs, att.nodes)
+        elif not np.array_equal(loads.nodes, att.nodes):
+            raise InputError("loads: the NodeLoads must be on the attachment's carrier nodes, in their order")
+        self.loads = loads
+
+    @property
+    def uvlm(self):
+        """The time-marching ``aero.unsteady.UnsteadyUVLM`` (wake state, settings)."""
+        return self.element.uvlm
 
     # ------------------------------------------------------------------
     def loads_at(self, ns: NodeStates) -> tuple[np.ndarray, np.ndarray, AeroLoads]:
@@ -112,9 +150,7 @@ class PluginForceElement:
 
     def set_loads(self, F: np.ndarray, M: np.ndarray) -> None:
         """Write node forces and moments (n_n, 3) [N, N m] into the Exudyn loads."""
-        for k in range(len(self.force_loads)):
-            self.mbs.SetLoadParameter(self.force_loads[k], "loadVector", list(map(float, F[k])))
-            self.mbs.SetLoadParameter(self.torque_loads[k], "loadVector", list(map(float, M[k])))
+        self.loads.set(F, M)
 
     def prestep(self, mbs, t_end: float) -> bool:
         """The pre-step user function (call it from your own pre-step function if you have one)."""

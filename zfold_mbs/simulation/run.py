@@ -3,9 +3,14 @@
 The structure is the card's geometrically exact chain with Euler-parameter
 nodes (``build_structure(flavour="ep")``: Exudyn's implicit
 integrator converges with them, not with Lie-group nodes), built at the initial fold. Its stations are
-numbered exactly as those of the Lie-group model the attachment map is built
-on (same ``reference_geometry``; checked in the tests), so the attachment of
-:func:`zfold_mbs.coupling.attachment.attach` applies unchanged.
+numbered exactly as those of the Lie-group model that supplies the initial states
+(same ``reference_geometry``; checked in the tests). The wing is a user of the
+Exudyn plugin API (``zfold_mbs.plugin``): the card's surfaces are attached to the
+nodes of this Euler-parameter system (``card_attachment``), the station poses and
+rates come from the node states by the plugin's station map (``station_states``),
+and the plugin's force element (``PluginForceElement.loads_at``: UVLM step,
+pullback to the stations and to the nodes) and node loads (``NodeLoads``) carry
+the loads; the predictor, damping, recorder and fold drive below are this module's.
 
 Coupling scheme (staggered, loosely coupled). One ``SetPreStepUserFunction``
 runs once per structural step n -> n+1. It reads the node states at t_n
@@ -75,8 +80,9 @@ import numpy as np
 import exudyn as exu
 import exudyn.itemInterface as eii
 
-from zfold_mbs.coupling.force_element import UVLMForceElement
-from zfold_mbs.coupling.attachment import AttachedLattice, attach
+from zfold_mbs.plugin.attach import Attachment, NodeStates, station_states
+from zfold_mbs.plugin.card_wing import card_attachment
+from zfold_mbs.plugin.time_domain import NodeLoads, PluginForceElement
 from zfold_mbs.structure.basis import StructuralModel, structural_model
 from zfold_mbs.structure.beams import SECTION_TO_NODE
 from zfold_mbs.card import Card
@@ -274,13 +280,14 @@ class Simulation:
         self.schedule = fold
         self.card = card.with_configuration(fold_deg=math.degrees(fold.phi_from))
         self.model = model if model is not None else structural_model(self.card)
-        self.attached: AttachedLattice = attach(self.model)
         self.structure: Structure = build_structure(self.card, flavour="ep")
         st = self.structure
         geo = st.geometry
         if not (np.allclose(geo.r0, self.model.stations.r0, atol=1e-12)
                 and np.array_equal(geo.component, self.model.stations.component)):
             raise InputError("structure: EP and Lie-group station ordering differ")
+        self.attachment: Attachment = card_attachment(st)   # station i = node i = beam station i
+        self._loads = NodeLoads(st.mbs, self.attachment.nodes)
         chord = card.components[0].chord
         self.air = s.speed > 0
         self.dt_aero = s.dt if s.dt is not None else card.grid.wake_spacing * chord / s.speed
@@ -297,8 +304,9 @@ class Simulation:
         self.element = None
         if self.air:
             rows = s.wake_rows if s.wake_rows is not None else card.grid.wake_rows
-            self.element = UVLMForceElement(self.attached, st.n_stations, self.freestream, self.dt_aero,
-                                            card.air.density, rows, geometry=geometry)
+            self.element = PluginForceElement(st.mbs, self.attachment, self.freestream, card.air.density,
+                                              self.dt_aero, rows, geometry=geometry, substeps=self.substeps,
+                                              predictor=s.predictor, record=False, loads=self._loads)
         self._setup_exudyn()
 
     # ------------------------------------------------------------------ model
@@ -306,12 +314,6 @@ class Simulation:
         st, s, mbs = self.structure, self.settings, self.structure.mbs
         self._ref = np.array([np.asarray(mbs.GetNodeParameter(int(k), "referenceCoordinates")) for k in st.nodes])
         self._idx = st.ode2_index[:, None] + np.arange(7)[None, :]
-        # loads
-        self._force_loads, self._torque_loads = [], []
-        for k in st.nodes:
-            mk = mbs.AddMarker(eii.MarkerNodeRigid(nodeNumber=int(k)))
-            self._force_loads.append(mbs.AddLoad(eii.LoadForceVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0])))
-            self._torque_loads.append(mbs.AddLoad(eii.LoadTorqueVector(markerNumber=mk, loadVector=[0.0, 0.0, 0.0])))
         types = [mbs.GetObject(i)["objectType"] for i in range(mbs.systemData.NumberOfObjects())]
         if s.gravity:
             for i, t in enumerate(types):
@@ -427,14 +429,6 @@ class Simulation:
         ss.show.statistics = False
         return ss
 
-    def _set_node_loads(self, forces: np.ndarray, moments: np.ndarray, mbs=None) -> None:
-        """One global force and torque per node [N], [N m] (arrays (n, 3))."""
-        mbs = self.structure.mbs if mbs is None else mbs
-        set_load = mbs.SetLoadParameter
-        for lf, lt, f, m in zip(self._force_loads, self._torque_loads, forces.tolist(), moments.tolist()):
-            set_load(lf, "loadVector", f)
-            set_load(lt, "loadVector", m)
-
     def _static_equilibrium(self, max_iterations: int = 20, tol: float = 1e-7) -> None:
         """Nonlinear static aeroelastic equilibrium (fixed point): march the wake to steady state
         at the current shape, apply its pulled-back loads (plus gravity), solve the nonlinear
@@ -450,10 +444,10 @@ class Simulation:
         for it in range(max_iterations):
             c = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Current))
             if self.element is not None:
-                kin = self.node_state(c, np.zeros_like(c))
+                ns = self.node_states(c, np.zeros_like(c))
                 for _ in range(self.element.uvlm.settings.wake_rows + 5):
-                    loads = self.element.step(*kin)
-                new = np.concatenate([loads.node_forces, loads.node_moments])
+                    F, M, _ = self.element.loads_at(ns)
+                new = np.concatenate([F, M])
                 if applied is not None:
                     r = new - applied
                     if r_prev is not None:
@@ -463,7 +457,7 @@ class Simulation:
                     new, r_prev = applied + omega * r, r
                 applied = new
                 n = self.structure.n_stations
-                self._set_node_loads(applied[:n], applied[n:])
+                self._loads.set(applied[:n], applied[n:])
             try:
                 mbs.SolveStatic(self._static_settings())
             except Exception as exc:  # noqa: BLE001
@@ -498,24 +492,29 @@ class Simulation:
         j = lie.ode2_index[:, None] + np.arange(6)[None, :]
         forces = f[j[:, :3]]
         moments = np.einsum("nij,nj->ni", lie.node_frames, f[j[:, 3:]])
-        self._set_node_loads(forces, moments)
+        self._loads.set(forces, moments)
         try:
             mbs.SolveStatic(self._static_settings())
         except Exception as exc:  # noqa: BLE001
             raise SolverError(f"initial state: static solve for the initial shape failed ({str(exc).strip()}); "
                               "try a smaller amplitude") from exc
-        self._set_node_loads(np.zeros_like(forces), np.zeros_like(moments))
+        self._loads.set(np.zeros_like(forces), np.zeros_like(moments))
 
     # ------------------------------------------------------------------ state
-    def node_state(self, c, c_t):
-        """Positions (n, 3), section frames (n, 3, 3), velocities (n, 3), global omegas (n, 3)."""
+    def node_states(self, c, c_t) -> NodeStates:
+        """Node states (``zfold_mbs.plugin.NodeStates``: positions, node rotation matrices,
+        velocities, global omegas, each (n, ...)) from ODE2 coordinates and rates."""
         x = c[self._idx] + self._ref
         p = x[:, 3:]
         p = p / np.linalg.norm(p, axis=1)[:, None]
-        R = _quat_to_matrix(p) @ SECTION_TO_NODE.T
         v = c_t[self._idx]
         w = 2.0 * np.einsum("nij,nj->ni", _G(p), v[:, 3:])
-        return x[:, :3], R, v[:, :3], w
+        return NodeStates(x[:, :3], _quat_to_matrix(p), v[:, :3], w)
+
+    def node_state(self, c, c_t):
+        """Station positions (n, 3), section frames (n, 3, 3), velocities (n, 3), global omegas (n, 3)
+        (the plugin's station map of :meth:`node_states`)."""
+        return station_states(self.attachment, self.node_states(c, c_t))
 
     # ------------------------------------------------------------------ run
     def run(self, progress: bool = False) -> SimulationResult:
@@ -578,9 +577,9 @@ class Simulation:
         if warm and self.element is not None:
             mbs = self.structure.mbs
             c0 = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
-            state0 = self.node_state(c0, np.zeros_like(c0))
+            state0 = self.node_states(c0, np.zeros_like(c0))
             for _ in range(warm):
-                self.element.step(*state0)
+                self.element.loads_at(state0)
 
     def _dynamic_settings(self) -> exu.SimulationSettings:
         """Generalized-alpha settings of the run (module docstring, "Integrator")."""
@@ -634,16 +633,8 @@ class Simulation:
     _rbm_sign = 1.0  # clamp joint torque about x is positive for upward lift (checked against the lift)
 
     def _snapshot(self, t, pos, R) -> dict:
-        surfaces = []
-        if self.element is not None:
-            placed = self.element.place(pos, R)
-            surfaces = [np.array(p.corners) for p in placed]
-            wake = [np.array(g) for g in self.element.uvlm.wake_snapshot().grids]
-        else:
-            from zfold_mbs.coupling.attachment import place_stations
-
-            surfaces = [np.array(p.corners) for p in place_stations(self.attached.maps, pos, R)]
-            wake = []
+        surfaces = [np.array(p.corners) for p in self.attachment.place(pos, R)]
+        wake = [np.array(g) for g in self.element.uvlm.wake_snapshot().grids] if self.element is not None else []
         return {"t": float(t), "surfaces": surfaces, "wake": wake, "beam": np.array(pos)}
 
 
@@ -669,7 +660,7 @@ class _Recorder:
         self.snapshots: list = []
         self.next_snapshot = 0.0
         self.ref_fold = sim._signs * sim.schedule.phi_from
-        self.lift_factor = 2.0 if sim.attached.lattice.mirror else 1.0
+        self.lift_factor = 2.0 if sim.attachment.mirror else 1.0
         self.springs = st.hinge_springs
 
     def _hinge_rotations(self) -> list[float]:
@@ -718,6 +709,8 @@ class _Coupling:
         s = sim.settings
         self.step = 0
         self.loads = None
+        n_st = sim.structure.n_stations
+        self.node_forces, self.node_moments = np.zeros((n_st, 3)), np.zeros((n_st, 3))
         self.error: Exception | None = None
         self.aero_time = 0.0
         self.aero_steps = 0
@@ -725,30 +718,27 @@ class _Coupling:
         self.damp = s.structural_damping > 0.0
         self.spring_drive = s.fold_drive == "spring" and not sim.schedule.is_fixed
 
-    def _predicted_state(self, mbs_, c, c_t):
-        """Node kinematics at the load time t_n + tau (second-order Taylor step)."""
+    def _predicted_state(self, mbs_, c, c_t) -> NodeStates:
+        """Node states at the load time t_n + tau (second-order Taylor step)."""
         tau = self.tau
         if tau > 0.0:
             c_tt = np.asarray(mbs_.systemData.GetODE2Coordinates_tt())
-            return self.sim.node_state(c + tau * c_t + 0.5 * tau**2 * c_tt, c_t + tau * c_tt)
-        return self.sim.node_state(c, c_t)
+            return self.sim.node_states(c + tau * c_t + 0.5 * tau**2 * c_tt, c_t + tau * c_tt)
+        return self.sim.node_states(c, c_t)
 
     def _apply_loads(self, mbs_, aero_step: bool, c, c_t) -> None:
         sim, s = self.sim, self.sim.settings
-        kin = self._predicted_state(mbs_, c, c_t)
+        ns = self._predicted_state(mbs_, c, c_t)
         if aero_step:
             ta = time.perf_counter()
-            self.loads = sim.element.step(*kin)
+            self.node_forces, self.node_moments, self.loads = sim.element.loads_at(ns)
             self.aero_time += time.perf_counter() - ta
             self.aero_steps += 1
-        n_st = sim.structure.n_stations
-        loads = self.loads
-        fn = loads.node_forces.copy() if loads is not None else np.zeros((n_st, 3))
-        mn = loads.node_moments.copy() if loads is not None else np.zeros((n_st, 3))
+        fn, mn = self.node_forces.copy(), self.node_moments.copy()
         if self.damp:
-            fn -= s.structural_damping * sim._node_mass[:, None] * kin[2]
-            mn -= s.structural_damping * sim._node_inertia[:, None] * kin[3]
-        sim._set_node_loads(fn, mn, mbs_)
+            fn -= s.structural_damping * sim._node_mass[:, None] * ns.velocities
+            mn -= s.structural_damping * sim._node_inertia[:, None] * ns.omegas
+        sim._loads.set(fn, mn)
 
     def prestep(self, mbs_, t_end: float) -> bool:
         sim, s = self.sim, self.sim.settings

@@ -1,13 +1,23 @@
 """Attachment map (Eq. 12-13, 16-17, 66-70): linear maps against finite differences of the
-nonlinear map evaluated on exact Exudyn station poses, and work consistency of the pullback."""
+nonlinear map evaluated on exact Exudyn station poses, and work consistency of the pullback.
+
+The maps are those of the card path: the card's surfaces attached to its Lie-group
+MainSystem through the plugin (``card_attachment``) with the structural model's
+analytic station Jacobians (``attachment_maps``), as ``coupled_model`` builds them."""
 import numpy as np
 import pytest
 
-from zfold_mbs.coupling.attachment import attach
+from zfold_mbs.plugin.card_wing import card_attachment
+from zfold_mbs.plugin.linear import attachment_maps
 from zfold_mbs.structure.basis import structural_model
 from zfold_mbs.card import load_card
 
 E_X = np.array([1.0, 0.0, 0.0])
+
+
+def attach(sm):
+    """The card path's attachment of a StructuralModel (station i = carrier node i)."""
+    return attachment_maps(card_attachment(sm.structure), sm.du_dq, sm.dtheta_dq)
 
 
 @pytest.fixture(scope="module")

@@ -1,11 +1,13 @@
 """The card-built Z-fold wing as one user of the plugin API.
 
-Reference: the card path, ``zfold_mbs.coupling.primitives.coupled_model`` (its own
-analytic station Jacobians from the component basis, its own attachment). The
-plugin gets the same primitives from the card's Exudyn MainSystem through
-``card_surfaces`` + ``attach_surfaces`` + ``linear_model(basis=Phi)``, with
-finite-difference node Jacobians of Lie-group nodes (folded components: the
-reference node rotations are far from identity) and Exudyn's own linearization.
+Reference: the card path, ``zfold_mbs.coupling.primitives.coupled_model``: the plugin's
+attachment and ``linear_model`` fed with the card's own structural model (its
+Lie-group linearization and basis, analytic station Jacobians from the component
+basis vectors). The generic plugin path gets the same primitives from the card's
+Exudyn MainSystem alone: ``card_surfaces`` + ``attach_surfaces`` +
+``linear_model(basis=Phi)``, with Exudyn's own linearization and finite-difference
+node Jacobians of Lie-group nodes (folded components: the reference node rotations
+are far from identity).
 Tolerance 1e-8 relative: the central differences (step 1e-6) are exact to
 about 1e-10 here (measured 1e-10 on N_q1).
 """
@@ -37,15 +39,17 @@ def test_plugin_reproduces_the_card_primitives(fold_deg):
     np.testing.assert_allclose(lm.structure.dtheta_dq, sm.dtheta_dq, rtol=0, atol=1e-8 * np.abs(sm.dtheta_dq).max())
 
 
-def test_plugin_force_element_equals_the_card_simulation_element():
-    """Time domain: the plugin's force element on the card's Euler-parameter MainSystem gives the
-    node loads of the card simulation's element (same attachment maps, same UVLM) for the same
-    states, here three steps at the reference state at 2 deg incidence (lift builds up)."""
+def test_plugin_force_element_equals_the_bare_element_on_beam_stations():
+    """Time domain: the plugin's force element on the card's Euler-parameter MainSystem (Exudyn's
+    node outputs -> station map -> UVLM step -> pullback to the nodes), as the card simulation
+    uses it, gives the loads of the bare UVLM force element stepped directly on the beam-station
+    poses with the maps of the Lie-group system the linear model is attached to, here three steps
+    at the reference state at 2 deg incidence (lift builds up). Round-off: 1e-12 relative."""
     import exudyn as exu
 
-    from zfold_mbs.coupling.attachment import attach
     from zfold_mbs.coupling.force_element import UVLMForceElement
     from zfold_mbs.plugin import node_states
+    from zfold_mbs.plugin.card_wing import card_attachment
     from zfold_mbs.plugin.time_domain import PluginForceElement
     from zfold_mbs.structure.basis import structural_model
     from zfold_mbs.structure.builder import build_structure
@@ -54,17 +58,17 @@ def test_plugin_force_element_equals_the_card_simulation_element():
     model = structural_model(card)
     ep = build_structure(card, flavour="ep")
     fs = 5.0 * np.array([np.cos(0.035), 0.0, np.sin(0.035)])
-    card_el = UVLMForceElement(attach(model), ep.n_stations, fs, 0.02, card.air.density, 10)
-    att = attach_surfaces(ep.mbs, card_surfaces(ep), mirror=card.air.symmetry_plane)
+    lie = card_attachment(model.structure)
+    bare = UVLMForceElement(lie, lie.n_stations, fs, 0.02, card.air.density, 10)
+    att = card_attachment(ep)
     plug = PluginForceElement(ep.mbs, att, fs, card.air.density, 0.02, 10)
     ep.mbs.Assemble()
     ns = node_states(ep.mbs, att, exu.ConfigurationType.Initial)
-    pos, frames = ep.node_poses(exu.ConfigurationType.Initial)
-    order = [list(att.nodes).index(int(n)) for n in ep.nodes]      # station order of the card
-    zero = np.zeros_like(pos)
+    zero = np.zeros_like(model.stations.r0)
     for _ in range(3):
-        ref = card_el.step(pos, frames, zero, zero)
+        ref = bare.step(model.stations.r0, model.stations.R0, zero, zero)
         F, M, _ = plug.loads_at(ns)
     assert np.abs(ref.node_forces[:, 2]).sum() > 1e-3              # a real load
-    np.testing.assert_allclose(F[order], ref.node_forces, rtol=0, atol=1e-12 * np.abs(ref.node_forces).max())
-    np.testing.assert_allclose(M[order], ref.node_moments, rtol=0, atol=1e-12 * np.abs(ref.node_moments).max())
+    # card_attachment: carrier node i is beam station i on both systems
+    np.testing.assert_allclose(F, ref.node_forces, rtol=0, atol=1e-12 * np.abs(ref.node_forces).max())
+    np.testing.assert_allclose(M, ref.node_moments, rtol=0, atol=1e-12 * np.abs(ref.node_moments).max())

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from zfold_mbs.coupling.attachment import attach
+from zfold_mbs.plugin.card_wing import card_attachment
+from zfold_mbs.plugin.linear import attachment_maps
 from zfold_mbs.structure.basis import structural_model
 from zfold_mbs.structure.beams import SECTION_TO_NODE
 from zfold_mbs.card import load_card
@@ -209,12 +210,11 @@ def test_cli_bad_input_exit_2(argv, key, tmp_path, capsys):
 
 
 class _FullOrderCoordinates:
-    """Duck-typed StructuralModel whose coordinates are the full-order constraint nullspace
-    y (x = N y): the attachment Jacobians of every station in those coordinates."""
+    """Coordinates of the full-order constraint nullspace y (x = N y): the station Jacobians
+    of every station in those coordinates and the stiffness N^T K N."""
 
     def __init__(self, model):
         lie, N = model.structure, model.full.N
-        self.card, self.stations, self.axis_x = model.card, model.stations, model.axis_x
         j = lie.ode2_index[:, None] + np.arange(6)[None, :]
         self.du_dq = N[j[:, :3]]                                     # (n, 3, n_y), global
         self.dtheta_dq = np.einsum("nij,njq->niq", lie.node_frames, N[j[:, 3:]])  # local -> global
@@ -228,7 +228,7 @@ def _linear_static_tip_dz(card, speed, alpha):
 
     model = structural_model(card)
     fo = _FullOrderCoordinates(model)
-    att = attach(fo)
+    att = attachment_maps(card_attachment(model.structure), fo.du_dq, fo.dtheta_dq)   # station i = node i
     lin = build_linear(att.lattice, wake_settings(card), density=card.air.density, keep_operators=False)
     G = lin.static_gain(speed)
     U_inf = speed * np.array([math.cos(alpha), 0.0, math.sin(alpha)])

@@ -2,8 +2,8 @@
 
 References: the nonlinear attachment map ``zfold_mbs.coupling.attachment.place_stations``
 (exact poses), the linear attachment Jacobians J_force and P_out of the linear
-model (``zfold_mbs.coupling.attachment.attach``), finite differences of the exact map,
-and Exudyn's own node outputs.
+model (the card's attachment through the plugin: ``card_attachment`` +
+``attachment_maps``), finite differences of the exact map, and Exudyn's own node outputs.
 """
 import numpy as np
 import pytest
@@ -11,7 +11,9 @@ import pytest
 import exudyn as exu
 
 from zfold_mbs.coupling.force_element import merge_maps, pullback, station_kinematics
-from zfold_mbs.coupling.attachment import attach, place_stations
+from zfold_mbs.coupling.attachment import place_stations
+from zfold_mbs.plugin.card_wing import card_attachment
+from zfold_mbs.plugin.linear import attachment_maps
 from zfold_mbs.structure.basis import structural_model
 from zfold_mbs.card import load_card
 from zfold_mbs.structure.builder import build_structure
@@ -23,7 +25,7 @@ CARD = "models/zfold_baseline.toml"
 def model30():
     card = load_card(CARD).with_configuration(fold_deg=30.0)
     m = structural_model(card)
-    return card, m, attach(m)
+    return card, m, attachment_maps(card_attachment(m.structure), m.du_dq, m.dtheta_dq)
 
 
 def test_ep_structure_has_the_lie_station_ordering(model30):
@@ -121,6 +123,14 @@ def test_node_state_matches_exudyn_outputs():
     assert np.abs(R - R_ex).max() < 1e-14
     assert np.abs(v - v_ex).max() < 1e-12 * max(1.0, np.abs(v_ex).max())
     assert np.abs(w - w_ex).max() < 1e-12 * max(1.0, np.abs(w_ex).max())
+    # the node states the force element is driven with are the plugin's reading of Exudyn's
+    # node outputs (node frames, carrier-node order = station order)
+    from zfold_mbs.plugin import node_states
+
+    ns, ref = sim.node_states(c, c_t), node_states(mbs, sim.attachment, cfg)
+    assert np.abs(ns.frames - ref.frames).max() < 1e-14
+    assert np.abs(ns.positions - ref.positions).max() < 1e-14
+    assert np.abs(ns.omegas - ref.omegas).max() < 1e-12 * max(1.0, np.abs(ref.omegas).max())
     # and the initial rates are those of the linear mode: du' = du_dq qdot at the reference
     qd = np.asarray(sim.settings.initial.qdot)
     assert np.abs(v - sim.model.du_dq @ qd).max() < 1e-12 * np.abs(v).max()
