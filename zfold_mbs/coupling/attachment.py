@@ -181,7 +181,7 @@ def _normal_flow_maps(corners: np.ndarray, Jc: np.ndarray, normals: np.ndarray, 
 
 
 def attached_lattice(stations, maps, r0: np.ndarray, R0: np.ndarray, du_dq: np.ndarray,
-                     dtheta_dq: np.ndarray, mirror: bool) -> AttachedLattice:
+                     dtheta_dq: np.ndarray, mirror: bool, lattice: Lattice | None = None) -> AttachedLattice:
     """Reference lattice and linear maps (J, N_q1, N_v, P_out) of placed station maps.
 
     Structure-independent: any structure that gives its carrier stations as
@@ -196,9 +196,11 @@ def attached_lattice(stations, maps, r0: np.ndarray, R0: np.ndarray, du_dq: np.n
     r0 : (n, 3) reference station positions [m]; R0 : (n, 3, 3) section frames
     du_dq, dtheta_dq : (n, 3, n_q) global displacement [m] / small-rotation [rad] Jacobians
     mirror : bool   image about the plane y = 0
+    lattice : Lattice, optional   the reference lattice of these maps and poses, if already built
     """
     n_q = du_dq.shape[-1]
-    lattice = lattice_from_stations(place_stations(maps, r0, R0), mirror=mirror)
+    if lattice is None:
+        lattice = lattice_from_stations(place_stations(maps, r0, R0), mirror=mirror)
     Jcp, Jfp, Jcorners, Nq1, Nv = [], [], [], [], []
     for k, m in enumerate(maps):
         jc = _jacobian(m["corners"], R0, du_dq, dtheta_dq).reshape(m["corners"].shape + (3, n_q))

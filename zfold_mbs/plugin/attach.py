@@ -30,6 +30,7 @@ coordinates by virtual work. Resultant force and moment are preserved exactly.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -143,13 +144,28 @@ class Attachment:
         """Deformed lattice from station poses."""
         return lattice_from_stations(self.place(positions, frames), mirror=self.mirror)
 
+    @cached_property
+    def one_per_node(self) -> bool:
+        """Station i is carried by node i, one station per node (station and node arrays coincide)."""
+        return bool(self.nodes.size == self.n_stations and np.array_equal(self.station_node, np.arange(self.n_stations)))
+
+    @cached_property
+    def on_nodes(self) -> bool:
+        """Every station sits at its node's reference point (all offsets d_i zero)."""
+        return not np.any(self.offsets)
+
     def to_nodes(self, frames_n: np.ndarray, forces: np.ndarray, moments: np.ndarray):
         """Station loads (n, 3) -> node loads (n_n, 3): F_n = sum F_i, M_n = sum M_i + (R_n d_i) x F_i.
 
         frames_n : (n_n, 3, 3) node rotation matrices at the load state.
         """
-        arm = np.einsum("nij,nj->ni", frames_n[self.station_node], self.offsets)
-        m = moments + np.cross(arm, forces)
+        if self.on_nodes:
+            m = moments
+        else:
+            arm = np.einsum("nij,nj->ni", frames_n[self.station_node], self.offsets)
+            m = moments + np.cross(arm, forces)
+        if self.one_per_node:
+            return np.array(forces, dtype=float), np.array(m, dtype=float)
         F = np.zeros((self.nodes.size, 3))
         M = np.zeros((self.nodes.size, 3))
         np.add.at(F, self.station_node, forces)
@@ -202,12 +218,15 @@ def attach_surfaces(mbs, surfaces, *, mirror: bool = False) -> Attachment:
             axis_x = float(att.axis_chord_fraction) * surf.chord
         p = surf.axis_point(eta, axis_x)
         own = []
+        on_node = 1e-12 * max(surf.chord, surf.span_length)   # [m] a station this close to its node is on it
         for (n, _), (r, R), pi in zip(resolved, poses, p):
             if n not in nodes:
                 nodes.append(n)
             own.append(len(st_node))
             st_node.append(nodes.index(n))
             st_surf.append(k)
+            if np.linalg.norm(pi - r) <= on_node:
+                pi = r
             offs.append(R.T @ (pi - r))
             axes.append(R.T @ F)
             r0s.append(pi)
@@ -263,8 +282,12 @@ def node_states(mbs, att: Attachment, configuration=exu.ConfigurationType.Curren
 def station_states(att: Attachment, ns: NodeStates):
     """Station positions (n, 3), section frames (n, 3, 3), velocities (n, 3), omegas (n, 3)
     from node states (module docstring)."""
-    j = att.station_node
-    Rn = ns.frames[j]
+    if att.one_per_node:
+        r, Rn, v, w = ns.positions, ns.frames, ns.velocities, ns.omegas
+    else:
+        j = att.station_node
+        r, Rn, v, w = ns.positions[j], ns.frames[j], ns.velocities[j], ns.omegas[j]
+    if att.on_nodes:
+        return r, Rn @ att.axes, v, w
     arm = np.einsum("nij,nj->ni", Rn, att.offsets)
-    w = ns.omegas[j]
-    return ns.positions[j] + arm, Rn @ att.axes, ns.velocities[j] + np.cross(w, arm), w
+    return r + arm, Rn @ att.axes, v + np.cross(w, arm), w

@@ -258,7 +258,7 @@ def attachment_maps(att: Attachment, node_du_dq: np.ndarray, node_dtheta_dq: np.
     ``zfold_mbs.plugin.card_wing.card_structure``).
     """
     du, dth = station_jacobians(att, node_du_dq, node_dtheta_dq)
-    return attached_lattice(att.stations, att.maps, att.r0, att.R0, du, dth, att.mirror)
+    return attached_lattice(att.stations, att.maps, att.r0, att.R0, du, dth, att.mirror, lattice=att.lattice)
 
 
 def wake_generator(aero: LinearUVLM) -> StructuredGenerator:

@@ -38,6 +38,7 @@ surfaces are separate lattices joined only through their influence.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -97,13 +98,15 @@ class LiftingSurface:
         if np.linalg.norm(np.cross(e, np.asarray(self.span))) <= 1e-9 * np.linalg.norm(self.span):
             raise InputError(f"{self.name}.span: must be non-zero and not parallel to chord_direction")
 
-    @property
+    @cached_property
     def frame(self) -> np.ndarray:
         """(3, 3) section frame, columns (e_x chordwise aft, e_y towards the tip, e_z normal)."""
         ex = np.asarray(self.chord_direction) / np.linalg.norm(self.chord_direction)
         ez = np.cross(ex, self.span)
         ez = ez / np.linalg.norm(ez)
-        return np.stack([ex, np.cross(ez, ex), ez], axis=1)
+        F = np.stack([ex, np.cross(ez, ex), ez], axis=1)
+        F.setflags(write=False)          # cached: shared by every use of the surface
+        return F
 
     @property
     def span_length(self) -> float:
