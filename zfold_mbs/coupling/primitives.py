@@ -30,8 +30,6 @@ structural_order``); hinge coordinates are always kept.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
-
 
 from aero.linear import LinearUVLM, WakeSettings
 from aero.reduction import BalancedWake
@@ -40,7 +38,7 @@ from analyses.structured import StructuredGenerator
 from zfold_mbs.coupling.attachment import AttachedLattice
 from zfold_mbs.plugin.attach import Attachment
 from zfold_mbs.plugin.card_wing import card_attachment, card_structure
-from zfold_mbs.plugin.linear import linear_model, wake_generator
+from zfold_mbs.plugin.linear import LinearModel, linear_model
 from zfold_mbs.structure.basis import StructuralModel, structural_model
 from zfold_mbs.card import Card
 from zfold_mbs.errors import InputError
@@ -56,33 +54,46 @@ def wake_settings(card: Card) -> WakeSettings:
 
 @dataclass(frozen=True, eq=False)
 class CoupledModel:
-    """Everything the linear analysis of one configuration needs.
+    """Everything the linear analysis of one configuration needs: the card, its structural
+    model and the plugin's linear model of its attached surfaces (module docstring).
 
-    Attributes
-    ----------
-    card : Card
-    structure : StructuralModel
-    attachment : zfold_mbs.plugin.Attachment   the surfaces on the nodes of ``structure.structure.mbs``
-    attached : AttachedLattice
-    aero : LinearUVLM                 panel-level speed-free blocks
-    full : Primitives                 full-order wake, generalized ports
-    reduced : Primitives or None      wake projected to r_w (Eq. 35), None if not requested
-    wake_basis : BalancedWake or None
-    semichord : float                 b = c / 2 [m]
-    wake_generator : StructuredGenerator   structured A1, B1 of ``full`` (property)
+    Fields ``card``, ``structure`` (StructuralModel), ``linear``
+    (``zfold_mbs.plugin.LinearModel``), ``reduced`` (Primitives with the wake projected
+    to r_w, Eq. 35, or None) and ``wake_basis`` (BalancedWake or None); ``reduced`` and
+    ``wake_basis`` start as those of ``linear`` and may be replaced
+    (``dataclasses.replace``, e.g. by a study with its own wake basis). The rest are
+    ``linear``'s: ``attachment`` (surfaces on the nodes of ``structure.structure.mbs``),
+    ``attached`` (AttachedLattice), ``aero`` (LinearUVLM), ``full`` (full-order
+    primitives, generalized ports), ``semichord`` b = c / 2 [m], ``wake_generator``.
     """
 
     card: Card
     structure: StructuralModel
-    attachment: Attachment
-    attached: AttachedLattice
-    aero: LinearUVLM
-    full: Primitives
+    linear: LinearModel
     reduced: Primitives | None
     wake_basis: BalancedWake | None
-    semichord: float
 
-    @cached_property
+    @property
+    def attachment(self) -> Attachment:
+        return self.linear.attachment
+
+    @property
+    def attached(self) -> AttachedLattice:
+        return self.linear.attached
+
+    @property
+    def aero(self) -> LinearUVLM:
+        return self.linear.aero
+
+    @property
+    def full(self) -> Primitives:
+        return self.linear.full
+
+    @property
+    def semichord(self) -> float:
+        return self.linear.semichord
+
+    @property
     def wake_generator(self) -> StructuredGenerator:
         """Structured form of the full-order wake blocks of :attr:`full`.
 
@@ -91,7 +102,7 @@ class CoupledModel:
         ``aero.linear.LinearUVLM``; pass it to ``TargetedSolver`` /
         ``track_branches(..., generator=...)`` for the full-order wake.
         """
-        return wake_generator(self.aero)
+        return self.linear.wake_generator
 
     def primitives(self, full_order: bool = False) -> Primitives:
         """The primitive set for the analysis: full-order wake or reduced."""
@@ -134,5 +145,4 @@ def coupled_model(card: Card, *, reduce: bool = True, wake_order: int | None = N
     att = card_attachment(sm.structure, span_panels=span_panels)
     lm = linear_model(sm.structure.mbs, att, density=card.air.density, wake=wake_settings(card),
                       structure=card_structure(sm, att), wake_order=int(r_w) if reduce and r_w is not None else None)
-    return CoupledModel(card=card, structure=sm, attachment=att, attached=lm.attached, aero=lm.aero, full=lm.full,
-                        reduced=lm.reduced, wake_basis=lm.wake_basis, semichord=lm.semichord)
+    return CoupledModel(card=card, structure=sm, linear=lm, reduced=lm.reduced, wake_basis=lm.wake_basis)

@@ -28,8 +28,11 @@ node frame, ``zfold_mbs.plugin.attach``) moves as
 
     du_i = du_n + dtheta_n x (R_n0 d_i),   dtheta_i = dtheta_n,
 
-and the card wing's ``attached_lattice`` turns these into N_q1, N_v (Eq. 13) and
-P_out (Eq. 16-17). With the speed-free linear UVLM of the reference lattice
+and :func:`attachment_maps` (``zfold_mbs.coupling.attachment.attached_lattice``)
+turns these into N_q1, N_v (Eq. 13) and P_out (Eq. 16-17). A structure with its
+own analytic node Jacobians passes them in a :class:`UserStructure`
+(``linear_model(structure=...)``): the card wing does
+(``zfold_mbs.plugin.card_wing.card_structure``). With the speed-free linear UVLM of the reference lattice
 (``aero.linear``) they form the primitive set P of ``analyses.descriptor``
 (C1 <- P_out C1, D1 <- P_out D1, Ddot1 <- P_out Ddot1), whose pencil is Eq. (20-21).
 
@@ -60,7 +63,7 @@ from zfold_mbs.errors import InputError
 from zfold_mbs.plugin.attach import Attachment, node_states
 
 __all__ = ["LinearModel", "UserStructure", "attachment_maps", "linear_model", "linearize_structure",
-           "station_jacobians", "wake_generator"]
+           "station_jacobians"]
 
 _LG_TYPES = ("RigidBodyRotVecLG", "RigidBodyRotVecDataLG")
 
@@ -261,12 +264,6 @@ def attachment_maps(att: Attachment, node_du_dq: np.ndarray, node_dtheta_dq: np.
     return attached_lattice(att.stations, att.maps, att.r0, att.R0, du, dth, att.mirror, lattice=att.lattice)
 
 
-def wake_generator(aero: LinearUVLM) -> StructuredGenerator:
-    """Structured A1 = S1 + L R, B1 = L_in R_in of the full-order wake (for the targeted solver)."""
-    S1, L, R = aero.wake_generator_factors()
-    return StructuredGenerator(S1, L, R, aero.input_left, aero.input_right)
-
-
 def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
                         coordinates: Sequence | None = None, basis: np.ndarray | None = None,
                         labels: Sequence[str] | None = None, groups: Mapping[str, Sequence] | None = None,
@@ -346,7 +343,8 @@ class LinearModel:
     @cached_property
     def wake_generator(self) -> StructuredGenerator:
         """Structured A1 = S1 + L R, B1 = L_in R_in of :attr:`full` (for the targeted solver)."""
-        return wake_generator(self.aero)
+        S1, L, R = self.aero.wake_generator_factors()
+        return StructuredGenerator(S1, L, R, self.aero.input_left, self.aero.input_right)
 
     def primitives(self, full_order: bool = True) -> Primitives:
         """The full-order primitive set, or the reduced one when it exists and full_order is False."""

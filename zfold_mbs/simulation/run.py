@@ -268,7 +268,8 @@ class Simulation:
     settings : RunSettings
     model : StructuralModel, optional
         Lie-group structural model at the initial fold (reused if given; it supplies
-        the attachment map, mode shapes and the static solution).
+        the mode shapes and stiffness of the initial states). The surfaces ride on the
+        Euler-parameter system ``structure`` (``attachment``, plugin API).
     """
 
     def __init__(self, card: Card, settings: RunSettings, model: StructuralModel | None = None):

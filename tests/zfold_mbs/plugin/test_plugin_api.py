@@ -18,8 +18,8 @@ from exudyn.utilities import RigidBodyInertia
 
 from aero.lattice import Surface, build_lattice
 from zfold_mbs.errors import InputError
-from zfold_mbs.plugin import (LiftingSurface, SurfaceAttachment, attach_surfaces, body, linear_model,
-                              linearize_structure, marker, node)
+from zfold_mbs.plugin import (LiftingSurface, SurfaceAttachment, attach_surfaces, attachment_maps, body,
+                              linear_model, linearize_structure, marker, node)
 from zfold_mbs.plugin.time_domain import register_force_element, solve_dynamic
 
 
@@ -91,6 +91,8 @@ def test_basis_options_are_checked():
         linearize_structure(mbs, att, groups={"heave": ["nope"]})
     with pytest.raises(InputError, match="wake"):
         linear_model(mbs, att, density=1.2, wake=None)
+    with pytest.raises(InputError, match="node Jacobians"):     # one carrier node (both carriers on b)
+        attachment_maps(att, np.zeros((2, 3, 1)), np.zeros((2, 3, 1)))
     # the reference is the Initial configuration the surfaces were attached in
     c = np.asarray(mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
     moved = c.copy()

@@ -72,3 +72,34 @@ def test_plugin_force_element_equals_the_bare_element_on_beam_stations():
     # card_attachment: carrier node i is beam station i on both systems
     np.testing.assert_allclose(F, ref.node_forces, rtol=0, atol=1e-12 * np.abs(ref.node_forces).max())
     np.testing.assert_allclose(M, ref.node_moments, rtol=0, atol=1e-12 * np.abs(ref.node_moments).max())
+
+
+def test_card_stations_ride_on_their_nodes_and_the_fast_paths_keep_the_general_formulas():
+    """The card's stations are its beam nodes (structural axis, d_i = 0, one station per node), so
+    the station map and pullback take their direct paths; against the general formulas of
+    ``zfold_mbs.plugin.attach`` (indexing through station_node, lever arms R_n d_i) on a random
+    state they agree to round-off."""
+    from zfold_mbs.plugin import NodeStates, station_states
+    from zfold_mbs.plugin.card_wing import card_attachment
+    from zfold_mbs.structure.builder import build_structure
+    from scipy.spatial.transform import Rotation
+
+    card = load_card("models/zfold_baseline.toml").with_configuration(fold_deg=30.0, offset=-0.2)
+    att = card_attachment(build_structure(card, flavour="ep"))
+    assert att.one_per_node and att.on_nodes and not np.any(att.offsets)
+    rng = np.random.default_rng(7)
+    n = att.nodes.size
+    ns = NodeStates(rng.standard_normal((n, 3)), Rotation.random(n, random_state=8).as_matrix(),
+                    rng.standard_normal((n, 3)), rng.standard_normal((n, 3)))
+    j = att.station_node
+    arm = np.einsum("nij,nj->ni", ns.frames[j], att.offsets)
+    ref = (ns.positions[j] + arm, ns.frames[j] @ att.axes, ns.velocities[j] + np.cross(ns.omegas[j], arm), ns.omegas[j])
+    for a, b in zip(station_states(att, ns), ref):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-15 * max(1.0, np.abs(b).max()))
+    f, m = rng.standard_normal((n, 3)), rng.standard_normal((n, 3))
+    F_ref, M_ref = np.zeros((n, 3)), np.zeros((n, 3))
+    np.add.at(F_ref, j, f)
+    np.add.at(M_ref, j, m + np.cross(arm, f))
+    F, M = att.to_nodes(ns.frames, f, m)
+    np.testing.assert_allclose(F, F_ref, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(M, M_ref, rtol=0, atol=1e-15)
