@@ -94,6 +94,7 @@ __all__ = ["RunSettings", "Simulation", "SimulationResult", "generalized_alpha_a
 
 GRAVITY = 9.81  # m/s^2
 FOLD_MAX_DT = 0.008  # s, largest structural step used during a fold manoeuvre
+STATIC_RESIDUAL_MAX = 1e-4  # final Newton residual [N, N m] above which a static solve is repeated (_solve_static)
 
 
 def generalized_alpha_amplification(omega_dt: float, rho_inf: float) -> np.ndarray:
@@ -430,6 +431,20 @@ class Simulation:
         ss.show.statistics = False
         return ss
 
+    def _solve_static(self, mbs) -> None:
+        """``mbs.SolveStatic`` (from the Initial configuration, loads ramped over two load steps),
+        repeated with eight load steps if it stopped with a final Newton residual above
+        ``STATIC_RESIDUAL_MAX``: Exudyn's relative criterion is taken from the first Newton
+        residual, which a poor first step can inflate from 1e2 to 1e7, and then accepts a
+        residual of 0.1 (measured; the initial accelerations of such a start are large and the
+        first dynamic step diverges). Converged solves end at 1e-6 or below."""
+        mbs.SolveStatic(self._static_settings())
+        solver = mbs.sys.get("staticSolver") if isinstance(getattr(mbs, "sys", None), dict) else None
+        if solver is not None and solver.conv.residual > STATIC_RESIDUAL_MAX:
+            ss = self._static_settings()
+            ss.staticSolver.numberOfLoadSteps = 8
+            mbs.SolveStatic(ss)
+
     def _static_equilibrium(self, max_iterations: int = 20, tol: float = 1e-7) -> None:
         """Nonlinear static aeroelastic equilibrium (fixed point): march the wake to steady state
         at the current shape, apply its pulled-back loads (plus gravity), solve the nonlinear
@@ -460,7 +475,7 @@ class Simulation:
                 n = self.structure.n_stations
                 self._loads.set(applied[:n], applied[n:])
             try:
-                mbs.SolveStatic(self._static_settings())
+                self._solve_static(mbs)
             except Exception as exc:  # noqa: BLE001
                 raise SolverError(f"initial state: static aeroelastic solve failed at iteration {it + 1} "
                                   f"({str(exc).strip()}); speed beyond divergence, or a load the structure "
