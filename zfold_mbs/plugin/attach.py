@@ -9,8 +9,10 @@ to the node at the reference (Exudyn ``Initial``) configuration:
     d_i = R_n0^T (p_i - r_n0)      offset in the node frame [m]
     C_i = R_n0^T F                 section axes in the node frame
 
-so at any state the station pose is r_i = r_n + R_n d_i, R_i = R_n C_i, its
-velocity v_i = v_n + omega_n x (R_n d_i) and its angular velocity omega_n
+(an axis point closer to its node than 1e-12 times the larger of chord and
+span is taken to be at the node, d_i = 0: the nodes of a beam on the
+attachment axis, as on a card wing), so at any state the station pose is
+r_i = r_n + R_n d_i, R_i = R_n C_i, its velocity v_i = v_n + omega_n x (R_n d_i) and its angular velocity omega_n
 (global frame, from ``GetNodeOutput``). The aerodynamic stations (panel
 corners, ring vertices, control points, force points) are then placed between
 stations by the very ``StationMap`` objects of the card wing

@@ -19,9 +19,11 @@
    M_n = sum M_i + (R_n d_i) x F_i) and writes them with ``SetLoadParameter``;
    they stay constant over the step.
 
-This is the staggered scheme of ``zfold_mbs.simulation.run`` (same predictor,
-same tau): with ``substeps`` = m structural steps per aerodynamic step,
-tau = dt (m + 1) / (2 m). The user keeps their own ``SolveDynamic`` settings
+This is the staggered scheme of ``zfold_mbs.simulation.run`` (a second-order
+prediction to the same tau; here on the rotation group from the node outputs,
+there on the Euler-parameter coordinates, which drive the same
+:meth:`PluginForceElement.loads_at`): with ``substeps`` = m structural steps per
+aerodynamic step, tau = dt (m + 1) / (2 m). The user keeps their own ``SolveDynamic`` settings
 (integrator, Newton tolerances, sensors), with two requirements:
 ``timeIntegration.adaptiveStep = False`` (a retried step would advance the UVLM
 twice) and a structural step of ``dt / substeps``. Both are checked in every
