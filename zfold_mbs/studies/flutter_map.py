@@ -41,8 +41,9 @@ content of the low-speed ancestors:
 
 Switches of the controlling branch between neighbouring fold angles of a
 slice are located in fold angle to ``switch_tol_deg`` by a bracketing search
-(regula falsi on V_L - V_H, safeguarded by bisection; labels at each probe
-continued from the lower bracket end), so the
+(inverse quadratic interpolation on V_L - V_H, closing the bracket around a
+converged estimate from both sides, safeguarded by bisection; labels at each
+probe continued from the lower bracket end), so the
 located fold angle lies inside an interval whose two ends have different
 controlling branches.
 
@@ -392,35 +393,78 @@ def _gap(p: PointAnalysis, labels: Mapping[str, int]) -> float:
     return float(p.neutral_vstar[labels["L"]] - p.neutral_vstar[labels["H"]])
 
 
+def _root_estimate(fa: float, ga: float, fb: float, gb: float, third: tuple[float, float] | None) -> float:
+    """Root of g in (fa, fb) from the bracket ends and one earlier probe.
+
+    Inverse quadratic interpolation through the three points when their g values
+    are distinct and its root lies strictly inside the bracket; otherwise the
+    secant root of the two ends.
+    """
+    secant = fa + ga * (fb - fa) / (ga - gb)
+    if third is None or not np.isfinite(third[1]):
+        return secant
+    fc, gc = third
+    if len({ga, gb, gc}) < 3:
+        return secant
+    r = (fa * gb * gc / ((ga - gb) * (ga - gc)) + fb * ga * gc / ((gb - ga) * (gb - gc))
+         + fc * ga * gb / ((gc - ga) * (gc - gb)))
+    return r if fa < r < fb else secant
+
+
+def _probe_fold(fa: float, fb: float, r: float, trusted: bool, tol: float) -> float:
+    """Next probe in (fa, fb) for a root estimate r (``locate_switch``).
+
+    An end within 0.8 tol of r: probe 0.9 tol from that end, so that one probe closes
+    the bracket if the root lies between (near a bracket end the interpolated root
+    is accurate to far better than 0.1 tol). A trusted estimate (it moved by less than
+    tol since the previous one): probe 0.45 tol below it, so that the next probe,
+    0.9 tol above the new lower end, closes the bracket from both sides. Otherwise
+    the estimate itself. Always at least 0.05 tol inside the bracket.
+    """
+    if r - fa <= 0.8 * tol:
+        f = fa + 0.9 * tol
+    elif fb - r <= 0.8 * tol:
+        f = fb - 0.9 * tol
+    elif trusted:
+        f = r - 0.45 * tol
+    else:
+        f = r
+    return min(max(f, fa + 0.05 * tol), fb - 0.05 * tol)
+
+
 def locate_switch(evaluate: Evaluator, cont: _Continuer, a: PointAnalysis, la: Mapping[str, int],
                   b: PointAnalysis, lb: Mapping[str, int], tol_deg: float) -> Switch | None:
     """Bracket the fold angle between a and b (same offset) where the controlling branch changes.
 
-    Safeguarded regula falsi on g = V_L - V_H: while g is finite with opposite signs at the
-    bracket ends the next probe is its secant root, nudged by 0.45 tol towards the end that
-    did not move last so the bracket closes from both sides; a step that does not halve the
-    bracket twice in a row, or a missing g (a branch without crossing, a jump), falls back
-    to bisection. Ends when the bracket is narrower than tol_deg.
+    Bracketing search on g = V_L - V_H. While g is finite with opposite signs at the
+    bracket ends, the root is estimated by inverse quadratic interpolation through the
+    two ends and the end replaced last (secant when that is not usable), and the probe
+    placed by :func:`_probe_fold`: once two successive estimates agree to within tol the
+    bracket is closed around the estimate from both sides (two probes, 0.9 tol apart).
+    A missing g (a branch without crossing, a jump), or a bracket that did not halve in
+    two successive steps, falls back to bisection. Ends when the bracket is narrower
+    than tol_deg; every probe keeps the ends' controlling branches different.
     """
     ca, cb = controlling(a, la), controlling(b, lb)
     if ca is None or cb is None or ca == cb:
         return None
-    last, stalls = None, 0
+    third, r_prev, stalls = None, None, 0
     while b.fold_deg - a.fold_deg > tol_deg:
-        width = b.fold_deg - a.fold_deg
+        fa, fb = a.fold_deg, b.fold_deg
+        width = fb - fa
         ga, gb = _gap(a, la), _gap(b, lb)
-        f = 0.5 * (a.fold_deg + b.fold_deg)
         if stalls < 2 and np.isfinite(ga) and np.isfinite(gb) and ga * gb < 0:
-            f = a.fold_deg + ga * width / (ga - gb) + (0.45 if last == "a" else -0.45) * tol_deg
-            f = min(max(f, a.fold_deg + 0.05 * tol_deg), b.fold_deg - 0.05 * tol_deg)
+            r = _root_estimate(fa, ga, fb, gb, third)
+            f = _probe_fold(fa, fb, r, r_prev is not None and abs(r - r_prev) < tol_deg, tol_deg)
+            r_prev = r
         else:
-            stalls = 0
+            f, stalls, r_prev = 0.5 * (fa + fb), 0, None
         m = evaluate(a.offset, f)
         lm, _ = cont(a, la, m)
         if controlling(m, lm) == ca:
-            a, la, last = m, lm, "a"
+            third, a, la = (fa, ga), m, lm
         else:
-            b, lb, last = m, lm, "b"
+            third, b, lb = (fb, gb), m, lm
         stalls = stalls + 1 if b.fold_deg - a.fold_deg > 0.5 * width else 0
 
     def speeds(p, lab):
