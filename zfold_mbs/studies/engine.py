@@ -96,6 +96,7 @@ class Engine:
         return self._client
 
     def _start(self) -> None:
+        import dask
         from distributed import Client, LocalCluster
 
         if self.scheduler is not None:
@@ -109,11 +110,17 @@ class Engine:
         # give the parallelism); no dashboard (it would compete for port 8787 between users); cluster
         # logs silenced: on a loaded machine a worker heartbeat racing the shutdown logs a traceback
         # that means nothing. Task errors still reach the caller as exceptions.
+        # worker environment: dask's default also sets MALLOC_TRIM_THRESHOLD_=65536, which fixes
+        # glibc's mmap threshold at 128 KiB, so every temporary array above it is mmap'ed and
+        # page-faulted afresh (measured: 0.046 s instead of 0.008 s system time per map point)
+        environ = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ").items()
+                   if k != "MALLOC_TRIM_THRESHOLD_"}
         try:
-            self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                         dashboard_address=None, silence_logs=logging.CRITICAL,
-                                         # the scheduler's small HTTP server (health routes) on a free port
-                                         scheduler_kwargs={"dashboard_address": ":0"})
+            with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                             dashboard_address=None, silence_logs=logging.CRITICAL,
+                                             # the scheduler's small HTTP server (health routes) on a free port
+                                             scheduler_kwargs={"dashboard_address": ":0"})
             self._client = Client(self._cluster)
         except Exception as exc:  # noqa: BLE001 - sockets, process spawning: one line, with the way out
             self.close()
