@@ -37,6 +37,7 @@ Engine(workers=1, scheduler=None)     context manager
 in_dask_task() -> bool                whether the caller runs as a task on a dask worker
 Engine.map(fn, tasks, bar=None) -> list          results in task order
 Engine.as_completed(fn, tasks) -> iterator of (index, result) in completion order
+Engine.pipeline(fn, tasks, then) -> count      tasks plus the follow-ups ``then(index, result)`` returns
 engine_for(engine, workers, scheduler)           reuse a given engine or make a private one
 """
 from __future__ import annotations
@@ -180,6 +181,54 @@ class Engine:
             pending = [f for f in futures if not f.done()]
             if pending:
                 client.cancel(pending)
+
+    def pipeline(self, fn: Callable[[Any], Any], tasks: Sequence[Any],
+                 then: Callable[[int, Any], Sequence[Any] | None]) -> int:
+        """Run ``fn`` over `tasks` and over the follow-up tasks that ``then(index, result)`` returns.
+
+        ``then`` is called once per task, in completion order, in this process; the tasks it
+        returns get the next indices and run ahead of tasks still waiting (dask priority 1),
+        so a study can start dependent work as soon as its inputs are known. Returns the
+        number of tasks run. An exception raised by `fn` or `then` is re-raised here
+        (remaining tasks are cancelled).
+        """
+        queue = list(tasks)
+        if not self.distributed:
+            todo, n = list(range(len(queue))), len(queue)
+            while todo:
+                i = todo.pop(0)
+                new = list(then(i, fn(queue[i])) or ())
+                queue += new
+                todo[:0] = range(n, n + len(new))
+                n += len(new)
+            return n
+        from distributed import as_completed
+
+        client = self.client
+        tag = uuid.uuid4().hex[:12]
+        name = getattr(fn, "__name__", "task")
+        futures = client.map(fn, queue, key=[f"zfold-{name}-{tag}-{i}" for i in range(len(queue))],
+                             pure=False, retries=0)
+        index = {f.key: i for i, f in enumerate(futures)}
+        seen: set[int] = set()
+        stream = as_completed(futures)
+        try:
+            for fut in stream:
+                i = index[fut.key]
+                if i in seen:  # defensive: as_completed reports each future once
+                    continue
+                seen.add(i)
+                for t in then(i, fut.result()) or ():
+                    f = client.submit(fn, t, key=f"zfold-{name}-{tag}-{len(futures)}", pure=False,
+                                      retries=0, priority=1)
+                    index[f.key] = len(futures)
+                    futures.append(f)
+                    stream.add(f)
+        finally:
+            pending = [f for f in futures if not f.done()]
+            if pending:
+                client.cancel(pending)
+        return len(futures)
 
     def map(self, fn: Callable[[Any], Any], tasks: Sequence[Any], bar=None) -> list:
         """``[fn(t) for t in tasks]`` in task order; ``bar.update()`` after each completed task."""

@@ -51,6 +51,7 @@ Public API
 ----------
 MapGrid, PointAnalysis, BranchValue, MapPoint, Switch, FlutterMap
 analyse_point(card, offset, fold_deg, n_branches=6) -> PointAnalysis
+analyse_fold(card, offsets, fold_deg, n_branches=6) -> tuple of PointAnalysis (UVLM blocks shared)
 flutter_map(card, grid=None, workers=1, progress=False, ...) -> FlutterMap
 continue_labels(prev, labels, new) -> (labels, overlaps)
 """
@@ -67,7 +68,7 @@ from zfold_mbs.card import Card
 from zfold_mbs.errors import InputError
 
 __all__ = ["BRANCHES", "BranchValue", "FlutterMap", "MapGrid", "MapPoint", "PointAnalysis", "Switch",
-           "analyse_point", "ancestor_overlaps", "continue_labels", "flutter_map", "name_reference"]
+           "analyse_fold", "analyse_point", "ancestor_overlaps", "continue_labels", "flutter_map", "name_reference"]
 
 BRANCHES = ("L", "H")
 
@@ -249,6 +250,26 @@ def analyse_point(card: Card, offset: float, fold_deg: float, n_branches: int = 
     wing's crossing rule and L/H naming (``zfold_mbs.flutter.rule``, the same as
     ``zfold flutter``); see the module docstring.
     """
+    return _analyse(card, offset, fold_deg, n_branches)[0]
+
+
+def analyse_fold(card: Card, offsets, fold_deg: float, n_branches: int = 6) -> tuple[PointAnalysis, ...]:
+    """:func:`analyse_point` at several offsets of one fold angle, the linear UVLM built once.
+
+    The lattice does not move with eps_A (``zfold_mbs.coupling.attachment``), so the
+    speed-free UVLM blocks of the first offset serve the others
+    (``coupled_model(aero_from=...)``); results agree with :func:`analyse_point` to
+    round-off (the control points of two offsets differ by ~1e-17 m).
+    """
+    out, cm = [], None
+    for e in offsets:
+        p, cm = _analyse(card, e, fold_deg, n_branches, cm)
+        out.append(p)
+    return tuple(out)
+
+
+def _analyse(card: Card, offset: float, fold_deg: float, n_branches: int, aero_from=None):
+    """(PointAnalysis, CoupledModel) of one configuration (:func:`analyse_point`)."""
     from analyses.participation import energy_shares
     from analyses.tracking import Stepper, track_branches
     from zfold_mbs.coupling import primitives as _coupled
@@ -258,7 +279,7 @@ def analyse_point(card: Card, offset: float, fold_deg: float, n_branches: int = 
     w0 = conf.model.omega0
     if w0 is None:
         raise InputError("model.reference_frequency_hz: the flutter map needs omega0 for V* and f*")
-    cm = _coupled.coupled_model(conf)
+    cm = _coupled.coupled_model(conf, aero_from=aero_from)
     sm = cm.structure
     prims = cm.primitives()
     stepper = Stepper(prims, "dense")
@@ -278,10 +299,11 @@ def analyse_point(card: Card, offset: float, fold_deg: float, n_branches: int = 
     lam = tr.eigenvalues
     with np.errstate(divide="ignore", invalid="ignore"):
         growth = np.nanmax(np.where(np.abs(lam) > 0, lam.real / np.abs(lam), np.nan), axis=1)
-    return PointAnalysis(offset=float(offset), fold_deg=float(fold_deg), ancestors=tr.right[0, :nq, :].copy(),
-                         mass=np.array(sm.M_s), ancestor_frequency=lam[:, 0].imag / w0,
-                         neutral_vstar=vstar, neutral_frequency=freq, max_growth=growth, hinge_share=hinge,
-                         names=name_branches(neutral, tr, status))
+    pa = PointAnalysis(offset=float(offset), fold_deg=float(fold_deg), ancestors=tr.right[0, :nq, :].copy(),
+                       mass=np.array(sm.M_s), ancestor_frequency=lam[:, 0].imag / w0,
+                       neutral_vstar=vstar, neutral_frequency=freq, max_growth=growth, hinge_share=hinge,
+                       names=name_branches(neutral, tr, status))
+    return pa, cm
 
 
 # ----------------------------------------------------------------------------
@@ -498,6 +520,14 @@ class PointCache:
     def __getitem__(self, key: tuple[float, float]) -> PointAnalysis:
         return self(*key)
 
+    def __contains__(self, key: tuple[float, float]) -> bool:
+        return self._key(*key) in self._table
+
+    def add(self, points) -> None:
+        """Store already analysed configurations."""
+        for p in points:
+            self._table[self._key(p.offset, p.fold_deg)] = p
+
     def __len__(self) -> int:
         return len(self._table)
 
@@ -507,12 +537,67 @@ def _pool_eval(args):
     return analyse_point(card, e, f, nb)
 
 
-def _pool_switch(args):
-    """Locate one switch with a private configuration cache; returns (Switch or None, new points)."""
-    card, nb, overlap_min, max_depth, tol, a, la, b, lb = args
+def _pool_task(args):
+    """One engine task: ('fold', points of one fold angle) or ('switch', key, Switch or None, new points)."""
+    if args[0] == "fold":
+        _, card, offsets, f, nb = args
+        return "fold", analyse_fold(card, offsets, f, nb)
+    _, key, card, nb, overlap_min, max_depth, tol, a, la, b, lb = args
     evaluate = PointCache(card, nb)
     cont = _Continuer(evaluate, overlap_min, max_depth)
-    return locate_switch(evaluate, cont, a, la, b, lb, tol), len(evaluate)
+    return "switch", key, locate_switch(evaluate, cont, a, la, b, lb, tol), len(evaluate)
+
+
+class _Labeller:
+    """Labels continued as the grid's fold angles arrive (module docstring, rules 1-3).
+
+    :meth:`advance` labels every configuration whose predecessor in the continuation
+    order is labelled and returns the fold intervals (offset index, fold index) newly
+    found to change the controlling branch; :meth:`points` gives the map points.
+    """
+
+    def __init__(self, grid: MapGrid, table: PointCache, cont: _Continuer, i_ref: int):
+        self.grid, self.table, self.cont, self.i_ref = grid, table, cont, i_ref
+        self.labels: dict[tuple[float, float], tuple[dict[str, int], float]] = {}
+        self.upto = [-1] * len(grid.offsets)  # last labelled fold index per offset
+
+    def _first_fold(self) -> None:
+        g, table, f0 = self.grid, self.table, self.grid.folds_deg[0]
+        ref = table[(g.offsets[self.i_ref], f0)]
+        labels = {(ref.offset, f0): (name_reference(ref), 1.0)}
+        for step in (1, -1):  # along the first fold angle, away from the reference offset
+            i = self.i_ref
+            while 0 <= i + step < len(g.offsets):
+                a, b = table[(g.offsets[i], f0)], table[(g.offsets[i + step], f0)]
+                lb, w = self.cont(a, labels[(a.offset, f0)][0], b)
+                labels[(b.offset, f0)] = (lb, min(w, labels[(a.offset, f0)][1]))
+                i += step
+        self.labels.update(labels)
+        self.upto = [0] * len(g.offsets)
+
+    def advance(self) -> list[tuple[int, int]]:
+        g, table = self.grid, self.table
+        if self.upto[0] < 0:
+            if not all((e, g.folds_deg[0]) in table for e in g.offsets):
+                return []
+            self._first_fold()
+        found = []
+        for i, e in enumerate(g.offsets):
+            k = self.upto[i]
+            while k + 1 < len(g.folds_deg) and (e, g.folds_deg[k + 1]) in table:
+                fa, fb = g.folds_deg[k], g.folds_deg[k + 1]
+                a, b = table[(e, fa)], table[(e, fb)]
+                lb, w = self.cont(a, self.labels[(e, fa)][0], b)
+                self.labels[(e, fb)] = (lb, w)
+                if _differs(a, self.labels[(e, fa)][0], b, lb):
+                    found.append((i, k))
+                k += 1
+            self.upto[i] = k
+        return found
+
+    def points(self) -> tuple[MapPoint, ...]:
+        g = self.grid
+        return tuple(map_point(self.table[(e, f)], *self.labels[(e, f)]) for e in g.offsets for f in g.folds_deg)
 
 
 def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6, workers: int = 1,
@@ -521,6 +606,12 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
                 locate_switches: bool = True, scheduler: str | None = None,
                 engine=None) -> FlutterMap:
     """Continued L/H neutral speeds, envelope and controlling-branch switches over a grid.
+
+    One engine task per fold angle analyses all offsets of the grid at that fold
+    (:func:`analyse_fold`, the UVLM blocks built once). Labels are continued in the
+    main process as fold angles arrive, and each fold interval found to change the
+    controlling branch becomes a switch task at once, ahead of the remaining fold
+    angles (``Engine.pipeline``). The numbers do not depend on the order.
 
     Parameters
     ----------
@@ -532,7 +623,7 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
     max_depth : int             maximum halvings per grid step
     switch_tol_deg : float      final bracket width of a located switch [deg]
     reference_offset : float    offset of the naming configuration (default: card's, snapped to grid)
-    progress : bool             tqdm progress bars on stderr
+    progress : bool             tqdm progress bar on stderr (grid points, then switches)
     locate_switches : bool      bisect the switches (False: points only)
     scheduler : str             address of an existing dask scheduler (instead of a local cluster)
     engine : Engine             an open ``zfold_mbs.studies.engine.Engine`` to run on (overrides
@@ -545,45 +636,42 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
         raise InputError(f"overlap_min: must lie in (0, 1), got {overlap_min}")
     if not switch_tol_deg > 0:
         raise InputError(f"switch_tol_deg: must be > 0, got {switch_tol_deg}")
-    tasks = [(card, e, f, n_branches) for e in grid.offsets for f in grid.folds_deg]
-    with engine_for(engine, workers, scheduler) as pool:
-        bar = _bar(progress, len(tasks), "flutter map")
-        results = pool.map(_pool_eval, tasks, bar)
-        bar.close()
-        table = evaluate = PointCache(card, n_branches, results)
-        cont = _Continuer(evaluate, overlap_min, max_depth)
-        e_ref = card.configuration.offset if reference_offset is None else reference_offset
-        i_ref = int(np.argmin([abs(e - e_ref) for e in grid.offsets]))
-        f0 = grid.folds_deg[0]
-        ref = table[(grid.offsets[i_ref], f0)]
-        labels = {(ref.offset, f0): (name_reference(ref), 1.0)}
-        for step in (1, -1):  # along the first fold angle, away from the reference offset
-            i = i_ref
-            while 0 <= i + step < len(grid.offsets):
-                a, b = table[(grid.offsets[i], f0)], table[(grid.offsets[i + step], f0)]
-                lb, w = cont(a, labels[(a.offset, f0)][0], b)
-                labels[(b.offset, f0)] = (lb, min(w, labels[(a.offset, f0)][1]))
-                i += step
-        for e in grid.offsets:
-            for f_a, f_b in zip(grid.folds_deg[:-1], grid.folds_deg[1:]):
-                lb, w = cont(table[(e, f_a)], labels[(e, f_a)][0], table[(e, f_b)])
-                labels[(e, f_b)] = (lb, w)
-        points = tuple(map_point(table[(e, f)], *labels[(e, f)]) for e in grid.offsets for f in grid.folds_deg)
-        n_extra = len(table) - grid.n_points
+    table = PointCache(card, n_branches)
+    cont = _Continuer(table, overlap_min, max_depth)
+    e_ref = card.configuration.offset if reference_offset is None else reference_offset
+    labeller = _Labeller(grid, table, cont, int(np.argmin([abs(e - e_ref) for e in grid.offsets])))
+    tasks = [("fold", card, grid.offsets, f, n_branches) for f in grid.folds_deg]
+    found: dict[tuple[int, int], Switch | None] = {}
+    n_switch_points = 0
+    bar = _bar(progress, grid.n_points, "flutter map")
 
-        switches = []
-        if locate_switches:
-            jobs = [(card, n_branches, overlap_min, max_depth, switch_tol_deg,
-                     table[(e, f_a)], labels[(e, f_a)][0], table[(e, f_b)], labels[(e, f_b)][0])
-                    for e in grid.offsets for f_a, f_b in zip(grid.folds_deg[:-1], grid.folds_deg[1:])
-                    if _differs(table[(e, f_a)], labels[(e, f_a)][0], table[(e, f_b)], labels[(e, f_b)][0])]
-            sbar = _bar(progress, len(jobs), "switches")
-            for s, n in pool.map(_pool_switch, jobs, sbar):
-                if s is not None:
-                    switches.append(s)
-                n_extra += n
-            sbar.close()
-    return FlutterMap(grid=grid, points=points, switches=tuple(switches), extra_evaluations=n_extra)
+    def then(_, result):
+        nonlocal n_switch_points
+        if result[0] == "switch":
+            _, key, sw, n = result
+            found[key] = sw
+            n_switch_points += n
+            bar.update()
+            return []
+        table.add(result[1])
+        bar.update(len(result[1]))
+        jobs = []
+        for i, k in labeller.advance():
+            if not locate_switches:
+                continue
+            e, fa, fb = grid.offsets[i], grid.folds_deg[k], grid.folds_deg[k + 1]
+            jobs.append(("switch", (i, k), card, n_branches, overlap_min, max_depth, switch_tol_deg,
+                         table[(e, fa)], labeller.labels[(e, fa)][0], table[(e, fb)], labeller.labels[(e, fb)][0]))
+        bar.total += len(jobs)
+        return jobs
+
+    with engine_for(engine, workers, scheduler) as pool:
+        pool.pipeline(_pool_task, tasks, then)
+    bar.close()
+    points = labeller.points()
+    n_extra = len(table) - grid.n_points + n_switch_points
+    switches = tuple(found[k] for k in sorted(found) if found[k] is not None)
+    return FlutterMap(grid=grid, points=points, switches=switches, extra_evaluations=n_extra)
 
 
 def _differs(a, la, b, lb) -> bool:
@@ -592,6 +680,8 @@ def _differs(a, la, b, lb) -> bool:
 
 
 class _NoBar:
+    total = 0
+
     def update(self, n=1):
         pass
 
