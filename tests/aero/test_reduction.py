@@ -76,6 +76,24 @@ def test_structured_shifted_solve_matches_dense(small):
         assert np.linalg.norm(x - ref) <= 1e-12 * np.linalg.norm(ref)
 
 
+def test_banded_triangular_and_general_shifted_solves_match_dense(small):
+    # the row transport is lower triangular with bandwidth = strips, its transpose upper:
+    # both take the banded triangular path (no LU); a sparse part with one entry above
+    # the diagonal is not triangular and takes the sparse LU path
+    a1, b1, *_ = small
+    at = transpose_of(a1)
+    s = a1.sparse.tolil()
+    s[0, a1.shape[0] - 1] = 0.3 / 0.054
+    general = SparsePlusLowRank(s.tocsc(), a1.left, a1.right)
+    assert a1._band[:2] == ("L", 6) and at._band[:2] == ("U", 6) and general._band is None
+    for op in (a1, at, general):
+        dense = op.toarray()
+        for p in (3.0, 2.0 + 5.0j):
+            x = op.shifted_solver(p)(b1)
+            ref = np.linalg.solve(dense + p * np.eye(dense.shape[0]), b1)
+            assert np.linalg.norm(x - ref) <= 1e-12 * np.linalg.norm(ref)
+
+
 def test_low_rank_gramians_match_dense_lyapunov():
     a1, b1, c1, *_ = structured_wake(strips=10, rows=30)  # n = 300
     dense = a1.toarray()
