@@ -463,31 +463,36 @@ def locate_switch(evaluate: Evaluator, cont: _Continuer, a: PointAnalysis, la: M
     two ends and the end replaced last (secant when that is not usable), and the probe
     placed by :func:`_probe_fold`: once two successive estimates agree to within tol the
     bracket is closed around the estimate from both sides (two probes, 0.9 tol apart).
-    A missing g (a branch without crossing, a jump), or a bracket that did not halve in
-    two successive steps, falls back to bisection. Ends when the bracket is narrower
+    A missing g (a branch without crossing, a jump), or two successive steps in which
+    neither the bracket halved nor the estimate moved by less than half its previous
+    move, fall back to bisection. Ends when the bracket is narrower
     than tol_deg; every probe keeps the ends' controlling branches different.
     """
     ca, cb = controlling(a, la), controlling(b, lb)
     if ca is None or cb is None or ca == cb:
         return None
-    third, r_prev, stalls = None, None, 0
+    third, r_prev, move, stalls = None, None, math.inf, 0
     while b.fold_deg - a.fold_deg > tol_deg:
         fa, fb = a.fold_deg, b.fold_deg
         width = fb - fa
         ga, gb = _gap(a, la), _gap(b, lb)
+        converging = False
         if stalls < 2 and np.isfinite(ga) and np.isfinite(gb) and ga * gb < 0:
             r = _root_estimate(fa, ga, fb, gb, third)
-            f = _probe_fold(fa, fb, r, r_prev is not None and abs(r - r_prev) < tol_deg, tol_deg)
-            r_prev = r
+            new_move = math.inf if r_prev is None else abs(r - r_prev)
+            f = _probe_fold(fa, fb, r, new_move < tol_deg, tol_deg)
+            converging, r_prev, move = new_move < 0.5 * move, r, new_move
         else:
-            f, stalls, r_prev = 0.5 * (fa + fb), 0, None
+            f, stalls, r_prev, move = 0.5 * (fa + fb), 0, None, math.inf
         m = evaluate(a.offset, f)
         lm, _ = cont(a, la, m)
         if controlling(m, lm) == ca:
             third, a, la = (fa, ga), m, lm
         else:
             third, b, lb = (fb, gb), m, lm
-        stalls = stalls + 1 if b.fold_deg - a.fold_deg > 0.5 * width else 0
+        # progress: the bracket halved, or the root estimates converge (an interpolating
+        # search may approach from one side while the far end stays)
+        stalls = 0 if (b.fold_deg - a.fold_deg <= 0.5 * width or converging) else stalls + 1
 
     def speeds(p, lab):
         return {n: _branch_value(p, lab[n]).neutral_speed_vstar for n in BRANCHES}

@@ -23,8 +23,8 @@ from zfold_mbs.card import load_card
 from zfold_mbs.errors import InputError
 from zfold_mbs.io import write_json
 from zfold_mbs.studies.flutter_map import (BranchValue, FlutterMap, MapGrid, MapPoint, PointAnalysis, Switch,
-                                           _Continuer, analyse_point, continue_labels, controlling, flutter_map,
-                                           name_reference)
+                                           _Continuer, analyse_fold, analyse_point, continue_labels, controlling,
+                                           flutter_map, locate_switch, name_reference)
 
 CARD = Path(__file__).resolve().parents[3] / "models" / "zfold_baseline.toml"
 OFFSETS = (-0.30, -0.25)
@@ -89,6 +89,50 @@ def test_controlling_is_the_lower_finite_speed():
     assert controlling(p, {"L": 0, "H": 2}) == "H"
     assert controlling(p, {"L": 0, "H": 1}) == "L"
     assert controlling(p, {"L": 1, "H": 1}) is None
+
+
+def _switch_probe_count(vl, vh, fa=5.0, fb=10.0, tol=0.01):
+    """locate_switch on synthetic branch speeds V_L(phi), V_H(phi) (None: no crossing)."""
+    probes = []
+
+    def point(e, f):
+        v = [np.nan if vl(f) is None else vl(f), vh(f), np.nan, np.nan]
+        return _synthetic(np.eye(4), v, [0.15, 0.29, np.nan, np.nan], offset=e, fold=f)
+
+    def evaluate(e, f):
+        probes.append(f)
+        return point(e, f)
+
+    lab = {"L": 0, "H": 1}
+    s = locate_switch(evaluate, _Continuer(evaluate, 0.9, 3), point(-0.25, fa), lab, point(-0.25, fb), lab, tol)
+    return s, len(probes)
+
+
+def test_switch_search_brackets_an_analytic_root_in_few_probes():
+    # smooth crossing: V_L - V_H = 0.02 d + 0.004 d^2 + 0.001 d^3, d = phi - r, one root in [5, 10]
+    r = 7.1234567
+    s, n = _switch_probe_count(lambda f: 2.0 + 0.02 * (f - r) + 0.004 * (f - r) ** 2 + 0.001 * (f - r) ** 3,
+                               lambda f: 2.0)
+    assert s.from_ == "L" and s.to == "H" and s.fold_lo < r < s.fold_hi and s.fold_hi - s.fold_lo <= 0.01
+    # bisection from 5 deg to 0.01 deg needs ceil(log2(500)) = 9 probes; the interpolating
+    # search converges superlinearly and closes the bracket from both sides
+    assert n <= 5
+    # a jump (L has no crossing below 6.3 deg): V_L - V_H is not usable there, bisection brackets it
+    s, n = _switch_probe_count(lambda f: None if f < 6.3 else 1.9, lambda f: 2.0)
+    assert s.from_ == "H" and s.to == "L" and s.fold_lo < 6.3 <= s.fold_hi and s.fold_hi - s.fold_lo <= 0.01
+    assert n <= 9
+
+
+def test_fold_task_equals_single_points(card, point):
+    # analyse_fold builds the UVLM blocks once for all offsets of a fold; the lattice does not
+    # move with eps_A (control points differ by ~1e-17 m), so the neutral speeds agree with
+    # separately built configurations to round-off amplified by the eigen solves (1e-10)
+    pts = analyse_fold(card, (-0.30, -0.25), 10.0)
+    for p in pts:
+        q = point(p.offset, 10.0)
+        np.testing.assert_allclose(p.neutral_vstar, q.neutral_vstar, rtol=1e-10)
+        np.testing.assert_allclose(p.neutral_frequency, q.neutral_frequency, rtol=1e-10)
+        assert p.names == q.names
 
 
 def test_grid_and_bad_input():

@@ -141,6 +141,29 @@ def test_flutter_map_on_the_engine_is_byte_identical(card, engine):
     assert len(serial.switches) == 1  # L at 0 deg, H at 10 deg: one switch bisected on the engine
 
 
+def _collatz_step(n):
+    return n // 2 if n % 2 == 0 else 3 * n + 1
+
+
+@pytest.mark.parametrize("where", ["serial", "cluster"])
+def test_pipeline_runs_follow_up_tasks_once_each(where, engine):
+    # follow each start value through the Collatz map to 1, one engine task per step, the next
+    # step submitted from the result of the last: the task count is the total stopping time
+    # (analytic: 0 + 1 + 7 + 2 + 5 + 8 + 16 + 3 + 19 for the starts 1..9, OEIS A006577)
+    eng = engine if where == "cluster" else Engine(workers=1)
+    seen = {}
+
+    def then(i, r):
+        assert i not in seen  # every task index reported once
+        seen[i] = r
+        return [r] if r != 1 else []
+
+    starts = [2, 3, 4, 5, 6, 7, 8, 9]
+    n = eng.pipeline(_collatz_step, starts, then)
+    assert n == len(seen) == 1 + 7 + 2 + 5 + 8 + 16 + 3 + 19
+    assert sorted(seen) == list(range(n)) and list(seen.values()).count(1) == len(starts)
+
+
 def test_calibration_slice_on_the_engine_is_identical(card, engine):
     from zfold_mbs.studies.calibration import Targets, evaluate_slice, objective_terms
 
