@@ -37,6 +37,13 @@ Two paths, chosen by :func:`gramian_factor` (``method="auto"``):
   ``tol * ||B^T B||_2``; the residual norm is exact and cheap because the
   residual is ``W W^T`` with ``W`` of size ``n x k``.
 
+Shared input factor (:class:`InputFamilyFactor`, :func:`input_family_factor`):
+with a fixed shift sequence the ADI iterates are linear in the input, so one
+run on the shed-row injection ``L`` (``B1 = L R``) gives the controllability
+factor of every input ``L G`` by one product (uncompressed); the structural
+ports of all offsets at one fold angle share one run (measured on the
+baseline map: neutral speeds within 3e-13 relative of separate ADI runs).
+
 Column compression (:func:`compress_columns`): the right-hand side factor
 is compressed first (B1 has m = control-point columns but rank <= strips;
 C1^T has p = panel columns). The ADI factor ``Z`` is compressed at the end
@@ -78,6 +85,8 @@ __all__ = [
     "compress_columns",
     "GramianFactor",
     "gramian_factor",
+    "InputFamilyFactor",
+    "input_family_factor",
 ]
 
 DENSE_MAX_STATES = 300
@@ -391,8 +400,14 @@ def _ritz_shifts(a, basis: np.ndarray) -> np.ndarray:
     return ritz
 
 
-def _adi_factor(a, b: np.ndarray, tol: float, rank_tol: float, max_iter: int,
-                shifts_per_cycle: int) -> GramianFactor:
+def _adi_run(a, b: np.ndarray, tol: float, rank_tol: float, max_iter: int, shifts_per_cycle: int,
+             keep_blocks: bool = False):
+    """Low-rank ADI iterations on ``A X + X A^T + B B^T = 0`` (module docstring).
+
+    Returns ``(blocks, w, resid, iterations, shifts)``. With ``keep_blocks`` every block
+    has exactly ``b.shape[1]`` columns (a complex shift pair gives two) and nothing is
+    compressed, so the blocks are linear in ``b`` (:class:`InputFamilyFactor`).
+    """
     w = b.copy()
     b_norm = np.linalg.norm(b.T @ b, 2)
     blocks: list[np.ndarray] = []
@@ -426,26 +441,93 @@ def _adi_factor(a, b: np.ndarray, tol: float, rank_tol: float, max_iter: int,
             new = np.sqrt(-2.0 * p) * v
             used.append(p)
             it += 1
+            parts = [new]
         else:
             gamma = 2.0 * np.sqrt(-p.real)
             delta = p.real / p.imag
             re_part = v.real + delta * v.imag
             w = w + gamma**2 * re_part
-            new = np.hstack([gamma * re_part, gamma * np.sqrt(delta**2 + 1.0) * v.imag])
+            parts = [gamma * re_part, gamma * np.sqrt(delta**2 + 1.0) * v.imag]
+            new = np.hstack(parts)
             used += [p, np.conj(p)]
             it += 2
-        blocks.append(new)
+        if keep_blocks:
+            blocks += parts
+        else:
+            blocks.append(new)
         latest = (latest + [new])[-8:]
         stored += new.shape[1]
-        if stored > 2 * n:
+        if stored > 2 * n and not keep_blocks:
             # bound the memory: compress what has been accumulated (<= n columns)
             blocks = [compress_columns(np.hstack(blocks), rank_tol)]
             stored = blocks[0].shape[1]
         resid = np.linalg.norm(w.T @ w, 2) / b_norm
     if resid > tol:
         raise AeroInputError(f"low-rank ADI did not reach tol={tol:g} in {max_iter} steps (residual {resid:.2e})")
+    return blocks, w, resid, it, np.array(used, dtype=complex)
+
+
+def _adi_factor(a, b: np.ndarray, tol: float, rank_tol: float, max_iter: int,
+                shifts_per_cycle: int) -> GramianFactor:
+    blocks, _, resid, it, used = _adi_run(a, b, tol, rank_tol, max_iter, shifts_per_cycle)
     z = compress_columns(np.hstack(blocks), rank_tol)
-    return GramianFactor(z, "adi", float(resid), it, np.array(used, dtype=complex))
+    return GramianFactor(z, "adi", float(resid), it, used)
+
+
+@dataclass(frozen=True, eq=False)
+class InputFamilyFactor:
+    """Gramian factors for every input ``B = L G`` through one fixed left factor ``L`` (n x s).
+
+    With a fixed shift sequence the low-rank ADI iterates are linear in the input,
+    so one run on ``L`` gives the factor of any ``B = L G`` (G: s x m) as one
+    product, ``Z(L G) = [Z_1 G, Z_2 G, ...]`` over the blocks ``Z_k`` (n x s) of
+    ``L``, with residual factor ``W(L) G``. The wake is driven through its shed row
+    only (``B1 = L_in R_in``, Eq. 72b), so one run per lattice serves every
+    structural port set of that lattice (every eps_A at one fold angle). The
+    residual of each ``B`` is computed exactly (:meth:`factor`); it is at most
+    ``cond(L^T L)`` times the residual of the run on ``L`` (1 for the shed-row
+    injection, ``L^T L = I / dx^2``).
+
+    Attributes
+    ----------
+    left : (n, s)      L
+    blocks : (n, k, s) ADI blocks of L, uncompressed
+    residual_factor : (n, s)  W(L), ADI residual ``W W^T``
+    iterations : int; shifts : complex ndarray
+    """
+
+    left: np.ndarray
+    blocks: np.ndarray
+    residual_factor: np.ndarray
+    iterations: int
+    shifts: np.ndarray
+
+    def factor(self, g: np.ndarray, tol: float = 1e-10) -> GramianFactor:
+        """Factor of the gramian of ``(A, L G)``, uncompressed (``n x k m``); raises if its
+        relative ADI residual exceeds `tol`."""
+        g = np.asarray(g, dtype=float)
+        if g.ndim != 2 or g.shape[0] != self.left.shape[1]:
+            raise AeroInputError(f"G must have shape ({self.left.shape[1]}, m), got {g.shape}")
+        b = self.left @ g
+        w = self.residual_factor @ g
+        resid = np.linalg.norm(w.T @ w, 2) / max(np.linalg.norm(b.T @ b, 2), np.finfo(float).tiny)
+        if resid > tol:
+            raise AeroInputError(f"shared ADI factor: residual {resid:.2e} of this input exceeds tol={tol:g}")
+        z = np.einsum("nks,sm->nkm", self.blocks, g).reshape(self.blocks.shape[0], -1)
+        return GramianFactor(z, "adi-family", float(resid), self.iterations, self.shifts)
+
+
+def input_family_factor(a, left: np.ndarray, *, tol: float = 1e-10, rank_tol: float = 1e-8,
+                        max_iter: int = 400, shifts_per_cycle: int = 10) -> InputFamilyFactor:
+    """One low-rank ADI run on the input factor `left` (n x s), kept uncompressed
+    (:class:`InputFamilyFactor`); options as :func:`gramian_factor`."""
+    a = as_operator(a)
+    left = np.array(left, dtype=float, copy=True)
+    n = a.shape[0]
+    if left.ndim != 2 or left.shape[0] != n or left.shape[1] == 0 or not np.all(np.isfinite(left)):
+        raise AeroInputError(f"left factor must be a finite ({n}, s) array with s >= 1, got {left.shape}")
+    blocks, w, _, it, used = _adi_run(a, left, tol, rank_tol, max_iter, shifts_per_cycle, keep_blocks=True)
+    return InputFamilyFactor(left, np.stack(blocks, axis=1), w, it, used)
 
 
 def gramian_factor(

@@ -16,7 +16,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from aero.errors import AeroInputError
-from aero.gramians import SparsePlusLowRank, gramian_factor, transpose_of
+from aero.gramians import SparsePlusLowRank, gramian_factor, input_family_factor, transpose_of
 from aero.linear import WakeSettings, build_linear
 from aero.reduction import (
     balanced_truncation,
@@ -92,6 +92,25 @@ def test_banded_triangular_and_general_shifted_solves_match_dense(small):
             x = op.shifted_solver(p)(b1)
             ref = np.linalg.solve(dense + p * np.eye(dense.shape[0]), b1)
             assert np.linalg.norm(x - ref) <= 1e-12 * np.linalg.norm(ref)
+
+
+def test_input_family_factor_matches_dense_lyapunov_for_any_shed_row_input():
+    # one ADI run on the shed-row injection L serves every input B = L G: the gramian of
+    # (A1, L G) from the shared blocks equals the dense Lyapunov solution (tolerance as the
+    # separate ADI below: residual 1e-10, two orders of margin for the transport's non-normality)
+    a1, *_ = structured_wake(strips=10, rows=30)  # n = 300
+    dense = a1.toarray()
+    fam = input_family_factor(a1, a1.left)
+    rng = np.random.default_rng(5)
+    for m in (3, 14):
+        g = rng.standard_normal((10, m))
+        b = a1.left @ g
+        z = fam.factor(g)
+        assert z.residual <= 1e-10 and z.factor.shape[1] == fam.blocks.shape[1] * m
+        ref = sla.solve_continuous_lyapunov(dense, -b @ b.T)
+        assert np.linalg.norm(z.toarray() - ref, 2) / np.linalg.norm(ref, 2) < 1e-8
+    with pytest.raises(AeroInputError):
+        fam.factor(np.ones((9, 2)))
 
 
 def test_low_rank_gramians_match_dense_lyapunov():

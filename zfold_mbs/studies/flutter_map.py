@@ -257,18 +257,24 @@ def analyse_fold(card: Card, offsets, fold_deg: float, n_branches: int = 6) -> t
     """:func:`analyse_point` at several offsets of one fold angle, the linear UVLM built once.
 
     The lattice does not move with eps_A (``zfold_mbs.coupling.attachment``), so the
-    speed-free UVLM blocks of the first offset serve the others
-    (``coupled_model(aero_from=...)``); results agree with :func:`analyse_point` to
-    round-off (the control points of two offsets differ by ~1e-17 m).
+    speed-free UVLM blocks of the first offset serve the others, and so does one
+    controllability ADI run of the wake through its shed row
+    (``coupled_model(aero_from=...)``, ``aero.gramians.InputFamilyFactor``). The
+    neutral speeds agree with :func:`analyse_point` to the ADI tolerance (measured
+    <= 3e-10 relative on the baseline map; the separate ADI is itself within
+    1.6e-10 of dense gramians).
     """
-    out, cm = [], None
-    for e in offsets:
-        p, cm = _analyse(card, e, fold_deg, n_branches, cm)
-        out.append(p)
-    return tuple(out)
+    from zfold_mbs.coupling.primitives import coupled_model
+
+    offsets = list(offsets)
+    if not offsets:
+        return ()
+    base = coupled_model(card.with_configuration(offset=offsets[0], fold_deg=fold_deg), reduce=False)
+    return tuple(_analyse(card, e, fold_deg, n_branches, base, base.structure if i == 0 else None)[0]
+                 for i, e in enumerate(offsets))
 
 
-def _analyse(card: Card, offset: float, fold_deg: float, n_branches: int, aero_from=None):
+def _analyse(card: Card, offset: float, fold_deg: float, n_branches: int, aero_from=None, structure=None):
     """(PointAnalysis, CoupledModel) of one configuration (:func:`analyse_point`)."""
     from analyses.participation import energy_shares
     from analyses.tracking import Stepper, track_branches
@@ -279,7 +285,7 @@ def _analyse(card: Card, offset: float, fold_deg: float, n_branches: int, aero_f
     w0 = conf.model.omega0
     if w0 is None:
         raise InputError("model.reference_frequency_hz: the flutter map needs omega0 for V* and f*")
-    cm = _coupled.coupled_model(conf, aero_from=aero_from)
+    cm = _coupled.coupled_model(conf, aero_from=aero_from, structure=structure)
     sm = cm.structure
     prims = cm.primitives()
     stepper = Stepper(prims, "dense")

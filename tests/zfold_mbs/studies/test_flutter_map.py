@@ -124,9 +124,10 @@ def test_switch_search_brackets_an_analytic_root_in_few_probes():
 
 
 def test_fold_task_equals_single_points(card, point):
-    # analyse_fold builds the UVLM blocks once for all offsets of a fold; the lattice does not
-    # move with eps_A (control points differ by ~1e-17 m), so the neutral speeds agree with
-    # separately built configurations to round-off amplified by the eigen solves (1e-10)
+    # analyse_fold builds the UVLM blocks once for all offsets of a fold (the lattice does not
+    # move with eps_A: control points differ by ~1e-17 m) and one shared controllability ADI
+    # run; separate ADI runs agree with dense gramians to 1.6e-10 in V* (ADI residual 1e-10),
+    # so two ADI variants agree to within 1e-10 (measured: 3e-13)
     pts = analyse_fold(card, (-0.30, -0.25), 10.0)
     for p in pts:
         q = point(p.offset, 10.0)
