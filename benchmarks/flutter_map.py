@@ -11,7 +11,7 @@ Prints, in this order:
   when the last grid point and the last switch arrived (the switch tasks start
   as soon as their fold interval is labelled, so the two phases overlap),
   configurations analysed (78 grid points + switch probes + continuation
-  midpoints);
+  midpoints); the CPU time of the engine tasks, in all and per worker;
 * the load average (shared machine: wall times need an idle machine).
 """
 from __future__ import annotations
@@ -26,6 +26,18 @@ from zfold_mbs.studies.engine import Engine
 from zfold_mbs.studies.flutter_map import MapGrid, analyse_fold, analyse_point, flutter_map
 
 CARD = Path(__file__).resolve().parents[1] / "models" / "zfold_baseline.toml"
+
+
+def _timed_task(args):
+    """The map's engine task, with its CPU time and worker process id (pickled by value)."""
+    import os as _os
+    import time as _time
+
+    from zfold_mbs.studies.flutter_map import _pool_task
+
+    c = _time.process_time()
+    result = _pool_task(args)
+    return _time.process_time() - c, _os.getpid(), result
 
 
 def _cpu() -> float:
@@ -55,6 +67,7 @@ def main() -> None:
           f"CPU {t_fold:.2f} s = {t_fold / len(grid.offsets):.3f} s per configuration")
 
     arrivals = {"grid": 0.0, "switch": 0.0}
+    task_cpu: dict[int, float] = {}
     t0 = time.perf_counter()
     c0 = _cpu()
     with Engine(workers=args.workers) as engine:
@@ -63,11 +76,13 @@ def main() -> None:
         t_start = time.perf_counter() - t0
         pipeline = engine.pipeline
 
-        def timed(fn, tasks, then):  # record when the last grid point / switch arrived
-            def then_timed(i, result):
+        def timed(fn, tasks, then):  # record task CPU and when the last grid point / switch arrived
+            def then_timed(i, timed_result):
+                cpu_task, pid, result = timed_result
+                task_cpu[pid] = task_cpu.get(pid, 0.0) + cpu_task
                 arrivals["grid" if result[0] == "fold" else "switch"] = time.perf_counter() - t1
                 return then(i, result)
-            return pipeline(fn, tasks, then_timed)
+            return pipeline(_timed_task, tasks, then_timed)
 
         engine.pipeline = timed
         t1 = time.perf_counter()
@@ -82,6 +97,9 @@ def main() -> None:
           f"last grid point at {arrivals['grid']:.1f} s, last switch at {arrivals['switch']:.1f} s")
     print(f"{finite}/{len(fmap.points)} finite, {len(fmap.switches)} switches, {n_conf} configurations "
           f"({fmap.extra_evaluations} beyond the grid), CPU {cpu / n_conf:.3f} s per configuration overall")
+    busy = ", ".join(f"{v:.1f}" for v in sorted(task_cpu.values()))
+    print(f"task CPU {sum(task_cpu.values()):.1f} s in all (per worker process: {busy} s); with idle cores the "
+          f"wall time is bounded below by the cluster start plus the busiest worker")
     print(f"load average {os.getloadavg()[0]:.1f} (after)")
 
 

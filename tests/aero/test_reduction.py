@@ -77,16 +77,22 @@ def test_structured_shifted_solve_matches_dense(small):
 
 
 def test_banded_triangular_and_general_shifted_solves_match_dense(small):
-    # the row transport is lower triangular with bandwidth = strips, its transpose upper:
-    # both take the banded triangular path (no LU); a sparse part with one entry above
-    # the diagonal is not triangular and takes the sparse LU path
+    # the uniform row transport is alpha I + beta N (N: shift by one row of strips), lower
+    # triangular with bandwidth = strips, its transpose upper: both take the Toeplitz-series
+    # path; with one row length changed it is banded but not uniform (LAPACK tbtrs path); a
+    # sparse part with one entry above the diagonal is not triangular (sparse LU path)
     a1, b1, *_ = small
     at = transpose_of(a1)
     s = a1.sparse.tolil()
     s[0, a1.shape[0] - 1] = 0.3 / 0.054
     general = SparsePlusLowRank(s.tocsc(), a1.left, a1.right)
+    s = a1.sparse.tolil()
+    s[10, 10] *= 1.5
+    banded = SparsePlusLowRank(s.tocsc(), a1.left, a1.right)
     assert a1._band[:2] == ("L", 6) and at._band[:2] == ("U", 6) and general._band is None
-    for op in (a1, at, general):
+    assert a1._uniform_shift is not None and at._uniform_shift is not None
+    assert banded._band[:2] == ("L", 6) and banded._uniform_shift is None
+    for op in (a1, at, banded, general):
         dense = op.toarray()
         for p in (3.0, 2.0 + 5.0j):
             x = op.shifted_solver(p)(b1)
