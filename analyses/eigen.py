@@ -149,6 +149,12 @@ def biorthonormalize(E: np.ndarray, lam: np.ndarray, V: np.ndarray, W: np.ndarra
     else:
         n_c, comp = connected_components(close, directed=False)
     EV = E @ V
+    if n_c == k:  # singletons only (the usual case): one vectorized scaling
+        S = np.einsum("ij,ij->j", W.conj(), EV)
+        if np.any(S == 0):
+            raise AnalysisInputError(f"eigenvalue {lam[np.flatnonzero(S == 0)[0]]} has w^H E v = 0 "
+                                     "(infinite or defective)")
+        return V, W / np.conj(S)
     for c in range(n_c):
         idx = np.flatnonzero(comp == c)
         S = W[:, idx].conj().T @ EV[:, idx]
