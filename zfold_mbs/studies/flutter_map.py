@@ -635,7 +635,7 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
     switch_tol_deg : float      final bracket width of a located switch [deg]
     reference_offset : float    offset of the naming configuration (default: card's, snapped to grid)
     progress : bool             tqdm progress bar on stderr (grid points, then switches)
-    locate_switches : bool      bisect the switches (False: points only)
+    locate_switches : bool      locate the switches (False: points only)
     scheduler : str             address of an existing dask scheduler (instead of a local cluster)
     engine : Engine             an open ``zfold_mbs.studies.engine.Engine`` to run on (overrides
                                 workers/scheduler; left open). The numbers do not depend on it.

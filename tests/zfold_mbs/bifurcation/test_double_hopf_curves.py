@@ -1,7 +1,7 @@
 """Simultaneous-neutrality curves (paper Eq. 38, Fig. 13a) pass through the flutter map's switches.
 
 Reference: the L->H switch of the controlling branch located by ``zfold flutter-map``'s own
-machinery (continued labels, regula falsi on V_L0* - V_H0* to 0.01 deg), an independent
+machinery (continued labels, bracketing search on V_L0* - V_H0* to 0.01 deg), an independent
 computation from per-configuration speed sweeps; the curve comes from continuation on a
 local chart seeded away from the switch's offset.
 """

@@ -2,7 +2,7 @@
 
 Continued L/H neutral speeds and frequencies at every (eps_A, phi) of a grid,
 the controlling branch, the envelope V_f* (Eq. 31) and the switches of the
-controlling branch located by bisection in fold angle
+controlling branch located by a bracketing search in fold angle
 (``zfold_mbs.studies.flutter_map``; the branch-identity rule is in its
 docstring and docs/flutter-map.md). Writes, atomically:
 
