@@ -259,10 +259,10 @@ def analyse_fold(card: Card, offsets, fold_deg: float, n_branches: int = 6) -> t
     The lattice does not move with eps_A (``zfold_mbs.coupling.attachment``), so the
     speed-free UVLM blocks of the first offset serve the others, and so does one
     controllability ADI run of the wake through its shed row
-    (``coupled_model(aero_from=...)``, ``aero.gramians.InputFamilyFactor``). The
-    neutral speeds agree with :func:`analyse_point` to the ADI tolerance (measured
-    <= 3e-10 relative on the baseline map; the separate ADI is itself within
-    1.6e-10 of dense gramians).
+    (``coupled_model(aero_from=...)``, ``aero.gramians.InputFamilyFactor``). Both
+    ADI variants stop at the same residual (1e-10), and the neutral speeds agree
+    with :func:`analyse_point` far inside it (measured: 3e-13 relative at folds
+    20 and 35 deg; separate ADI runs are within 1.6e-10 of dense gramians).
     """
     from zfold_mbs.coupling.primitives import coupled_model
 
