@@ -172,9 +172,9 @@ class Stepper:
         def near(lam):
             keep = np.zeros(lam.size, bool)
             upper = lam.imag >= -1e-10 * np.maximum(1.0, np.abs(lam))
-            for lp in lam_pred:
-                d = np.where(upper, np.abs(lam - lp), np.inf)
-                keep[np.argsort(d)[: self.n_near]] = True
+            # one row of distances per prediction; a row-wise argsort is the 1-D argsort of each row
+            d = np.where(upper[None, :], np.abs(lam[None, :] - np.atleast_1d(lam_pred)[:, None]), np.inf)
+            keep[np.argsort(d, axis=1)[:, : self.n_near].ravel()] = True
             return keep & upper
 
         pen = assemble(self.prims, U)
