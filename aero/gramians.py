@@ -20,8 +20,9 @@ shed row (rank = number of spanwise strips). A shifted solve
 Sherman-Morrison-Woodbury correction with a ``k x k`` capacitance matrix,
 so one solve costs O(n k) per right-hand side. ``S1`` is lower triangular
 with bandwidth = strips (``S1^T`` upper), so ``S1 + p I`` needs no
-factorization: with uniform rows, ``S1 = -I/dx + N/dx`` (N the shift by one
-row), its inverse is the triangular Toeplitz series
+factorization (opt-in, ``SparsePlusLowRank(triangular=True)``): with uniform
+rows, ``S1 = -I/dx + N/dx`` (N the shift by one row), its inverse is the
+triangular Toeplitz series
 ``sum_k (-1/dx)^k N^k / (p - 1/dx)^(k+1)``, one (rows x rows) product on the
 row blocks; otherwise LAPACK's banded triangular ``?tbtrs``; a sparse part
 that is not triangular gets a sparse LU. Measured on the baseline wake: one
@@ -113,11 +114,19 @@ class SparsePlusLowRank:
         Left factor of the low-rank term (the newly-shed-row injection).
     right : ndarray, shape (k, n)
         Right factor (shed-row circulation as a function of the wake state).
+    triangular : bool
+        Solve a triangular sparse part without factorization (module docstring:
+        Toeplitz series or LAPACK ``?tbtrs``) instead of a sparse LU. Equally exact
+        (round-off); off by default because downstream Newton solves that stop at
+        the round-off floor of their conditions (the double-Hopf point, ``ftol``
+        1e-11) were tuned on the LU path and can miss their tolerance with a
+        different round-off; the flutter map turns it on.
     """
 
     sparse: sp.csc_matrix
     left: np.ndarray
     right: np.ndarray
+    triangular: bool = False
 
     def __post_init__(self) -> None:
         s = sp.csc_matrix(self.sparse)
@@ -150,7 +159,7 @@ class SparsePlusLowRank:
 
     def transpose(self) -> "SparsePlusLowRank":
         """``A^T = S^T + R^T L^T`` in the same structured form."""
-        return SparsePlusLowRank(self.sparse.T.tocsc(), self.right.T, self.left.T)
+        return SparsePlusLowRank(self.sparse.T.tocsc(), self.right.T, self.left.T, self.triangular)
 
     @property
     def T(self) -> "SparsePlusLowRank":
@@ -170,7 +179,7 @@ class SparsePlusLowRank:
         n = self.shape[0]
         dtype = complex if np.iscomplexobj(p) and np.imag(p) != 0 else float
         p = p if dtype is complex else float(np.real(p))
-        m_solve = self._banded_solver(p, dtype)
+        m_solve = self._banded_solver(p, dtype) if self.triangular else None
         if m_solve is None:
             m_solve = spla.splu((self.sparse + p * sp.identity(n, format="csc")).astype(dtype).tocsc()).solve
         if self.rank == 0:

@@ -81,18 +81,19 @@ def test_banded_triangular_and_general_shifted_solves_match_dense(small):
     # triangular with bandwidth = strips, its transpose upper: both take the Toeplitz-series
     # path; with one row length changed it is banded but not uniform (LAPACK tbtrs path); a
     # sparse part with one entry above the diagonal is not triangular (sparse LU path)
-    a1, b1, *_ = small
+    a0, b1, *_ = small
+    a1 = SparsePlusLowRank(a0.sparse, a0.left, a0.right, triangular=True)
     at = transpose_of(a1)
     s = a1.sparse.tolil()
     s[0, a1.shape[0] - 1] = 0.3 / 0.054
-    general = SparsePlusLowRank(s.tocsc(), a1.left, a1.right)
+    general = SparsePlusLowRank(s.tocsc(), a1.left, a1.right, triangular=True)
     s = a1.sparse.tolil()
     s[10, 10] *= 1.5
-    banded = SparsePlusLowRank(s.tocsc(), a1.left, a1.right)
+    banded = SparsePlusLowRank(s.tocsc(), a1.left, a1.right, triangular=True)
     assert a1._band[:2] == ("L", 6) and at._band[:2] == ("U", 6) and general._band is None
     assert a1._uniform_shift is not None and at._uniform_shift is not None
     assert banded._band[:2] == ("L", 6) and banded._uniform_shift is None
-    for op in (a1, at, banded, general):
+    for op in (a0, a1, at, banded, general):  # a0: the default sparse LU path
         dense = op.toarray()
         for p in (3.0, 2.0 + 5.0j):
             x = op.shifted_solver(p)(b1)

@@ -285,7 +285,7 @@ def _analyse(card: Card, offset: float, fold_deg: float, n_branches: int, aero_f
     w0 = conf.model.omega0
     if w0 is None:
         raise InputError("model.reference_frequency_hz: the flutter map needs omega0 for V* and f*")
-    cm = _coupled.coupled_model(conf, aero_from=aero_from, structure=structure)
+    cm = _coupled.coupled_model(conf, aero_from=aero_from, structure=structure, triangular_wake=True)
     sm = cm.structure
     prims = cm.primitives()
     stepper = Stepper(prims, "dense")
