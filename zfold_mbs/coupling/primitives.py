@@ -123,7 +123,8 @@ class CoupledModel:
 
 def coupled_model(card: Card, *, reduce: bool = True, wake_order: int | None = None,
                   n_elements: int | None = None, span_panels: int | None = None,
-                  structure: StructuralModel | None = None) -> CoupledModel:
+                  structure: StructuralModel | None = None, aero_from: CoupledModel | None = None,
+                  triangular_wake: bool = False) -> CoupledModel:
     """Build structure, attachment, linear UVLM and the primitive sets of one configuration.
 
     Parameters
@@ -137,6 +138,13 @@ def coupled_model(card: Card, *, reduce: bool = True, wake_order: int | None = N
         Override the card's beam elements and spanwise panels per component.
     structure : StructuralModel, optional
         Reuse an already built structural model (must match the card and grid).
+    aero_from : CoupledModel, optional
+        Another configuration whose linear UVLM (and shared controllability ADI of its wake)
+        to reuse when its lattice is this one's (``zfold_mbs.plugin.linear.linear_model``):
+        the lattice does not move with eps_A, so one fold angle's blocks serve every offset.
+    triangular_wake : bool
+        ADI solves of the wake's row transport without factorization (exact to round-off,
+        off by default: ``aero.gramians.SparsePlusLowRank``); the flutter map turns it on.
     """
     sm = structure if structure is not None else structural_model(card, n_elements=n_elements)
     r_w = card.reduction.wake_order if wake_order is None else wake_order
@@ -144,5 +152,6 @@ def coupled_model(card: Card, *, reduce: bool = True, wake_order: int | None = N
         raise InputError(f"reduction.wake_order: must be >= 1, got {r_w}")
     att = card_attachment(sm.structure, span_panels=span_panels)
     lm = linear_model(sm.structure.mbs, att, density=card.air.density, wake=wake_settings(card),
-                      structure=card_structure(sm, att), wake_order=int(r_w) if reduce and r_w is not None else None)
+                      structure=card_structure(sm, att), wake_order=int(r_w) if reduce and r_w is not None else None,
+                      aero_from=None if aero_from is None else aero_from.linear, triangular_wake=triangular_wake)
     return CoupledModel(card=card, structure=sm, linear=lm, reduced=lm.reduced, wake_basis=lm.wake_basis)

@@ -52,9 +52,10 @@ from scipy.spatial.transform import Rotation
 
 import exudyn as exu
 
-from aero.gramians import SparsePlusLowRank
+from aero.gramians import (DENSE_MAX_STATES, InputFamilyFactor, SparsePlusLowRank, gramian_factor,
+                           input_family_factor, transpose_of)
 from aero.linear import LinearUVLM, WakeSettings, build_linear
-from aero.reduction import BalancedWake, balanced_truncation
+from aero.reduction import BalancedWake, balance_factors, balanced_truncation
 from analyses.descriptor import Primitives, project_wake
 from analyses.structured import StructuredGenerator
 from zfold_mbs.coupling.attachment import AttachedLattice, attached_lattice
@@ -341,6 +342,17 @@ class LinearModel:
     semichord: float
 
     @cached_property
+    def wake_input_family(self) -> InputFamilyFactor:
+        """Controllability ADI of this wake for its shed-row input ``L_in`` (cached).
+
+        Every structural input ``B1 [N_q1, N_v / b] = L_in G`` on the same lattice gets its
+        factor from it by one product (``aero.gramians.InputFamilyFactor``); used by
+        ``linear_model(aero_from=...)``. Its shifted solves are the triangular ones.
+        """
+        a1 = SparsePlusLowRank(*self.aero.wake_generator_factors(), triangular=True)
+        return input_family_factor(a1, self.aero.input_left)
+
+    @cached_property
     def wake_generator(self) -> StructuredGenerator:
         """Structured A1 = S1 + L R, B1 = L_in R_in of :attr:`full` (for the targeted solver)."""
         S1, L, R = self.aero.wake_generator_factors()
@@ -353,8 +365,26 @@ class LinearModel:
         return self.reduced
 
 
+def _same_lattice(other: LinearModel | None, al: AttachedLattice, wake: WakeSettings,
+                  density: float, chord: float) -> LinearUVLM | None:
+    """The linear UVLM of `other` if it was built on the lattice of `al` with this wake, else None."""
+    if other is None:
+        return None
+    a, b, lin = other.attached.lattice, al.lattice, other.aero
+    if (a.mirror != b.mirror or lin.n_rows != wake.n_rows or lin.row_length != wake.row_length
+            or lin.density != float(density)):
+        return None
+    xa = list(a.corners) + list(a.vertices) + [a.collocation]
+    xb = list(b.corners) + list(b.vertices) + [b.collocation]
+    tol = 1e-9 * chord
+    if len(xa) != len(xb) or any(x.shape != y.shape or np.max(np.abs(x - y)) > tol for x, y in zip(xa, xb)):
+        return None
+    return lin
+
+
 def linear_model(mbs, att: Attachment, *, density: float, wake: WakeSettings,
                  structure: UserStructure | None = None, wake_order: int | None = None,
+                 aero_from: LinearModel | None = None, triangular_wake: bool = False,
                  **basis_kw) -> LinearModel:
     """Coupled primitives (Eq. 19-21) of the user's system with its attached surfaces.
 
@@ -366,6 +396,13 @@ def linear_model(mbs, att: Attachment, *, density: float, wake: WakeSettings,
     structure : UserStructure, optional   reuse a linearization (else :func:`linearize_structure`
         with ``basis_kw``: modes, coordinates, basis, labels, groups, simulation_settings)
     wake_order : int, optional        also build the balanced reduced wake of this order
+    aero_from : LinearModel, optional reuse its linear UVLM when its lattice is this one (corners,
+        ring vertices, control points within 1e-9 reference chord; same wake and
+        density), and then its shared controllability ADI (:attr:`LinearModel.wake_input_family`,
+        same residual tolerance 1e-10) for the balanced wake; otherwise built afresh
+    triangular_wake : bool            ADI solves of the row transport without factorization
+        (``aero.gramians.SparsePlusLowRank(triangular=True)``; exact to round-off; off by
+        default, see there)
     """
     if not (np.isfinite(density) and density > 0):
         raise InputError(f"density: must be > 0 kg/m^3, got {density!r}")
@@ -373,7 +410,10 @@ def linear_model(mbs, att: Attachment, *, density: float, wake: WakeSettings,
         raise InputError(f"wake: must be aero.linear.WakeSettings, got {type(wake).__name__}")
     us = structure if structure is not None else linearize_structure(mbs, att, **basis_kw)
     al = attachment_maps(att, us.node_du_dq, us.node_dtheta_dq)
-    lin = build_linear(al.lattice, wake, density=float(density), keep_operators=False)
+    lin = _same_lattice(aero_from, al, wake, density, att.reference_chord)
+    shared = lin is not None
+    if lin is None:
+        lin = build_linear(al.lattice, wake, density=float(density), keep_operators=False)
     P = al.P_out
     full = Primitives(A1=lin.A1, B1=lin.B1, C1=P @ lin.C1, D1=P @ lin.D1, Ddot1=P @ lin.Ddot1,
                       Nq1=al.N_q1, Nv=al.N_v, Ms=us.M_s, Cs=us.C_s, Ks=us.K_s, partitions=dict(us.groups))
@@ -382,8 +422,15 @@ def linear_model(mbs, att: Attachment, *, density: float, wake: WakeSettings,
     if wake_order is not None:
         if int(wake_order) < 1:
             raise InputError(f"wake_order: must be >= 1, got {wake_order}")
-        b_in = lin.B1 @ np.hstack([al.N_q1, al.N_v / b])
-        wb = balanced_truncation(SparsePlusLowRank(*lin.wake_generator_factors()), b_in, full.C1, int(wake_order))
+        n_in = np.hstack([al.N_q1, al.N_v / b])
+        b_in = lin.B1 @ n_in
+        a1 = SparsePlusLowRank(*lin.wake_generator_factors(), triangular=triangular_wake)
+        if shared and a1.shape[0] > DENSE_MAX_STATES:
+            zc = aero_from.wake_input_family.factor(lin.input_right @ n_in)
+            zo = gramian_factor(transpose_of(a1), full.C1.T)
+            wb = balance_factors(a1, b_in, full.C1, zc, zo, int(wake_order))
+        else:
+            wb = balanced_truncation(a1, b_in, full.C1, int(wake_order))
         reduced = project_wake(full, wb.V, wb.W)
     return LinearModel(attachment=att, structure=us, attached=al, aero=lin, wake=wake, full=full,
                        reduced=reduced, wake_basis=wb, semichord=b)

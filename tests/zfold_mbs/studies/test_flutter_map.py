@@ -128,6 +128,12 @@ def test_fold_task_equals_single_points(card, point):
     # move with eps_A: control points differ by ~1e-17 m) and one shared controllability ADI
     # run; separate ADI runs agree with dense gramians to 1.6e-10 in V* (ADI residual 1e-10),
     # so two ADI variants agree to within 1e-10 (measured: 3e-13)
+    from zfold_mbs.coupling.primitives import coupled_model
+
+    base = coupled_model(card.with_configuration(offset=-0.30, fold_deg=10.0), reduce=False)
+    same = coupled_model(card.with_configuration(offset=-0.25, fold_deg=10.0), aero_from=base)
+    other = coupled_model(card.with_configuration(offset=-0.25, fold_deg=10.5), aero_from=base)
+    assert same.aero is base.aero and other.aero is not base.aero  # reused only on the same lattice
     pts = analyse_fold(card, (-0.30, -0.25), 10.0)
     for p in pts:
         q = point(p.offset, 10.0)
