@@ -242,8 +242,12 @@ def eq51_point(card: Card, beta: float = 0.25, progress=None):
     target = np.array([TARGET_BETA_L, -nf0.coefficients["a_HH"].real * TARGET_R_H**2, TARGET_DELTA])
     say(f"Eq. (51) analogue: Newton on (beta_L, beta_H, delta) = {target.tolist()}")
     direct = DirectDescriptor(card, rp.eigenvalues)
+    # ftol 1e-9 omega_0, as the polish of P0 itself (bifurcation.resonant): the conditions are
+    # eigenvalue real parts and a detuning evaluated to ~1e-11 (round-off of the direct descriptor;
+    # a 1e-12 change of the primitives left |F| = 4e-11 after the last step), so 1e-11 sat at that
+    # floor and failed on round-off alone
     res = newton_scaled(lambda x: direct.conditions(x) - target, rp.x, jac=direct.jacobian,
-                        scale=np.array(BOX_WIDTHS), ftol=1e-11, xtol=1e-12, max_iter=10)
+                        scale=np.array(BOX_WIDTHS), ftol=1e-9, xtol=1e-12, max_iter=10)
     if not res.converged:
         raise InputError(f"point: Newton on the shifted conditions did not converge (|F| {res.residual:.3g})")
     pairs = direct.pairs(res.x)
