@@ -361,6 +361,33 @@ def reflect(points: np.ndarray) -> np.ndarray:
     return np.asarray(points, dtype=float) * _REFLECT
 
 
+def _check_station_sets(s: int, pos: StationPositions, c: np.ndarray, v: np.ndarray) -> None:
+    """Shapes and finiteness of one surface's placed station sets (AeroInputError naming them)."""
+    if c.ndim != 3 or c.shape[2] != 3 or c.shape[0] < 2 or c.shape[1] < 2:
+        raise AeroInputError(f"surface {s}: corners must have shape (nu+1, nv+1, 3), got {c.shape}")
+    nu, nv = c.shape[0] - 1, c.shape[1] - 1
+    for key, arr, shape in (("vertices", v, c.shape),
+                            ("collocation", pos.collocation, (nu, nv, 3)),
+                            ("force_points", pos.force_points, (nu, nv, 3))):
+        arr = np.asarray(arr, dtype=float)
+        if arr.shape != shape:
+            raise AeroInputError(f"surface {s}: {key} must have shape {shape}, got {arr.shape}")
+    for key in ("corners", "vertices", "collocation", "force_points"):
+        if not np.all(np.isfinite(np.asarray(getattr(pos, key), dtype=float))):
+            raise AeroInputError(f"surface {s}: {key} contain NaN or infinite coordinates")
+
+
+def _check_panels(s: int, c: np.ndarray, a: np.ndarray) -> float:
+    """Largest panel edge [m] of one surface; AeroInputError on a degenerate panel (areas ``a``)."""
+    chord_edges = np.linalg.norm(c[1:] - c[:-1], axis=-1)
+    span_edges = np.linalg.norm(c[:, 1:] - c[:, :-1], axis=-1)
+    size = max(chord_edges.max(), span_edges.max())
+    if size <= 0.0 or chord_edges.min() <= 1e-12 * size or span_edges.min() <= 1e-12 * size \
+            or a.min() <= 1e-12 * size * size:
+        raise AeroInputError(f"surface {s}: degenerate panel (non-positive chord, span or area)")
+    return float(size)
+
+
 def lattice_from_stations(positions: Sequence[StationPositions], mirror: bool = False,
                           check: bool = True) -> Lattice:
     """Build the geometric lattice from placed station positions.
@@ -392,42 +419,13 @@ def lattice_from_stations(positions: Sequence[StationPositions], mirror: bool = 
     for s, pos in enumerate(positions):
         c = np.asarray(pos.corners, dtype=float)
         v = np.asarray(pos.vertices, dtype=float)
-        if not check:
-            nu, nv = c.shape[0] - 1, c.shape[1] - 1
-            cr = cross(c[1:, 1:] - c[:-1, :-1], c[:-1, 1:] - c[1:, :-1])
-            a = 0.5 * np.linalg.norm(cr, axis=-1)
-            shapes.append((nu, nv))
-            corners.append(_frozen(c))
-            vertices.append(_frozen(v))
-            col.append(np.asarray(pos.collocation, dtype=float).reshape(-1, 3))
-            fp.append(np.asarray(pos.force_points, dtype=float).reshape(-1, 3))
-            nrm.append((cr / (2.0 * a[..., None])).reshape(-1, 3))
-            area.append(a.ravel())
-            bound.append((v[:-1, :-1] - v[:-1, 1:]).reshape(-1, 3))
-            continue
-        if c.ndim != 3 or c.shape[2] != 3 or c.shape[0] < 2 or c.shape[1] < 2:
-            raise AeroInputError(f"surface {s}: corners must have shape (nu+1, nv+1, 3), got {c.shape}")
+        if check:
+            _check_station_sets(s, pos, c, v)
         nu, nv = c.shape[0] - 1, c.shape[1] - 1
-        for key, arr, shape in (("vertices", v, c.shape),
-                                ("collocation", pos.collocation, (nu, nv, 3)),
-                                ("force_points", pos.force_points, (nu, nv, 3))):
-            arr = np.asarray(arr, dtype=float)
-            if arr.shape != shape:
-                raise AeroInputError(f"surface {s}: {key} must have shape {shape}, got {arr.shape}")
-        for key in ("corners", "vertices", "collocation", "force_points"):
-            if not np.all(np.isfinite(np.asarray(getattr(pos, key), dtype=float))):
-                raise AeroInputError(f"surface {s}: {key} contain NaN or infinite coordinates")
-        d1 = c[1:, 1:] - c[:-1, :-1]
-        d2 = c[:-1, 1:] - c[1:, :-1]
-        cr = cross(d1, d2)
+        cr = cross(c[1:, 1:] - c[:-1, :-1], c[:-1, 1:] - c[1:, :-1])
         a = 0.5 * np.linalg.norm(cr, axis=-1)
-        chord_edges = np.linalg.norm(c[1:] - c[:-1], axis=-1)
-        span_edges = np.linalg.norm(c[:, 1:] - c[:, :-1], axis=-1)
-        size = max(chord_edges.max(), span_edges.max())
-        if size <= 0.0 or chord_edges.min() <= 1e-12 * size or span_edges.min() <= 1e-12 * size \
-                or a.min() <= 1e-12 * size * size:
-            raise AeroInputError(f"surface {s}: degenerate panel (non-positive chord, span or area)")
-        scale = max(scale, size)
+        if check:
+            scale = max(scale, _check_panels(s, c, a))
         shapes.append((nu, nv))
         corners.append(_frozen(c))
         vertices.append(_frozen(v))
