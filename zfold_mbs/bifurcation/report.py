@@ -41,8 +41,8 @@ def _variant_lines(variant: DoubleHopfStudy | None, variant_note: str) -> list[s
     return lines
 
 
-def markdown(study: DoubleHopfStudy, variant: DoubleHopfStudy | None = None, variant_note: str = "") -> str:
-    """The report section (tables ours beside the paper)."""
+def markdown(study: DoubleHopfStudy) -> str:
+    """The report section (tables ours beside the paper); the model-form check has its own (:func:`stage_model_form`)."""
     lines = []
     p = study.point
     rows = study.curve_folds([-0.35, -0.30, -0.25, -0.20, -0.15, -0.10])
@@ -94,8 +94,6 @@ def markdown(study: DoubleHopfStudy, variant: DoubleHopfStudy | None = None, var
     lines.append("\nUnits of J_U here: rows beta/omega_0, beta/omega_0, Delta_12; columns eps_A, phi [rad], V*; box "
                  "half-widths (0.05, 2.5 deg, 0.05). The paper states neither its raw units nor its V* width, so "
                  "only the shape of the scaled spectrum (full rank, strong anisotropy) compares.")
-    if variant is not None or variant_note:
-        lines.extend(_variant_lines(variant, variant_note))
     return "\n".join(lines)
 
 
