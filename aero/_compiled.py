@@ -17,10 +17,12 @@ round-off (tests/aero/test_compiled_kernels.py: 1e-13 of the largest entry). Wit
 from __future__ import annotations
 
 import importlib.util
+import threading
 
 import numpy as np
 
-__all__ = ["COMPILED", "grid_ring_normalwash_compiled", "grids_ring_normalwash_compiled", "segment_normalwash_compiled",
+__all__ = ["COMPILED", "grid_ring_normalwash_compiled", "grids_ring_normalwash_compiled",
+           "grids_ring_normalwash_t", "segment_normalwash_compiled",
            "transport_compiled", "warm_up"]
 
 COMPILED = importlib.util.find_spec("numba") is not None
@@ -65,6 +67,49 @@ def grids_ring_normalwash_compiled(points: np.ndarray, normals: np.ndarray, grid
         raise ValueError(f"{len(ims)} images for {len(gs)} grids")
     _jit().ring_grids(pts, nrm, gs, ims if ims else gs, bool(ims), float(core_relative) ** 2, outs)
     return list(outs)
+
+
+_SCRATCH = threading.local()
+
+
+def _scratch(size: int) -> np.ndarray:
+    """This thread's float scratch array of at least ``size`` entries (kept between calls: the
+    time step's kernels allocate nothing; a fresh 1 MB temporary per grid cost page faults
+    worth a third of the kernel, measured)."""
+    buf = getattr(_SCRATCH, "buf", None)
+    if buf is None or buf.size < size:
+        buf = _SCRATCH.buf = np.empty(max(size, 2 * (0 if buf is None else buf.size)))
+    return buf
+
+
+def grids_ring_normalwash_t(points: np.ndarray, normals: np.ndarray, grids, images, core_relative: float,
+                            bases, strides, out: np.ndarray) -> np.ndarray:
+    """The ring wash of several vertex grids, ring-major, written into ``out`` (R, N), C-ordered:
+    ring (i, j) of grid g at row ``bases[g] + i strides[g] + j``, its normal wash at the N
+    points in the columns. These are ``grid_ring_normalwash_compiled``'s values transposed, to
+    round-off (``_compiled_kernels.ring_grid_t``: the vertex-sharing form, point loop innermost;
+    faster on the time step's small grids). ``images``: the grids' mirror images, or None.
+    Returns ``out``."""
+    P = np.ascontiguousarray(np.asarray(points, dtype=float).T)
+    Nrm = np.ascontiguousarray(np.asarray(normals, dtype=float).T)
+    gs = tuple(np.ascontiguousarray(g, dtype=float) for g in grids)
+    ims = () if images is None else tuple(np.ascontiguousarray(g, dtype=float) for g in images)
+    if len(gs) == 0:
+        return out
+    if ims and len(ims) != len(gs):
+        raise ValueError(f"{len(ims)} images for {len(gs)} grids")
+    if out.ndim != 2 or out.shape[1] != P.shape[1] or not out.flags.c_contiguous:
+        raise ValueError(f"out must be a C-ordered (R, {P.shape[1]}) array, got {out.shape}")
+    for g, b, st in zip(gs, bases, strides):
+        last = int(b) + (g.shape[0] - 2) * int(st) + g.shape[1] - 2
+        if g.shape[0] > 1 and g.shape[1] > 1 and not (0 <= int(b) and last < out.shape[0]):
+            raise ValueError(f"ring rows {int(b)}..{last} outside out ({out.shape[0]} rows)")
+    n = P.shape[1]
+    need = max((4 * g.shape[0] * g.shape[1] + g.shape[0] * (g.shape[1] - 1) + (g.shape[0] - 1) * g.shape[1]) * n
+               for g in gs)
+    _jit().ring_grids_t(P, Nrm, gs, ims if ims else gs, bool(ims), float(core_relative) ** 2,
+                        np.asarray(bases, dtype=np.int64), np.asarray(strides, dtype=np.int64), out, _scratch(need))
+    return out
 
 
 def transport_compiled(lattice, gamma: np.ndarray, u_m: np.ndarray, upstream: np.ndarray,

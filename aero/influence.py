@@ -17,7 +17,8 @@ from typing import Sequence
 
 import numpy as np
 
-from aero._compiled import COMPILED, grid_ring_normalwash_compiled, grids_ring_normalwash_compiled
+from aero._compiled import (COMPILED, grid_ring_normalwash_compiled, grids_ring_normalwash_compiled,
+                            grids_ring_normalwash_t)
 from aero.errors import AeroInputError
 from aero.kernels import CORE_RELATIVE, grid_ring_normalwash, segment_normalwash, semi_infinite_normalwash
 from aero.lattice import Lattice, mirror_grid, reflect
@@ -25,8 +26,10 @@ from aero.lattice import Lattice, mirror_grid, reflect
 __all__ = [
     "grid_influence",
     "bound_influence",
+    "bound_influence_t",
     "wake_grids",
     "wake_influence",
+    "wake_influence_t",
     "horseshoe_wake_influence",
 ]
 
@@ -104,6 +107,48 @@ def _many_compiled(points, normals, grids, mirror: bool, compiled: bool | None) 
         return None
     return grids_ring_normalwash_compiled(points, normals, grids, [mirror_grid(g) for g in grids] if mirror else None,
                                           CORE_RELATIVE)
+
+
+def _ring_major(lattice: Lattice, grids, bases, strides, out: np.ndarray) -> np.ndarray:
+    """Ring-major wash of ``grids`` (and their images when ``lattice.mirror``) at the
+    lattice's collocation points into out (R, P): ring (i, j) of grid g at row
+    bases[g] + i strides[g] + j. Compiled when numba is installed, else the transposed numpy
+    values of :func:`grid_influence`."""
+    pts, nrm = lattice.collocation, lattice.normals
+    if COMPILED:
+        images = [mirror_grid(g) for g in grids] if lattice.mirror else None
+        return grids_ring_normalwash_t(pts, nrm, grids, images, CORE_RELATIVE, bases, strides, out)
+    for g, b, st in zip(grids, bases, strides):
+        w = grid_influence(pts, nrm, g, lattice.mirror, False)  # (P, nr, nc)
+        for i in range(w.shape[1]):
+            out[b + i * st: b + i * st + w.shape[2]] = w[:, i, :].T
+    return out
+
+
+def bound_influence_t(lattice: Lattice, out: np.ndarray | None = None) -> np.ndarray:
+    """Transpose of :func:`bound_influence` at the collocation points, ``K1^T`` (P, P): row k is
+    ring k's normal wash at every collocation point. The time marching of a moving surface
+    uses this ring-major layout (its compiled kernel is fastest with the points innermost, and
+    ``K1^T.T`` is the Fortran-ordered matrix LAPACK factors in place); the values equal
+    :func:`bound_influence` to round-off. ``out``: a C-ordered (P, P) array to write into."""
+    p = lattice.n_panels
+    out = np.empty((p, p)) if out is None else out
+    offsets = lattice.panel_offsets
+    return _ring_major(lattice, lattice.vertices, offsets[:-1], [nv for _, nv in lattice.shapes], out)
+
+
+def wake_influence_t(lattice: Lattice, grids: Sequence[np.ndarray], out: np.ndarray | None = None) -> np.ndarray:
+    """:func:`wake_influence` at the collocation points in the ring-major layout (n_rows, S, P):
+    ``wake_influence(lattice, grids)[:, m, s] == wake_influence_t(lattice, grids)[m, s, :]`` to
+    round-off (see :func:`bound_influence_t`). ``out``: a C-ordered (n_rows, S, P) array to
+    write into (a time step reuses one)."""
+    n_rows = np.shape(grids[0])[0] - 1 if len(grids) else 0
+    s_tot = sum(np.shape(g)[1] - 1 for g in grids)
+    p = lattice.n_panels
+    out = np.empty((n_rows, s_tot, p)) if out is None else out
+    bases = np.concatenate([[0], np.cumsum([np.shape(g)[1] - 1 for g in grids])])[:-1]
+    _ring_major(lattice, grids, bases, [s_tot] * len(grids), out.reshape(n_rows * s_tot, p))
+    return out
 
 
 def wake_grids(lattice: Lattice, n_rows: int, row_length: float,

@@ -125,7 +125,7 @@ from scipy import linalg
 from aero._compiled import warm_up
 from aero.errors import AeroInputError
 from aero.kernels import cross
-from aero.influence import bound_influence, grid_influence, wake_grids, wake_influence
+from aero.influence import bound_influence, bound_influence_t, grid_influence, wake_grids, wake_influence, wake_influence_t
 from aero.lattice import Lattice
 from aero.wake import WakeSheet, WakeSnapshot
 
@@ -347,7 +347,7 @@ class UnsteadyUVLM:
             self._edges = (np.array([code.get(lft, lft) for lft, _ in self._neighbours], dtype=np.int64),
                            np.array([code.get(rgt, rgt) for _, rgt in self._neighbours], dtype=np.int64))
             self._transport(lattice, np.zeros(lattice.n_panels), np.zeros((lattice.n_panels, 3)))
-            bound_influence(lattice, compiled=True)
+            bound_influence_t(lattice)
         self.wake = WakeSheet([nv for _, nv in lattice.shapes], settings.wake_rows)
         p = lattice.n_panels
         self.gamma = np.zeros(p)
@@ -356,6 +356,7 @@ class UnsteadyUVLM:
         self.n_steps = 0
         self._slots = self._slots2d = None
         self._lu = {}
+        self._bufs: dict = {}
         self.n_factorizations = 0
         self._h_min = min(min(np.min(np.linalg.norm(np.diff(c, axis=a), axis=-1)) for a in (0, 1))
                           for c in lattice.corners)
@@ -469,28 +470,37 @@ class UnsteadyUVLM:
             return None, wash
         first = 1 if implicit_row else 0
         if st.rigid:
-            near, w_near = 0, None
-        elif st.wake_influence == "exact":
-            near = n_rows
-            w_near = wake_influence(lat, self.wake.grids(), compiled=self._compiled)
+            near, w_near_t = 0, None
         else:
-            near = min(st.exact_wake_rows, n_rows)
-            w_near = wake_influence(lat, self.wake.grids(near), compiled=self._compiled)
+            near = n_rows if st.wake_influence == "exact" else min(st.exact_wake_rows, n_rows)
+            # moving surface: the ring-major (near, S, P) layout of the compiled kernel
+            w_near_t = None if near == 0 else wake_influence_t(
+                lat, self.wake.grids() if near == n_rows else self.wake.grids(near),
+                out=self._buffer("wake", (near, n_s, p)))
         if near > first:
-            wash += w_near[:, first:near].reshape(p, -1) @ ring_gamma[first:near].ravel()
+            wash += ring_gamma[first:near].ravel() @ w_near_t[first:near].reshape(-1, p)
         lo = max(near, first)
         if n_rows > lo:  # cached slots as a strided (P, rows*S) view: no copy per step
             wash += self._slots2d[:, lo * n_s: n_rows * n_s] @ ring_gamma[lo:n_rows].ravel()
         w0 = None
         if implicit_row:
-            w0 = w_near[:, 0] if near > 0 else self._slots[:, 0]
+            w0 = w_near_t[0].T if near > 0 else self._slots[:, 0]
         return w0, wash
+
+    def _buffer(self, name: str, shape: tuple) -> np.ndarray:
+        """A C-ordered scratch array of ``shape`` kept between steps (the compiled influences are
+        written into it: no large temporaries per step), sized for the full wake at once."""
+        buf = self._bufs.get(name)
+        if buf is None or buf.shape[1:] != shape[1:] or buf.shape[0] < shape[0]:
+            rows = max(shape[0], self.settings.wake_rows) if name == "wake" else shape[0]
+            buf = self._bufs[name] = np.empty((rows, *shape[1:]))
+        return buf[: shape[0]]
 
     def _shed_influence(self, lat: Lattice) -> np.ndarray:
         """``"quarter_row"``: (P, S) normal wash of the shed row, unit circulation per strip."""
         if self._shed_wash is not None:
             return self._shed_wash
-        return wake_influence(lat, self._shed_grids(lat), compiled=self._compiled)[:, 0]
+        return wake_influence_t(lat, self._shed_grids(lat), out=self._buffer("shed", (1, lat.n_strips, lat.n_panels)))[0].T
 
     def _factor(self, lat: Lattice, w0: np.ndarray | None):
         st = self.settings
@@ -504,7 +514,13 @@ class UnsteadyUVLM:
                             max(np.max(np.abs(v - c)) for v, c in zip(lat.vertices, cached[1][1])))
                 if moved <= st.refactor_tolerance * self._h_min:
                     return cached[0]
-        k = bound_influence(lat, compiled=self._compiled)
+        # moving surface: K1 as the transpose of the ring-major K1^T (Fortran order: LAPACK
+        # factors it in place); a rigid one factors once
+        if self._compiled:  # factored in place: a reused buffer unless the factors are cached
+            buf = self._buffer("bound", (lat.n_panels, lat.n_panels)) if st.refactor_tolerance == 0.0 else None
+            k = bound_influence_t(lat, out=buf).T
+        else:
+            k = bound_influence(lat)
         if w0 is not None:
             k[:, self._te] += w0
         lu = linalg.lu_factor(k, overwrite_a=True, check_finite=False)

@@ -105,3 +105,63 @@ def test_compiled_transport_matches_the_numpy_sums(mirror):
     ref = sol._transport(lat, gamma, u_m)
     assert np.max(np.abs(fast - ref)) <= 1e-13 * np.max(np.abs(ref))
     assert sol._neighbours == [("mirror" if mirror else None, 1), (0, None)]  # both edge kinds exercised
+
+
+def _kinked_lattice(mirror):
+    from aero.lattice import Surface, build_lattice, flat_chart
+
+    fold = np.deg2rad(25.0)
+    inner = flat_chart([0.0, 0.0, 0.0], [0.0, 0.5, 0.0], 0.3)
+    outer = flat_chart([0.0, 0.5, 0.0], [0.0, 0.5 + 0.5 * np.cos(fold), 0.5 * np.sin(fold)], 0.3)
+    return build_lattice([Surface(inner, 3, 4), Surface(outer, 3, 5)], mirror=mirror)
+
+
+@pytest.mark.parametrize("mirror", [True, False])
+def test_ring_major_influences_match_the_numpy_matrices(mirror, monkeypatch):
+    """The time marching's ring-major K1^T and wake influence (vertex-sharing compiled kernel,
+    points innermost) against the numpy kernels of aero.kernels: a kinked two-surface wing, a
+    curved wake of 5 rows with one zero-length chordwise segment (a row that has not moved:
+    the cut-off gives 0) and a field point on a wake vertex (cut to 0); to round-off, and the
+    numpy fallback of the same functions (numba absent) transposes the numpy values exactly."""
+    import aero.influence as infl
+    from aero.influence import bound_influence, bound_influence_t, wake_grids, wake_influence, wake_influence_t
+
+    lat = _kinked_lattice(mirror)
+    grids = [g.copy() for g in wake_grids(lat, 5, 0.07)]
+    for g in grids:
+        g[..., 2] += 0.03 * np.sin(3.0 * g[..., 0]) * np.cos(2.0 * g[..., 1])
+    grids[0][1] = grids[0][0]                          # zero-length chordwise segments
+    K_ref = bound_influence(lat, compiled=False)
+    W_ref = wake_influence(lat, grids, compiled=False)
+    Kt = bound_influence_t(lat)
+    Wt = wake_influence_t(lat, grids)
+    assert Kt.shape == K_ref.T.shape and Wt.shape == (5, lat.n_strips, lat.n_panels)
+    assert np.max(np.abs(Kt.T - K_ref)) <= 1e-13 * np.max(np.abs(K_ref))
+    assert np.max(np.abs(Wt.transpose(2, 0, 1) - W_ref)) <= 1e-13 * np.max(np.abs(W_ref))
+    out = np.full((5, lat.n_strips, lat.n_panels), np.nan)   # written in full, in place
+    assert wake_influence_t(lat, grids, out=out) is out and np.array_equal(out, Wt)
+    # a collocation point on a wake vertex: every segment through it is cut to zero
+    pts = lat.collocation.copy()
+    pts[2] = grids[1][3, 2]
+
+    class _Lat:
+        mirror = lat.mirror
+        collocation, normals, n_panels = pts, lat.normals, lat.n_panels
+
+    on = wake_influence_t(_Lat, grids)
+    ref_on = wake_influence(_Lat, grids, compiled=False)
+    assert np.all(np.isfinite(on))
+    assert np.max(np.abs(on.transpose(2, 0, 1) - ref_on)) <= 1e-13 * np.max(np.abs(ref_on))
+    monkeypatch.setattr(infl, "COMPILED", False)
+    assert np.array_equal(bound_influence_t(lat), K_ref.T)
+    assert np.array_equal(wake_influence_t(lat, grids), W_ref.transpose(1, 2, 0))
+
+
+def test_ring_major_kernel_refuses_rows_outside_its_output():
+    v = np.zeros((3, 4, 3))
+    v[..., 0] = np.arange(3)[:, None] * 0.1
+    v[..., 1] = np.arange(4)[None, :] * 0.2
+    p, nrm = _points(np.random.default_rng(2), 5)
+    out = np.empty((5, 5))                             # 2 x 3 rings need rows 0..5
+    with pytest.raises(ValueError, match="outside out"):
+        _compiled.grids_ring_normalwash_t(p, nrm, [v], None, CORE_RELATIVE, [0], [3], out)
