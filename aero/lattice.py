@@ -46,6 +46,7 @@ no unknowns (see :func:`mirror_grid`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Callable, Sequence
 
 import numpy as np
@@ -224,6 +225,12 @@ def _frozen(x):
     return x
 
 
+def _frozen_int(x):
+    x = np.array(x, dtype=int)
+    x.flags.writeable = False
+    return x
+
+
 @dataclass(frozen=True, eq=False)
 class Lattice:
     """Geometric vortex-ring lattice (build with :func:`build_lattice`).
@@ -273,15 +280,15 @@ class Lattice:
         """Number of spanwise strips S (sum of span panels)."""
         return int(sum(nv for _, nv in self.shapes))
 
-    @property
+    @cached_property
     def panel_offsets(self) -> np.ndarray:
-        """(n_surfaces + 1,) start index of each surface's panels."""
-        return np.concatenate([[0], np.cumsum([nu * nv for nu, nv in self.shapes])]).astype(int)
+        """(n_surfaces + 1,) start index of each surface's panels (read-only, computed once)."""
+        return _frozen_int(np.cumsum([0] + [nu * nv for nu, nv in self.shapes]))
 
-    @property
+    @cached_property
     def strip_offsets(self) -> np.ndarray:
-        """(n_surfaces + 1,) start index of each surface's strips."""
-        return np.concatenate([[0], np.cumsum([nv for _, nv in self.shapes])]).astype(int)
+        """(n_surfaces + 1,) start index of each surface's strips (read-only, computed once)."""
+        return _frozen_int(np.cumsum([0] + [nv for _, nv in self.shapes]))
 
     def panel_index(self, surface: int) -> np.ndarray:
         """(nu, nv) int array of flat panel indices of one surface."""

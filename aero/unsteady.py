@@ -116,11 +116,13 @@ the baseline grid: ``benchmarks/unsteady_step.py``. A moving surface
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 from scipy import linalg
+from scipy.linalg.lapack import dgetrf as _getrf, dgetrs as _getrs
 
 from aero._compiled import warm_up
 from aero.errors import AeroInputError
@@ -361,6 +363,7 @@ class UnsteadyUVLM:
         self._h_min = min(min(np.min(np.linalg.norm(np.diff(c, axis=a), axis=-1)) for a in (0, 1))
                           for c in lattice.corners)
         self._dir = self._u / np.linalg.norm(self._u)
+        self._start_offset = 0.25 * settings.row_length * self._dir  # quarter-row wake start behind the TE
         self._quarter = settings.wake_placement == "quarter_row"
         self._shed_wash = None
         if settings.rigid or settings.wake_influence == "frozen":
@@ -378,7 +381,7 @@ class UnsteadyUVLM:
         """Per surface, the (nv+1, 3) vertex row where the transported wake starts."""
         if not self._quarter:
             return [lat.trailing_edge_vertices(s) for s in range(lat.n_surfaces)]
-        return [lat.corners[s][-1] + 0.25 * self.settings.row_length * self._dir for s in range(lat.n_surfaces)]
+        return [lat.corners[s][-1] + self._start_offset for s in range(lat.n_surfaces)]
 
     def _shed_grids(self, lat: Lattice) -> tuple:
         """``"quarter_row"``: (2, nv+1, 3) shed-row grids, last ring vertex row to the wake start."""
@@ -523,7 +526,13 @@ class UnsteadyUVLM:
             k = bound_influence(lat)
         if w0 is not None:
             k[:, self._te] += w0
-        lu = linalg.lu_factor(k, overwrite_a=True, check_finite=False)
+        # LAPACK getrf directly (scipy.linalg.lu_factor without its wrapper; a Fortran-ordered k is
+        # factored in place)
+        lu_, piv, info = _getrf(k, overwrite_a=True)
+        if info > 0:
+            warnings.warn(f"UVLM influence matrix: diagonal {info} of its LU factor is exactly zero "
+                          "(singular matrix)", linalg.LinAlgWarning, stacklevel=2)
+        lu = (lu_, piv)
         if st.rigid or st.refactor_tolerance > 0.0:
             self._lu[key] = (lu, (lat.collocation, lat.vertices))
         self.n_factorizations += 1
@@ -589,7 +598,10 @@ class UnsteadyUVLM:
             b = -np.einsum("pk,pk->p", lat.normals, self._u - v_cp)
         else:
             b = -un
-        gamma = linalg.lu_solve(self._factor(lat, w0), b - wash, check_finite=False)
+        lu_, piv = self._factor(lat, w0)
+        gamma, info = _getrs(lu_, piv, b - wash)  # scipy.linalg.lu_solve's LAPACK call
+        if info != 0:
+            raise ValueError(f"getrs: illegal argument {-info}")
         gamma.flags.writeable = False  # shared by the result and the rate history
         gamma_te = gamma[self._te]
         if implicit_row:
