@@ -154,13 +154,17 @@ def merge_maps(maps) -> MergedMap:
 
 
 def station_kinematics(m: MergedMap, positions: np.ndarray, frames: np.ndarray,
-                       velocities: np.ndarray | None = None, omegas: np.ndarray | None = None):
+                       velocities: np.ndarray | None = None, omegas: np.ndarray | None = None,
+                       compiled: bool = False):
     """Attachment map (Eq. 12, 66) and station velocities from beam-station states.
 
     Parameters
     ----------
     positions : (n, 3) [m]; frames : (n, 3, 3) section frames (columns chordwise, spanwise, normal)
     velocities : (n, 3) [m/s]; omegas : (n, 3) [rad/s], global frame (optional)
+    compiled : bool
+        The same arithmetic in one numba loop (``_kinematics_compiled``; equal to round-off,
+        tested): the time-marching force element passes True, once per aerodynamic step.
 
     Returns
     -------
@@ -168,6 +172,8 @@ def station_kinematics(m: MergedMap, positions: np.ndarray, frames: np.ndarray,
     rho : (m, 3) lever arm X - r(s) [m]
     V : (m, 3) station velocities [m/s] or None
     """
+    if compiled:
+        return _station_kinematics_compiled(m, positions, frames, velocities, omegas)
     pa, pb = m.pairs[:, 0], m.pairs[:, 1]
     rel = _log_so3(np.einsum("nji,njk->nik", frames[pa], frames[pb]))      # per element
     e = m.element
@@ -181,6 +187,21 @@ def station_kinematics(m: MergedMap, positions: np.ndarray, frames: np.ndarray,
         w = (1.0 - al) * omegas[m.a] + al * omegas[m.b]
         V = (1.0 - al) * velocities[m.a] + al * velocities[m.b] + cross(w, rho)
     return X, rho, V
+
+
+def _station_kinematics_compiled(m: MergedMap, positions, frames, velocities, omegas):
+    from zfold_mbs.coupling._kinematics_compiled import station_kinematics_loop
+
+    n = len(m.a)
+    X, rho = np.empty((n, 3)), np.empty((n, 3))
+    rates = velocities is not None
+    V = np.empty((n, 3)) if rates else np.empty((0, 3))
+    z = np.empty((0, 3))
+    station_kinematics_loop(m.pairs, m.element, m.a, m.b, m.alpha, m.xi,
+                            np.ascontiguousarray(positions, dtype=float), np.ascontiguousarray(frames, dtype=float),
+                            np.ascontiguousarray(velocities, dtype=float) if rates else z,
+                            np.ascontiguousarray(omegas, dtype=float) if rates else z, rates, X, rho, V)
+    return X, rho, (V if rates else None)
 
 
 def pullback(n_stations: int, a: np.ndarray, b: np.ndarray, alpha: np.ndarray, rho: np.ndarray,
@@ -289,7 +310,7 @@ class UVLMForceElement:
         ----------
         positions : (n, 3) [m]; frames : (n, 3, 3); velocities : (n, 3) [m/s]; omegas : (n, 3) [rad/s]
         """
-        X, rho, V = station_kinematics(self.map, positions, frames, velocities, omegas)
+        X, rho, V = station_kinematics(self.map, positions, frames, velocities, omegas, compiled=True)
         if not (np.isfinite(X).all() and np.isfinite(V).all()):
             raise SolverError("UVLM force element: non-finite surface positions or velocities "
                               "(the structural solution diverged)")

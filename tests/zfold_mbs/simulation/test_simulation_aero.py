@@ -54,6 +54,27 @@ def test_merged_kinematics_equal_place_stations(model30):
             assert np.abs(mm.take(X, s, key) - getattr(placed, key)).max() < 1e-13
 
 
+def test_compiled_station_kinematics_equal_the_numpy_map(model30):
+    """The time step's one-loop (numba) attachment map against the numpy expression it replaces,
+    on a deformed state with large element rotations (0.3 rad scale: the Rodrigues and log
+    branches away from their small-angle series) and at the reference pose (the series
+    branches): positions, lever arms and velocities to round-off."""
+    card, m, att = model30
+    rng = np.random.default_rng(7)
+    mm = merge_maps(att.maps)
+    for scale in (0.3, 0.0):
+        pos, frames = m.poses(scale * rng.standard_normal(m.n_q))
+        v = rng.standard_normal(pos.shape)
+        w = rng.standard_normal(pos.shape)
+        ref = station_kinematics(mm, pos, frames, v, w)
+        fast = station_kinematics(mm, pos, frames, v, w, compiled=True)
+        for a, b in zip(fast, ref):
+            assert a.shape == b.shape
+            assert np.abs(a - b).max() <= 1e-14 * np.abs(b).max()
+        X, rho, V = station_kinematics(mm, pos, frames, compiled=True)
+        assert V is None and np.abs(X - ref[0]).max() <= 1e-14 * np.abs(ref[0]).max()
+
+
 def test_station_velocity_is_the_time_derivative_of_the_map(model30):
     # v = (1-a) v_a + a v_b + omega(s) x rho against a central difference of the exact
     # map along q(t) = t qdot; O(h^2) truncation with h = 1e-6 leaves ~1e-10 m/s
