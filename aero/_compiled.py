@@ -143,8 +143,10 @@ def segment_normalwash_compiled(points: np.ndarray, normals: np.ndarray, a: np.n
 
 
 def warm_up() -> None:
-    """Load (or compile, once per installation: ~2 s) the kernels now rather than inside the
-    first time step of a run, so that per-step timings and real-time factors measure the physics."""
+    """Load (or compile, once per installation: ~2 s) the time marching's ring-major kernel now
+    rather than inside the first time step of a run, so that per-step timings and real-time
+    factors measure the physics."""
     if COMPILED:
         v = np.array([[[0.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0], [1.0, 1.0, 0.0]]])
-        grid_ring_normalwash_compiled(np.array([[0.5, 0.5, 1.0]]), np.array([[0.0, 0.0, 1.0]]), v, v, 1e-10)
+        grids_ring_normalwash_t(np.array([[0.5, 0.5, 1.0]]), np.array([[0.0, 0.0, 1.0]]), [v], [v], 1e-10,
+                                [0], [1], np.empty((1, 1)))
