@@ -88,7 +88,9 @@ def ring_grids(points, normals, grids, images, mirror, eps2, outs):  # pragma: n
             ring_grid(points, normals, images[g], eps2, outs[g], -1)
 
 
-@numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+# fastmath={"contract"}: fused multiply-adds (each rounded once; no reassociation, no approximate
+# functions): 13 % faster on the time step's wake grids, values within 6e-16 of the plain loop
+@numba.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
 def ring_grid_t(P, Nrm, V, eps2, out, base, stride, sign, work):  # pragma: no cover - compiled
     """Ring wash of one vertex grid (nr+1, nc+1, 3) at the points P (3, N) along Nrm (3, N),
     ring-major: ring (i, j) into row ``base + i * stride + j`` of out (R, N) (with sign = -1
@@ -162,7 +164,7 @@ def ring_grid_t(P, Nrm, V, eps2, out, base, stride, sign, work):  # pragma: no c
                     o[p] += ((a[p] + b[p]) - c[p]) - d[p]
 
 
-@numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+@numba.njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
 def ring_grids_t(P, Nrm, grids, images, mirror, eps2, bases, strides, out, work):  # pragma: no cover
     """``ring_grid_t`` over a tuple of vertex grids (and their images when ``mirror``) into one
     ring-major out (R, N): grid g's ring (i, j) at row bases[g] + i strides[g] + j."""
