@@ -82,6 +82,14 @@ def _scratch(size: int) -> np.ndarray:
     return buf
 
 
+def _uniform(arrays: tuple) -> tuple:
+    """The arrays with one numba type: read-only ones copied when writable ones are among them
+    (a tuple indexed at run time must be homogeneous)."""
+    if len({a.flags.writeable for a in arrays}) > 1:
+        return tuple(a if a.flags.writeable else a.copy() for a in arrays)
+    return arrays
+
+
 def grids_ring_normalwash_t(points: np.ndarray, normals: np.ndarray, grids, images, core_relative: float,
                             bases, strides, out: np.ndarray) -> np.ndarray:
     """The ring wash of several vertex grids, ring-major, written into ``out`` (R, N), C-ordered:
@@ -92,8 +100,8 @@ def grids_ring_normalwash_t(points: np.ndarray, normals: np.ndarray, grids, imag
     Returns ``out``."""
     P = np.ascontiguousarray(np.asarray(points, dtype=float).T)
     Nrm = np.ascontiguousarray(np.asarray(normals, dtype=float).T)
-    gs = tuple(np.ascontiguousarray(g, dtype=float) for g in grids)
-    ims = () if images is None else tuple(np.ascontiguousarray(g, dtype=float) for g in images)
+    gs = _uniform(tuple(np.ascontiguousarray(g, dtype=float) for g in grids))
+    ims = () if images is None else _uniform(tuple(np.ascontiguousarray(g, dtype=float) for g in images))
     if len(gs) == 0:
         return out
     if ims and len(ims) != len(gs):

@@ -125,16 +125,25 @@ def _ring_major(lattice: Lattice, grids, bases, strides, out: np.ndarray) -> np.
     return out
 
 
-def bound_influence_t(lattice: Lattice, out: np.ndarray | None = None) -> np.ndarray:
+def bound_influence_t(lattice: Lattice, out: np.ndarray | None = None, shed_grids: Sequence[np.ndarray] = ()
+                      ) -> np.ndarray:
     """Transpose of :func:`bound_influence` at the collocation points, ``K1^T`` (P, P): row k is
     ring k's normal wash at every collocation point. The time marching of a moving surface
     uses this ring-major layout (its compiled kernel is fastest with the points innermost, and
     ``K1^T.T`` is the Fortran-ordered matrix LAPACK factors in place); the values equal
-    :func:`bound_influence` to round-off. ``out``: a C-ordered (P, P) array to write into."""
+    :func:`bound_influence` to round-off. ``out``: a C-ordered array to write into.
+
+    ``shed_grids``: one-row wake grids (2, nv+1, 3) per surface (the quarter-row shed row),
+    evaluated in the same kernel call: the result then has P + S rows, the last S
+    ``wake_influence_t(lattice, shed_grids)[0]``."""
     p = lattice.n_panels
-    out = np.empty((p, p)) if out is None else out
-    offsets = lattice.panel_offsets
-    return _ring_major(lattice, lattice.vertices, offsets[:-1], [nv for _, nv in lattice.shapes], out)
+    rows = p + (lattice.n_strips if len(shed_grids) else 0)
+    out = np.empty((rows, p)) if out is None else out
+    offsets, strips = lattice.panel_offsets, lattice.strip_offsets
+    grids = tuple(lattice.vertices) + tuple(shed_grids)
+    bases = list(offsets[:-1]) + [p + int(o) for o in strips[:-1]][:len(shed_grids)]
+    strides = [nv for _, nv in lattice.shapes] + [lattice.n_strips] * len(shed_grids)
+    return _ring_major(lattice, grids, bases, strides, out)
 
 
 def wake_influence_t(lattice: Lattice, grids: Sequence[np.ndarray], out: np.ndarray | None = None) -> np.ndarray:

@@ -131,6 +131,8 @@ from aero.influence import bound_influence, bound_influence_t, grid_influence, w
 from aero.lattice import Lattice
 from aero.wake import WakeSheet, WakeSnapshot
 
+_SHED = object()  # step -> _factor: the quarter-row shed row's influence, evaluated with K1
+
 __all__ = ["UnsteadySettings", "StepResult", "UnsteadyUVLM", "strip_loads"]
 
 _UNIT = np.eye(3)
@@ -520,8 +522,14 @@ class UnsteadyUVLM:
         # moving surface: K1 as the transpose of the ring-major K1^T (Fortran order: LAPACK
         # factors it in place); a rigid one factors once
         if self._compiled:  # factored in place: a reused buffer unless the factors are cached
-            buf = self._buffer("bound", (lat.n_panels, lat.n_panels)) if st.refactor_tolerance == 0.0 else None
-            k = bound_influence_t(lat, out=buf).T
+            p = lat.n_panels
+            shed = self._shed_grids(lat) if w0 is _SHED else ()
+            rows = p + (lat.n_strips if shed else 0)
+            buf = self._buffer("bound", (rows, p)) if st.refactor_tolerance == 0.0 else np.empty((rows, p))
+            kt = bound_influence_t(lat, out=buf, shed_grids=shed)   # rows: K1^T, then the shed row's wash
+            k = kt[:p].T
+            if shed:
+                w0 = kt[p:].T
         else:
             k = bound_influence(lat)
         if w0 is not None:
@@ -593,7 +601,8 @@ class UnsteadyUVLM:
         ring_gamma[1 if implicit_row else 0:] = known
         w0, wash = self._wake_wash(lat, n_rows, ring_gamma, implicit_row)
         if self._quarter:  # the shed row carries the current Gamma_TE: it joins the matrix
-            w0 = self._shed_influence(lat)
+            # (a moving surface evaluates it with K1, in one kernel call, when it refactors)
+            w0 = _SHED if self._compiled else self._shed_influence(lat)
         if inflow_normal is None:
             b = -np.einsum("pk,pk->p", lat.normals, self._u - v_cp)
         else:

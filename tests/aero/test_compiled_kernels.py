@@ -165,3 +165,18 @@ def test_ring_major_kernel_refuses_rows_outside_its_output():
     out = np.empty((5, 5))                             # 2 x 3 rings need rows 0..5
     with pytest.raises(ValueError, match="outside out"):
         _compiled.grids_ring_normalwash_t(p, nrm, [v], None, CORE_RELATIVE, [0], [3], out)
+
+
+def test_bound_and_shed_row_in_one_call_equal_the_separate_calls_bitwise():
+    """The time step evaluates K1^T and the quarter-row shed row in one kernel call (rows P..P+S-1):
+    each grid is computed by the same kernel, so the rows equal the separate results bit for bit,
+    read-only lattice grids and writable shed grids mixed."""
+    from aero.influence import bound_influence_t, wake_grids, wake_influence_t
+
+    lat = _kinked_lattice(True)
+    shed = [np.ascontiguousarray(g) for g in wake_grids(lat, 1, 0.05)]
+    both = bound_influence_t(lat, shed_grids=shed)
+    p = lat.n_panels
+    assert both.shape == (p + lat.n_strips, p)
+    assert np.array_equal(both[:p], bound_influence_t(lat))
+    assert np.array_equal(both[p:], wake_influence_t(lat, shed)[0])
