@@ -113,8 +113,7 @@ def grids_ring_normalwash_t(points: np.ndarray, normals: np.ndarray, grids, imag
         if g.shape[0] > 1 and g.shape[1] > 1 and not (0 <= int(b) and last < out.shape[0]):
             raise ValueError(f"ring rows {int(b)}..{last} outside out ({out.shape[0]} rows)")
     n = P.shape[1]
-    need = max((4 * g.shape[0] * g.shape[1] + g.shape[0] * (g.shape[1] - 1) + (g.shape[0] - 1) * g.shape[1]) * n
-               for g in gs)
+    need = max((8 * g.shape[1] + 2 * (g.shape[1] - 1) + g.shape[1]) * n for g in gs)  # ring_grid_t's scratch
     _jit().ring_grids_t(P, Nrm, gs, ims if ims else gs, bool(ims), float(core_relative) ** 2,
                         np.asarray(bases, dtype=np.int64), np.asarray(strides, dtype=np.int64), out, _scratch(need))
     return out

@@ -95,53 +95,57 @@ def ring_grid_t(P, Nrm, V, eps2, out, base, stride, sign, work):  # pragma: no c
     """Ring wash of one vertex grid (nr+1, nc+1, 3) at the points P (3, N) along Nrm (3, N),
     ring-major: ring (i, j) into row ``base + i * stride + j`` of out (R, N) (with sign = -1
     the grid is a mirror image, added with its ring columns reversed). ``work``: a float
-    scratch array of at least ``(4 (nr+1)(nc+1) + (nr+1) nc + nr (nc+1)) N`` entries.
+    scratch array of at least ``(8 (nc+1) + 2 nc + (nc+1)) N`` entries.
 
     The vertex-sharing form of the segment wash: per point and vertex, r = P - V and 1/|r|
     once (a vertex ends up to four segments); per segment (A -> B, r1 = P - A, r2 = P - B)
     w = r0 . (r1/|r1| - r2/|r2|) (r1 x r2) . n / (4 pi |r1 x r2|^2), r0 = B - A, cut to 0 where
     |r1 x r2|^2 <= eps2 |r0|^4 as ``kernel``. One square root per point-vertex pair and one
     division per point-segment pair instead of two and one per segment; the point loop is
-    innermost and unit-stride; no allocation. Equal to ``ring_grid`` to round-off (tested)."""
+    innermost and unit-stride; the grid is swept one vertex row at a time (two rows of vertex
+    data, ~0.1 MB for the time step's grids, stay in cache); no allocation. Equal to
+    ``ring_grid`` to round-off (tested)."""
     nr, nc = V.shape[0] - 1, V.shape[1] - 1
-    nvr, nvc = nr + 1, nc + 1
+    nvc = nc + 1
     n = P.shape[1]
     px, py, pz = P[0], P[1], P[2]
     nx, ny, nz = Nrm[0], Nrm[1], Nrm[2]
-    k0, k1 = 4 * nvr * nvc * n, 4 * nvr * nvc * n + nvr * nc * n
-    D = work[:k0].reshape((nvr, nvc, 4, n))               # r (3) and 1/|r| per vertex and point
-    ws = work[k0:k1].reshape((nvr, nc, n))                # spanwise segments (i, j) -> (i, j+1)
-    wc = work[k1:k1 + nr * nvc * n].reshape((nr, nvc, n))  # chordwise segments (i, j) -> (i+1, j)
-    for i in range(nvr):
+    k0 = 2 * nvc * 4 * n
+    k1 = k0 + 2 * nc * n
+    D = work[:k0].reshape((2, nvc, 4, n))        # vertex rows i, i+1 (alternating)
+    WS = work[k0:k1].reshape((2, nc, n))         # spanwise segments of rows i, i+1
+    WC = work[k1:k1 + nvc * n].reshape((nvc, n))  # chordwise segments between them
+    inv4pi = 1.0 / (4.0 * math.pi)
+    for i in range(nr + 1):
+        cur = i % 2
+        # vertex row i
         for j in range(nvc):
             vx, vy, vz = V[i, j, 0], V[i, j, 1], V[i, j, 2]
-            d = D[i, j]
+            d = D[cur, j]
             for p in range(n):
                 x, y, z = px[p] - vx, py[p] - vy, pz[p] - vz
                 d[0, p] = x
                 d[1, p] = y
                 d[2, p] = z
                 d[3, p] = 1.0 / math.sqrt(x * x + y * y + z * z)
-    inv4pi = 1.0 / (4.0 * math.pi)
-    for i in range(nvr):
-        for j in range(nvc):
-            for q in range(2):
+        # segments: spanwise of row i; chordwise from row i-1 to row i
+        for q in range(2):
+            if q == 1 and i == 0:
+                continue
+            for j in range(nc if q == 0 else nvc):
                 if q == 0:
-                    if j == nc:
-                        continue
-                    i2, j2 = i, j + 1
-                    w = ws[i, j]
+                    i_a, j_a, i_b, j_b = i, j, i, j + 1
+                    da, db = D[cur, j], D[cur, j + 1]
+                    w = WS[cur, j]
                 else:
-                    if i == nr:
-                        continue
-                    i2, j2 = i + 1, j
-                    w = wc[i, j]
-                s0x = V[i2, j2, 0] - V[i, j, 0]
-                s0y = V[i2, j2, 1] - V[i, j, 1]
-                s0z = V[i2, j2, 2] - V[i, j, 2]
+                    i_a, j_a, i_b, j_b = i - 1, j, i, j
+                    da, db = D[1 - cur, j], D[cur, j]
+                    w = WC[j]
+                s0x = V[i_b, j_b, 0] - V[i_a, j_a, 0]
+                s0y = V[i_b, j_b, 1] - V[i_a, j_a, 1]
+                s0z = V[i_b, j_b, 2] - V[i_a, j_a, 2]
                 l2 = s0x * s0x + s0y * s0y + s0z * s0z
                 thr = eps2 * l2 * l2
-                da, db = D[i, j], D[i2, j2]
                 for p in range(n):
                     r1x, r1y, r1z, i1 = da[0, p], da[1, p], da[2, p], da[3, p]
                     r2x, r2y, r2z, i2_ = db[0, p], db[1, p], db[2, p], db[3, p]
@@ -152,10 +156,13 @@ def ring_grid_t(P, Nrm, V, eps2, out, base, stride, sign, work):  # pragma: no c
                     dd = s0x * (r1x * i1 - r2x * i2_) + s0y * (r1y * i1 - r2y * i2_) + s0z * (r1z * i1 - r2z * i2_)
                     val = dd * (cx * nx[p] + cy * ny[p] + cz * nz[p]) * inv4pi / c2
                     w[p] = val if c2 > thr else 0.0
-    for i in range(nr):
+        if i == 0:
+            continue
+        # rings of row i-1: chord (i-1, j) + span (i, j) - chord (i-1, j+1) - span (i-1, j)
+        ir = i - 1
         for j in range(nc):
-            o = out[base + i * stride + (j if sign > 0 else nc - 1 - j)]
-            a, b, c, d = wc[i, j], ws[i + 1, j], wc[i, j + 1], ws[i, j]
+            o = out[base + ir * stride + (j if sign > 0 else nc - 1 - j)]
+            a, b, c, d = WC[j], WS[cur, j], WC[j + 1], WS[1 - cur, j]
             if sign > 0:
                 for p in range(n):
                     o[p] = ((a[p] + b[p]) - c[p]) - d[p]
