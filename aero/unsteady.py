@@ -112,7 +112,11 @@ of the geometry it was assembled on (the error is second order in the
 out-of-plane offset for the same reason). Per-step timings of every mode on
 the baseline grid: ``benchmarks/unsteady_step.py``. A moving surface
 (``rigid=False``) evaluates its influences with the compiled kernel
-(:mod:`aero._compiled`, loaded when the solver is built).
+(:mod:`aero._compiled`, loaded when the solver is built) in the ring-major
+layout (``aero.influence.bound_influence_t``, ``wake_influence_t``: one row per
+ring, the collocation points along it), into buffers kept between steps; the
+quarter-row shed row is evaluated in the same kernel call as K1, and K1 is
+factored in place (LAPACK getrf on the Fortran-ordered transpose).
 """
 from __future__ import annotations
 
