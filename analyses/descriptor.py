@@ -35,6 +35,7 @@ __all__ = [
     "effective_structure",
     "assemble",
     "speed_derivative",
+    "PencilFamily",
     "primitive_derivative",
     "project_wake",
     "truncate_structure",
@@ -237,6 +238,43 @@ def speed_derivative(prims: Primitives, U: float) -> tuple[np.ndarray, np.ndarra
     pen = _blocks_to_pencil(np.zeros((n_q, n_q)), dCe, dKe, p.C1, 2.0 * U * (p.B1 @ p.Nq1),
                             p.B1 @ p.Nv, p.A1, 0.0, n_w, U, p.blocks)
     return pen.E, pen.L
+
+
+class PencilFamily:
+    """:func:`assemble` and :func:`speed_derivative` of one primitive set at many speeds.
+
+    The speed-free products (M_e, D1 Nv + Ddot1 Nq1, D1 Nq1, B1 Nq1, B1 Nv) are formed
+    once; every pencil and derivative is then the one :func:`assemble` /
+    :func:`speed_derivative` return, bit for bit (the same operations in the same
+    order). For sweeps that assemble the pencil at every step (dense tracking).
+    """
+
+    def __init__(self, prims: Primitives):
+        p = self.prims = prims
+        self._Me = p.Ms - p.Ddot1 @ p.Nv
+        self._DC = p.D1 @ p.Nv + p.Ddot1 @ p.Nq1
+        self._DK = p.D1 @ p.Nq1
+        self._Bq = p.B1 @ p.Nq1
+        self._Bv = p.B1 @ p.Nv
+        self._dCe = -self._DC
+        self._zero = np.zeros((p.n_q, p.n_q))
+
+    def pencil(self, U: float) -> Pencil:
+        """``assemble(prims, U)``."""
+        U = _speed(U)
+        p = self.prims
+        Ce = p.Cs - U * self._DC
+        Ke = p.Ks - U**2 * self._DK
+        return _blocks_to_pencil(self._Me, Ce, Ke, U * p.C1, U**2 * self._Bq, U * self._Bv,
+                                 U * p.A1, 1.0, p.n_w, U, p.blocks)
+
+    def speed_derivative(self, U: float) -> tuple[np.ndarray, np.ndarray]:
+        """``speed_derivative(prims, U)``: (dE/dU, dL/dU)."""
+        U = _speed(U)
+        p = self.prims
+        pen = _blocks_to_pencil(self._zero, self._dCe, -2.0 * U * self._DK, p.C1, 2.0 * U * self._Bq,
+                                self._Bv, p.A1, 0.0, p.n_w, U, p.blocks)
+        return pen.E, pen.L
 
 
 def primitive_derivative(prims: Primitives, U: float,

@@ -48,6 +48,7 @@ __all__ = [
     "residuals_from_products",
     "biorthonormalize",
     "eig_dense",
+    "DenseEigenSolver",
     "phase_gauge",
     "TargetedSolver",
 ]
@@ -223,6 +224,89 @@ def eig_dense(E: np.ndarray, L: np.ndarray, *, select=None, method: str = "auto"
         W = W[:, idx]
     V, W = biorthonormalize(E, lam, V, W, cluster_tol=cluster_tol)
     return EigenResult(lam, V, W, residuals(E, L, lam, V, W))
+
+
+def _complex_columns(lam: np.ndarray, vin: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Columns idx of the complex eigenvectors from LAPACK's real storage of conjugate pairs.
+
+    The same values as scipy's ``_make_complex_eigvecs`` (column i of a pair holds Re v_i,
+    column i+1 holds Im v_i, and v_i+1 = conj v_i), built for the selected columns only;
+    real (as scipy's) when the whole spectrum is real.
+    """
+    if np.all(lam.imag == 0.0):   # a real spectrum: scipy returns the real vectors
+        return vin[:, idx]
+    out = np.empty((vin.shape[0], idx.size), dtype=complex, order="F")   # the layout of scipy's (sums alike)
+    first = lam.imag > 0
+    first[:-1] |= lam.imag[1:] < 0          # scipy's guard for a LAPACK sign quirk (same test)
+    second = np.zeros_like(first)
+    second[1:] = first[:-1]
+    f, s = first[idx], second[idx] & ~first[idx]
+    plain = ~(f | s)
+    out.real[:, plain], out.imag[:, plain] = vin[:, idx[plain]], 0.0
+    out.real[:, f], out.imag[:, f] = vin[:, idx[f]], vin[:, idx[f] + 1]
+    out.real[:, s], out.imag[:, s] = vin[:, idx[s] - 1], -vin[:, idx[s]]
+    return out
+
+
+class DenseEigenSolver:
+    """:func:`eig_dense` for many L with one E: the factorization of E and the LAPACK setup kept.
+
+    ``DenseEigenSolver(E).solve(L, select)`` returns the pairs of
+    ``eig_dense(E, L, select=select)`` bit for bit (the same LU of E, condition test,
+    LAPACK driver and work size, normalization and residuals); what is saved is the
+    per-call setup (a factorization and condition estimate of E, the workspace query
+    and argument checks of ``scipy.linalg.eig``, the norm of E), about a third of a
+    solve of the 26-state pencil of the flutter map. Used by the dense tracking
+    (:class:`analyses.tracking.Stepper`), whose E does not depend on speed.
+    """
+
+    def __init__(self, E: np.ndarray, *, cluster_tol: float = 1e-8):
+        E = np.asarray(E)
+        _check_pencil(E, E)
+        self.E, self.cluster_tol = E, cluster_tol
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", sla.LinAlgWarning)
+            self._lu = sla.lu_factor(E, check_finite=False)
+        gecon = sla.get_lapack_funcs("gecon", (self._lu[0],))
+        rcond, _ = gecon(self._lu[0], np.linalg.norm(E, 1), norm="1")
+        self.standard = bool(rcond > 1e-8)   # eig_dense's 'auto' choice
+        self._norm_E = np.linalg.norm(E)
+        self._EH = E.conj().T
+        self._geev = self._lwork = None
+
+    def solve(self, L: np.ndarray, *, select=None) -> EigenResult:
+        """All finite (or the selected) eigenpairs of L v = lam E v, normalized by Eq. (22)."""
+        E = self.E
+        L = np.asarray(L)
+        if L.shape != E.shape:
+            raise AnalysisInputError(f"E {E.shape} and L {L.shape} must be equal square matrices")
+        if not self.standard or np.iscomplexobj(L) or np.iscomplexobj(E):
+            return eig_dense(E, L, select=select, cluster_tol=self.cluster_tol)
+        A = sla.lu_solve(self._lu, L)
+        if self._geev is None:
+            from scipy.linalg.lapack import _compute_lwork
+
+            self._geev, geev_lwork = sla.get_lapack_funcs(("geev", "geev_lwork"), (A,))
+            self._lwork = _compute_lwork(geev_lwork, A.shape[0], compute_vl=True, compute_vr=True)
+        if not np.all(np.isfinite(A)):
+            raise ValueError("array must not contain infs or NaNs")   # as scipy.linalg.eig
+        wr, wi, Y, V, info = self._geev(A, lwork=self._lwork, compute_vl=True, compute_vr=True,
+                                        overwrite_a=True)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"eig algorithm (geev) failed (info={info})")
+        lam = wr + np.array(1j, dtype="F") * wi
+        idx = np.flatnonzero(np.isfinite(lam))
+        if select is not None:
+            m = np.asarray(select(lam[idx]))
+            idx = idx[m] if m.dtype == bool else idx[m.astype(int)]
+        V, Y = _complex_columns(lam, V, idx), _complex_columns(lam, Y, idx)
+        lam = lam[idx]
+        W = sla.lu_solve(self._lu, Y, trans=2)  # w = E^-H y
+        V, W = biorthonormalize(E, lam, V, W, cluster_tol=self.cluster_tol)
+        res = (Residuals(0.0, 0.0, 0.0, 0.0) if lam.size == 0 else
+               residuals_from_products(self._norm_E, np.linalg.norm(L), lam, V, W,
+                                       E @ V, L @ V, self._EH @ W, L.conj().T @ W))
+        return EigenResult(lam, V, W, res)
 
 
 def phase_gauge(E: np.ndarray, v_prev: np.ndarray, w_prev: np.ndarray,

@@ -30,10 +30,10 @@ import numpy as np
 from scipy.linalg import eigh
 from scipy.optimize import linear_sum_assignment
 
-from analyses.descriptor import Primitives, assemble
-from analyses.eigen import EigenResult, TargetedSolver, eig_dense, phase_gauge
+from analyses.descriptor import PencilFamily, Primitives, assemble
+from analyses.eigen import DenseEigenSolver, EigenResult, TargetedSolver, eig_dense, phase_gauge
 from analyses.errors import AnalysisFailure, AnalysisInputError
-from analyses.sensitivity import dlambda_dspeed
+from analyses.sensitivity import dlambda_dspeed, eigenvalue_derivative
 from analyses.structured import StructuredGenerator
 
 __all__ = ["DENSE_SEED_MAX_STATES", "TrackedBranches", "overlap_matrix", "assign", "Stepper", "march", "track_branches"]
@@ -143,12 +143,22 @@ class Stepper:
         else:
             self.targeted = None
         self.pencil = self.targeted.pencil if self.targeted is not None else None
-        self.E = self.pencil.E if self.pencil is not None else assemble(prims, 0.0).E
+        if method == "dense":
+            # E does not depend on speed: one factorization of it serves every dense solve, and
+            # the speed-free products of the assembly are kept (both bit for bit as before)
+            self._family = PencilFamily(prims)
+            self.E = self._family.pencil(0.0).E
+            self._dense = DenseEigenSolver(self.E)
+        else:
+            self._family = self._dense = None
+            self.E = self.pencil.E if self.pencil is not None else assemble(prims, 0.0).E
 
     def dlambda_dspeed(self, U, lam, V, W):
         """d lam / dU of Eq. (37) for pairs (lam (k,), V, W (n, k)) at speed U."""
         if self.pencil is not None:
             return self.pencil.dlambda_dspeed(U, lam, V, W)
+        if self._family is not None:
+            return eigenvalue_derivative(self.E, lam, V, W, *self._family.speed_derivative(U))
         return dlambda_dspeed(self.prims, U, lam, V, W)
 
     def predict(self, U0, lam, V, W, U1):
@@ -177,7 +187,9 @@ class Stepper:
             keep[np.argsort(d, axis=1)[:, : self.n_near].ravel()] = True
             return keep & upper
 
-        pen = assemble(self.prims, U)
+        if self._dense is not None:
+            return self._dense.solve(self._family.pencil(U).L, select=near)
+        pen = assemble(self.prims, U)   # a targeted stepper's dense fallback
         return eig_dense(pen.E, pen.L, select=near)
 
 

@@ -141,3 +141,35 @@ def test_targeted_with_complex_projected_wake():
     t = TargetedSolver(pr).solve(U, d.eigenvalues * (1 + 1e-3j))
     assert np.max(np.abs(t.eigenvalues - d.eigenvalues) / np.abs(d.eigenvalues)) <= 1e-9
     assert t.residuals.max() < 1e-12
+
+
+def test_dense_solver_with_kept_factor_is_eig_dense_bit_for_bit():
+    # DenseEigenSolver keeps the LU of E and the LAPACK setup across speeds; the pairs and
+    # residuals must be exactly those of eig_dense (same LU, driver, layout, normalization)
+    from analyses.descriptor import PencilFamily, speed_derivative
+    from analyses.eigen import DenseEigenSolver
+
+    p = random_primitives(1)
+    fam = PencilFamily(p)
+    solver = DenseEigenSolver(fam.pencil(0.0).E)
+    sels = (None, lambda lam: lam.imag > 0.5, lambda lam: np.argsort(np.abs(lam - 2j))[:5])
+    for U in (0.0, 0.3, 1.9, 3.5):
+        pen, fpen = assemble(p, U), fam.pencil(U)
+        assert np.array_equal(pen.E, fpen.E) and np.array_equal(pen.L, fpen.L)
+        for a, b in zip(speed_derivative(p, U), fam.speed_derivative(U)):
+            assert np.array_equal(a, b)
+        for sel in sels:
+            a, b = eig_dense(pen.E, pen.L, select=sel), solver.solve(pen.L, select=sel)
+            assert np.array_equal(a.eigenvalues, b.eigenvalues)
+            assert np.array_equal(a.right, b.right) and np.array_equal(a.left, b.left)
+            assert a.residuals == b.residuals
+    # a real spectrum (scipy returns real vectors) and a singular E (QZ path) alike
+    rng = np.random.default_rng(3)
+    X = rng.standard_normal((5, 5))
+    E = np.eye(5) + 0.1 * rng.standard_normal((5, 5))
+    L = E @ X @ np.diag([1.0, 2.0, 3.0, 4.0, 5.0]) @ np.linalg.inv(X)
+    E0 = np.diag([1.0, 1.0, 1.0, 1.0, 0.0])
+    for E_, L_ in ((E, L), (E0, L)):
+        a, b = eig_dense(E_, L_), DenseEigenSolver(E_).solve(L_)
+        assert np.array_equal(a.eigenvalues, b.eigenvalues)
+        assert np.array_equal(a.right, b.right) and np.array_equal(a.left, b.left)
