@@ -421,22 +421,34 @@ def _gap(p: PointAnalysis, labels: Mapping[str, int]) -> float:
     return float(p.neutral_vstar[labels["L"]] - p.neutral_vstar[labels["H"]])
 
 
-def _root_estimate(fa: float, ga: float, fb: float, gb: float, third: tuple[float, float] | None) -> float:
-    """Root of g in (fa, fb) from the bracket ends and one earlier probe.
+def _root_estimate(fa: float, ga: float, fb: float, gb: float,
+                   known: tuple[tuple[float, float], ...] = ()) -> float:
+    """Root of g in (fa, fb) from the bracket ends and up to two further known values.
 
-    Inverse quadratic interpolation through the three points when their g values
-    are distinct and its root lies strictly inside the bracket; otherwise the
-    secant root of the two ends.
+    `known` holds (fold, g) pairs outside the bracket (earlier probes, the grid's
+    neighbouring fold angles): the two nearest to the bracket join its ends in one
+    interpolating polynomial (cubic, or quadratic with one), and its root inside the
+    bracket nearest to the secant root of the ends is the estimate. Without a usable
+    root (none inside, coinciding folds) the estimate of one fewer point is taken,
+    down to the secant root of the two ends.
     """
     secant = fa + ga * (fb - fa) / (ga - gb)
-    if third is None or not np.isfinite(third[1]):
-        return secant
-    fc, gc = third
-    if len({ga, gb, gc}) < 3:
-        return secant
-    r = (fa * gb * gc / ((ga - gb) * (ga - gc)) + fb * ga * gc / ((gb - ga) * (gb - gc))
-         + fc * ga * gb / ((gc - ga) * (gc - gb)))
-    return r if fa < r < fb else secant
+    pts = sorted(((f, g) for f, g in known if np.isfinite(g) and not fa <= f <= fb),
+                 key=lambda fg: fa - fg[0] if fg[0] < fa else fg[0] - fb)[:2]
+    for m in range(len(pts), 0, -1):
+        f = np.array([fa, fb] + [x for x, _ in pts[:m]])
+        g = np.array([ga, gb] + [y for _, y in pts[:m]])
+        c, w = 0.5 * (fa + fb), float(np.ptp(f))
+        try:
+            coef = np.polyfit((f - c) / w, g, m + 1)
+        except (np.linalg.LinAlgError, ValueError):
+            continue
+        r = np.roots(coef)
+        r = c + w * r[np.abs(r.imag) <= 1e-12 * np.maximum(1.0, np.abs(r))].real
+        r = r[(r > fa) & (r < fb)]
+        if r.size:
+            return float(r[np.argmin(np.abs(r - secant))])
+    return secant
 
 
 def _probe_fold(fa: float, fb: float, r: float, trusted: bool, tol: float) -> float:
@@ -461,30 +473,37 @@ def _probe_fold(fa: float, fb: float, r: float, trusted: bool, tol: float) -> fl
 
 
 def locate_switch(evaluate: Evaluator, cont: _Continuer, a: PointAnalysis, la: Mapping[str, int],
-                  b: PointAnalysis, lb: Mapping[str, int], tol_deg: float) -> Switch | None:
+                  b: PointAnalysis, lb: Mapping[str, int], tol_deg: float,
+                  neighbours: tuple[tuple[float, float], ...] = ()) -> Switch | None:
     """Bracket the fold angle between a and b (same offset) where the controlling branch changes.
 
     Bracketing search on g = V_L - V_H. While g is finite with opposite signs at the
-    bracket ends, the root is estimated by inverse quadratic interpolation through the
-    two ends and the end replaced last (secant when that is not usable), and the probe
-    placed by :func:`_probe_fold`: once two successive estimates agree to within tol the
-    bracket is closed around the estimate from both sides (two probes, 0.9 tol apart).
-    A missing g (a branch without crossing, a jump), or two successive steps in which
-    neither the bracket halved nor the estimate moved by less than half its previous
-    move, fall back to bisection. Ends when the bracket is narrower
-    than tol_deg; every probe keeps the ends' controlling branches different.
+    bracket ends, the root is estimated by polynomial interpolation through the two
+    ends and the two known values nearest to the bracket (:func:`_root_estimate`: the
+    ends replaced earlier and `neighbours`, the (fold, g) values of the grid's
+    neighbouring fold angles on the slice, which make the first estimate a cubic
+    rather than a secant), and the probe placed by :func:`_probe_fold`: once two
+    successive estimates agree to within tol the bracket is closed around the
+    estimate from both sides (two probes, 0.9 tol apart). A missing g (a branch
+    without crossing, a jump), or two successive steps in which neither the bracket
+    halved nor the estimate moved by less than half its previous move, fall back to
+    bisection. Ends when the bracket is narrower than tol_deg; every probe keeps the
+    ends' controlling branches different.
     """
     ca, cb = controlling(a, la), controlling(b, lb)
     if ca is None or cb is None or ca == cb:
         return None
-    third, r_prev, move, stalls = None, None, math.inf, 0
+    known = [(float(f), float(g)) for f, g in neighbours]
+    r_prev, move, stalls = None, math.inf, 0
     while b.fold_deg - a.fold_deg > tol_deg:
         fa, fb = a.fold_deg, b.fold_deg
         width = fb - fa
         ga, gb = _gap(a, la), _gap(b, lb)
         converging = False
-        if stalls < 2 and np.isfinite(ga) and np.isfinite(gb) and ga * gb < 0:
-            r = _root_estimate(fa, ga, fb, gb, third)
+        # (g = 0 at an end, a probe that hit the root: the estimate is that end, and the next
+        # probe 0.9 tol inside it closes the bracket)
+        if stalls < 2 and np.isfinite(ga) and np.isfinite(gb) and ga * gb <= 0 and (ga, gb) != (0.0, 0.0):
+            r = _root_estimate(fa, ga, fb, gb, tuple(known))
             new_move = math.inf if r_prev is None else abs(r - r_prev)
             f = _probe_fold(fa, fb, r, new_move < tol_deg, tol_deg)
             converging, r_prev, move = new_move < 0.5 * move, r, new_move
@@ -493,9 +512,11 @@ def locate_switch(evaluate: Evaluator, cont: _Continuer, a: PointAnalysis, la: M
         m = evaluate(a.offset, f)
         lm, _ = cont(a, la, m)
         if controlling(m, lm) == ca:
-            third, a, la = (fa, ga), m, lm
+            known.append((fa, ga))
+            a, la = m, lm
         else:
-            third, b, lb = (fb, gb), m, lm
+            known.append((fb, gb))
+            b, lb = m, lm
         # progress: the bracket halved, or the root estimates converge (an interpolating
         # search may approach from one side while the far end stays)
         stalls = 0 if (b.fold_deg - a.fold_deg <= 0.5 * width or converging) else stalls + 1
@@ -553,10 +574,10 @@ def _pool_task(args):
     if args[0] == "fold":
         _, card, offsets, f, nb = args
         return "fold", analyse_fold(card, offsets, f, nb)
-    _, key, card, nb, overlap_min, max_depth, tol, a, la, b, lb = args
+    _, key, card, nb, overlap_min, max_depth, tol, a, la, b, lb, neighbours = args
     evaluate = PointCache(card, nb)
     cont = _Continuer(evaluate, overlap_min, max_depth)
-    return "switch", key, locate_switch(evaluate, cont, a, la, b, lb, tol), len(evaluate)
+    return "switch", key, locate_switch(evaluate, cont, a, la, b, lb, tol, neighbours), len(evaluate)
 
 
 class _Labeller:
@@ -653,8 +674,13 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
     labeller = _Labeller(grid, table, cont, int(np.argmin([abs(e - e_ref) for e in grid.offsets])))
     tasks = [("fold", card, grid.offsets, f, n_branches) for f in grid.folds_deg]
     found: dict[tuple[int, int], Switch | None] = {}
+    pending: list[tuple[int, int]] = []   # switch intervals waiting for their right neighbour's label
     n_switch_points = 0
     bar = _bar(progress, grid.n_points, "flutter map")
+    folds = grid.folds_deg
+
+    def labelled(e, kk):
+        return (e, folds[kk]) in labeller.labels
 
     def then(_, result):
         nonlocal n_switch_points
@@ -666,13 +692,24 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
             return []
         table.add(result[1])
         bar.update(len(result[1]))
+        found_now = labeller.advance()
+        if locate_switches:
+            pending.extend(found_now)
         jobs = []
-        for i, k in labeller.advance():
-            if not locate_switches:
+        for i, k in list(pending):
+            # a switch search starts from the grid's g = V_L - V_H at the neighbouring fold
+            # angles k-1 and k+2 as well (locate_switch); it waits for k+2 to be labelled,
+            # so that its input does not depend on the order in which fold angles arrive
+            e = grid.offsets[i]
+            if k + 2 < len(folds) and not labelled(e, k + 2):
                 continue
-            e, fa, fb = grid.offsets[i], grid.folds_deg[k], grid.folds_deg[k + 1]
+            pending.remove((i, k))
+            neighbours = tuple((folds[kk], _gap(table[(e, folds[kk])], labeller.labels[(e, folds[kk])][0]))
+                               for kk in (k - 1, k + 2) if 0 <= kk < len(folds))
+            fa, fb = folds[k], folds[k + 1]
             jobs.append(("switch", (i, k), card, n_branches, overlap_min, max_depth, switch_tol_deg,
-                         table[(e, fa)], labeller.labels[(e, fa)][0], table[(e, fb)], labeller.labels[(e, fb)][0]))
+                         table[(e, fa)], labeller.labels[(e, fa)][0], table[(e, fb)], labeller.labels[(e, fb)][0],
+                         neighbours))
         bar.total += len(jobs)
         return jobs
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -91,8 +92,11 @@ def test_controlling_is_the_lower_finite_speed():
     assert controlling(p, {"L": 1, "H": 1}) is None
 
 
-def _switch_probe_count(vl, vh, fa=5.0, fb=10.0, tol=0.01):
-    """locate_switch on synthetic branch speeds V_L(phi), V_H(phi) (None: no crossing)."""
+def _switch_probe_count(vl, vh, fa=5.0, fb=10.0, tol=0.01, neighbour_folds=()):
+    """locate_switch on synthetic branch speeds V_L(phi), V_H(phi) (None: no crossing).
+
+    neighbour_folds: grid fold angles outside [fa, fb] whose V_L - V_H the search is given.
+    """
     probes = []
 
     def point(e, f):
@@ -104,7 +108,8 @@ def _switch_probe_count(vl, vh, fa=5.0, fb=10.0, tol=0.01):
         return point(e, f)
 
     lab = {"L": 0, "H": 1}
-    s = locate_switch(evaluate, _Continuer(evaluate, 0.9, 3), point(-0.25, fa), lab, point(-0.25, fb), lab, tol)
+    nb = tuple((f, vl(f) - vh(f)) for f in neighbour_folds)
+    s = locate_switch(evaluate, _Continuer(evaluate, 0.9, 3), point(-0.25, fa), lab, point(-0.25, fb), lab, tol, nb)
     return s, len(probes)
 
 
@@ -113,10 +118,30 @@ def test_switch_search_brackets_an_analytic_root_in_few_probes():
     r = 7.1234567
     s, n = _switch_probe_count(lambda f: 2.0 + 0.02 * (f - r) + 0.004 * (f - r) ** 2 + 0.001 * (f - r) ** 3,
                                lambda f: 2.0)
-    assert s.from_ == "L" and s.to == "H" and s.fold_lo < r < s.fold_hi and s.fold_hi - s.fold_lo <= 0.01
+    # the cubic through the ends and two probes reproduces this cubic g, so the third probe lands
+    # on the root to round-off (g = 0 there, V_L = V_H: L controls by the tie) and the bracket's
+    # lower end is the root to 1e-14 deg
+    assert s.from_ == "L" and s.to == "H" and s.fold_lo - 1e-12 < r < s.fold_hi and s.fold_hi - s.fold_lo <= 0.01
     # bisection from 5 deg to 0.01 deg needs ceil(log2(500)) = 9 probes; the interpolating
     # search converges superlinearly and closes the bracket from both sides
     assert n <= 5
+    # the grid's neighbouring fold angles (0 and 15 deg) make the first estimate a cubic: here exact,
+    # so two probes (the root, and 0.9 tol above it) close the bracket
+    s, n = _switch_probe_count(lambda f: 2.0 + 0.02 * (f - r) + 0.004 * (f - r) ** 2 + 0.001 * (f - r) ** 3,
+                               lambda f: 2.0, neighbour_folds=(0.0, 15.0))
+    assert s.fold_lo - 1e-12 < r < s.fold_hi and s.fold_hi - s.fold_lo <= 0.01 and n == 2
+    # not a polynomial (V_H with an exponential trend): the cubic estimate is off by ~0.1 deg; the
+    # search still brackets the root, in fewer probes than from the bracket ends alone
+    rq = 8.4321
+
+    def vl_exp(f):
+        return 2.0 + 0.03 * (f - rq) + 0.3 * (math.exp(0.2 * (f - rq)) - 1.0 - 0.2 * (f - rq))
+
+    s0, n0 = _switch_probe_count(vl_exp, lambda f: 2.0)
+    s1, n1 = _switch_probe_count(vl_exp, lambda f: 2.0, neighbour_folds=(0.0, 15.0))
+    for s in (s0, s1):
+        assert s.fold_lo < rq < s.fold_hi and s.fold_hi - s.fold_lo <= 0.01
+    assert n1 <= 3 and n1 < n0
     # a jump (L has no crossing below 6.3 deg): V_L - V_H is not usable there, bisection brackets it
     s, n = _switch_probe_count(lambda f: None if f < 6.3 else 1.9, lambda f: 2.0)
     assert s.from_ == "H" and s.to == "L" and s.fold_lo < 6.3 <= s.fold_hi and s.fold_hi - s.fold_lo <= 0.01
