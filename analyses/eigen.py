@@ -226,26 +226,36 @@ def eig_dense(E: np.ndarray, L: np.ndarray, *, select=None, method: str = "auto"
     return EigenResult(lam, V, W, residuals(E, L, lam, V, W))
 
 
-def _complex_columns(lam: np.ndarray, vin: np.ndarray, idx: np.ndarray) -> np.ndarray:
+def _complex_columns(lam: np.ndarray, idx: np.ndarray, *vins: np.ndarray) -> tuple[np.ndarray, ...]:
     """Columns idx of the complex eigenvectors from LAPACK's real storage of conjugate pairs.
 
     The same values as scipy's ``_make_complex_eigvecs`` (column i of a pair holds Re v_i,
-    column i+1 holds Im v_i, and v_i+1 = conj v_i), built for the selected columns only;
-    real (as scipy's) when the whole spectrum is real.
+    column i+1 holds Im v_i, and v_i+1 = conj v_i), built for the selected columns only,
+    for each of `vins` (right and left vectors share the pairing); real (as scipy's) when
+    the whole spectrum is real.
     """
-    if np.all(lam.imag == 0.0):   # a real spectrum: scipy returns the real vectors
-        return vin[:, idx]
-    out = np.empty((vin.shape[0], idx.size), dtype=complex, order="F")   # the layout of scipy's (sums alike)
+    if not lam.imag.any():   # a real spectrum: scipy returns the real vectors
+        return tuple(v[:, idx] for v in vins)
     first = lam.imag > 0
     first[:-1] |= lam.imag[1:] < 0          # scipy's guard for a LAPACK sign quirk (same test)
     second = np.zeros_like(first)
     second[1:] = first[:-1]
-    f, s = first[idx], second[idx] & ~first[idx]
-    plain = ~(f | s)
-    out.real[:, plain], out.imag[:, plain] = vin[:, idx[plain]], 0.0
-    out.real[:, f], out.imag[:, f] = vin[:, idx[f]], vin[:, idx[f] + 1]
-    out.real[:, s], out.imag[:, s] = vin[:, idx[s] - 1], -vin[:, idx[s]]
-    return out
+    second &= ~first
+    src = np.arange(lam.size)
+    src[second] -= 1                        # column holding the real part
+    f, sc = first[idx], second[idx]
+    re_cols, im_cols = src[idx], np.minimum(src[idx] + 1, lam.size - 1)
+    zero = ~(f | sc)
+    out = []
+    for v in vins:
+        c = np.empty((v.shape[0], idx.size), dtype=complex, order="F")   # scipy's layout (sums alike)
+        c.real = v[:, re_cols]
+        im = v[:, im_cols]
+        im[:, sc] = -im[:, sc]
+        im[:, zero] = 0.0
+        c.imag = im
+        out.append(c)
+    return tuple(out)
 
 
 class DenseEigenSolver:
@@ -272,7 +282,7 @@ class DenseEigenSolver:
         self.standard = bool(rcond > 1e-8)   # eig_dense's 'auto' choice
         self._norm_E = np.linalg.norm(E)
         self._EH = E.conj().T
-        self._geev = self._lwork = None
+        self._geev = self._lwork = self._getrs = self._zgetrs = self._lu_complex = None
 
     def solve(self, L: np.ndarray, *, select=None) -> EigenResult:
         """All finite (or the selected) eigenpairs of L v = lam E v, normalized by Eq. (22)."""
@@ -282,14 +292,21 @@ class DenseEigenSolver:
             raise AnalysisInputError(f"E {E.shape} and L {L.shape} must be equal square matrices")
         if not self.standard or np.iscomplexobj(L) or np.iscomplexobj(E):
             return eig_dense(E, L, select=select, cluster_tol=self.cluster_tol)
-        A = sla.lu_solve(self._lu, L)
         if self._geev is None:
             from scipy.linalg.lapack import _compute_lwork
 
-            self._geev, geev_lwork = sla.get_lapack_funcs(("geev", "geev_lwork"), (A,))
-            self._lwork = _compute_lwork(geev_lwork, A.shape[0], compute_vl=True, compute_vr=True)
-        if not np.all(np.isfinite(A)):
-            raise ValueError("array must not contain infs or NaNs")   # as scipy.linalg.eig
+            lu = self._lu[0]
+            self._getrs = sla.get_lapack_funcs("getrs", (lu,))
+            self._zgetrs = sla.get_lapack_funcs("getrs", (lu, np.zeros(1, complex)))
+            self._lu_complex = lu.astype(complex)
+            self._geev, geev_lwork = sla.get_lapack_funcs(("geev", "geev_lwork"), (lu,))
+            self._lwork = _compute_lwork(geev_lwork, lu.shape[0], compute_vl=True, compute_vr=True)
+        # the LAPACK calls of scipy.linalg.lu_solve / eig, without their per-call setup
+        if not np.all(np.isfinite(L)):
+            raise ValueError("array must not contain infs or NaNs")
+        A, info = self._getrs(self._lu[0], self._lu[1], L, trans=0)
+        if info != 0 or not np.all(np.isfinite(A)):
+            raise ValueError("E^-1 L is not finite")   # as scipy.linalg.lu_solve / eig
         wr, wi, Y, V, info = self._geev(A, lwork=self._lwork, compute_vl=True, compute_vr=True,
                                         overwrite_a=True)
         if info != 0:
@@ -299,9 +316,12 @@ class DenseEigenSolver:
         if select is not None:
             m = np.asarray(select(lam[idx]))
             idx = idx[m] if m.dtype == bool else idx[m.astype(int)]
-        V, Y = _complex_columns(lam, V, idx), _complex_columns(lam, Y, idx)
+        V, Y = _complex_columns(lam, idx, V, Y)
         lam = lam[idx]
-        W = sla.lu_solve(self._lu, Y, trans=2)  # w = E^-H y
+        getrs, lu = (self._zgetrs, self._lu_complex) if np.iscomplexobj(Y) else (self._getrs, self._lu[0])
+        W, info = getrs(lu, self._lu[1], Y, trans=2)  # w = E^-H y
+        if info != 0:
+            raise ValueError(f"illegal value in argument {-info} of getrs")
         V, W = biorthonormalize(E, lam, V, W, cluster_tol=self.cluster_tol)
         res = (Residuals(0.0, 0.0, 0.0, 0.0) if lam.size == 0 else
                residuals_from_products(self._norm_E, np.linalg.norm(L), lam, V, W,
