@@ -46,6 +46,7 @@ __all__ = [
     "EigenResult",
     "residuals",
     "residuals_from_products",
+    "DeferredResiduals",
     "biorthonormalize",
     "eig_dense",
     "DenseEigenSolver",
@@ -85,7 +86,7 @@ class EigenResult:
     eigenvalues: np.ndarray
     right: np.ndarray
     left: np.ndarray
-    residuals: Residuals
+    residuals: "Residuals | DeferredResiduals"   # DeferredResiduals: computed when read (DenseEigenSolver)
 
     def __len__(self) -> int:
         return self.eigenvalues.size
@@ -120,6 +121,49 @@ def residuals_from_products(norm_E: float, norm_L: float, lam: np.ndarray, V: np
     G = W.conj().T @ EV - np.eye(lam.size)
     Gr = np.abs(G) / (np.outer(np.linalg.norm(W, axis=0), np.linalg.norm(V, axis=0)) * norm_E)
     return Residuals(float(r.max()), float(l.max()), float(Gr.max()), float(np.abs(G).max()))
+
+
+class DeferredResiduals:
+    """:class:`Residuals` computed on first access (same values; attributes and ``max()`` alike).
+
+    The dense tracking solves the pencil at every step but reads the residuals only for
+    reports (``zfold flutter``); the flutter map never does. Holds the pencil's L (a copy),
+    the pairs and the products' inputs until then.
+    """
+
+    __slots__ = ("_args", "_value")
+
+    def __init__(self, norm_E: float, E: np.ndarray, EH: np.ndarray, L: np.ndarray, lam: np.ndarray,
+                 V: np.ndarray, W: np.ndarray):
+        self._args, self._value = (norm_E, E, EH, np.array(L), lam, V, W), None
+
+    def value(self) -> Residuals:
+        """The :class:`Residuals` (computed once)."""
+        if self._value is None:
+            norm_E, E, EH, L, lam, V, W = self._args
+            self._value = (Residuals(0.0, 0.0, 0.0, 0.0) if np.size(lam) == 0 else
+                           residuals_from_products(norm_E, np.linalg.norm(L), lam, V, W,
+                                                   E @ V, L @ V, EH @ W, L.conj().T @ W))
+            self._args = None
+        return self._value
+
+    right = property(lambda self: self.value().right)
+    left = property(lambda self: self.value().left)
+    biorth = property(lambda self: self.value().biorth)
+    biorth_abs = property(lambda self: self.value().biorth_abs)
+
+    def max(self) -> float:
+        """Largest of the relative residuals (right, left, biorth)."""
+        return self.value().max()
+
+    def __eq__(self, other):
+        other = other.value() if isinstance(other, DeferredResiduals) else other
+        return self.value() == other if isinstance(other, Residuals) else NotImplemented
+
+    __hash__ = None
+
+    def __repr__(self) -> str:
+        return repr(self.value())
 
 
 def _gauge_right(V: np.ndarray) -> np.ndarray:
@@ -265,8 +309,9 @@ class DenseEigenSolver:
     ``eig_dense(E, L, select=select)`` bit for bit (the same LU of E, condition test,
     LAPACK driver and work size, normalization and residuals); what is saved is the
     per-call setup (a factorization and condition estimate of E, the workspace query
-    and argument checks of ``scipy.linalg.eig``, the norm of E), about a third of a
-    solve of the 26-state pencil of the flutter map. Used by the dense tracking
+    and argument checks of ``scipy.linalg.lu_solve`` / ``eig``, the norm of E) and the
+    residuals until they are read (:class:`DeferredResiduals`): 0.25 ms instead of
+    0.5 ms for the 26-state pencil of the flutter map. Used by the dense tracking
     (:class:`analyses.tracking.Stepper`), whose E does not depend on speed.
     """
 
@@ -323,10 +368,7 @@ class DenseEigenSolver:
         if info != 0:
             raise ValueError(f"illegal value in argument {-info} of getrs")
         V, W = biorthonormalize(E, lam, V, W, cluster_tol=self.cluster_tol)
-        res = (Residuals(0.0, 0.0, 0.0, 0.0) if lam.size == 0 else
-               residuals_from_products(self._norm_E, np.linalg.norm(L), lam, V, W,
-                                       E @ V, L @ V, self._EH @ W, L.conj().T @ W))
-        return EigenResult(lam, V, W, res)
+        return EigenResult(lam, V, W, DeferredResiduals(self._norm_E, E, self._EH, L, lam, V, W))
 
 
 def phase_gauge(E: np.ndarray, v_prev: np.ndarray, w_prev: np.ndarray,
