@@ -563,7 +563,8 @@ class InputFamilyFactor:
         resid = np.linalg.norm(w.T @ w, 2) / max(np.linalg.norm(b.T @ b, 2), np.finfo(float).tiny)
         if resid > tol:
             raise AeroInputError(f"shared ADI factor: residual {resid:.2e} of this input exceeds tol={tol:g}")
-        z = np.einsum("nks,sm->nkm", self.blocks, g).reshape(self.blocks.shape[0], -1)
+        n, k, s = self.blocks.shape
+        z = (self.blocks.reshape(n * k, s) @ g).reshape(n, -1)   # [Z_1 G, Z_2 G, ...] in one GEMM
         return GramianFactor(z, "adi-family", float(resid), self.iterations, self.shifts)
 
 
