@@ -65,7 +65,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from zfold_mbs.card import Card
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 
 __all__ = ["BRANCHES", "BranchValue", "FlutterMap", "MapGrid", "MapPoint", "PointAnalysis", "Switch",
            "analyse_fold", "analyse_point", "ancestor_overlaps", "continue_labels", "flutter_map", "name_reference"]
@@ -438,11 +438,10 @@ def _root_estimate(fa: float, ga: float, fb: float, gb: float,
     for m in range(len(pts), 0, -1):
         f = np.array([fa, fb] + [x for x, _ in pts[:m]])
         g = np.array([ga, gb] + [y for _, y in pts[:m]])
-        c, w = 0.5 * (fa + fb), float(np.ptp(f))
-        try:
-            coef = np.polyfit((f - c) / w, g, m + 1)
-        except (np.linalg.LinAlgError, ValueError):
+        if np.unique(f).size < f.size:   # coinciding folds: no interpolating polynomial
             continue
+        c, w = 0.5 * (fa + fb), float(np.ptp(f))
+        coef = np.linalg.solve(np.vander((f - c) / w), g)   # the interpolant (m + 2 points, degree m + 1)
         r = np.roots(coef)
         r = c + w * r[np.abs(r.imag) <= 1e-12 * np.maximum(1.0, np.abs(r))].real
         r = r[(r > fa) & (r < fb)]
@@ -716,6 +715,8 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
     with engine_for(engine, workers, scheduler) as pool:
         pool.pipeline(_pool_task, tasks, then)
     bar.close()
+    if pending:  # every fold angle has arrived, so every interval's neighbour is labelled
+        raise SolverError(f"flutter map: {len(pending)} switch interval(s) were never searched (internal error)")
     points = labeller.points()
     n_extra = len(table) - grid.n_points + n_switch_points
     switches = tuple(found[k] for k in sorted(found) if found[k] is not None)
