@@ -543,6 +543,17 @@ class Simulation:
         (the plugin's station map of :meth:`node_states`)."""
         return station_states(self.attachment, self.node_states(c, c_t))
 
+    def station_poses(self, c):
+        """Station positions (n, 3) and section frames (n, 3, 3) alone (what the recorder reads
+        every structural step): :meth:`node_state` without the rates, the same values."""
+        att = self.attachment
+        if not (att.one_per_node and att.on_nodes):
+            return self.node_state(c, np.zeros_like(c))[:2]
+        x = c[self._idx] + self._ref
+        p = x[:, 3:]
+        p = p / np.linalg.norm(p, axis=1)[:, None]
+        return x[:, :3], _quat_to_matrix(p) @ att.axes
+
     # ------------------------------------------------------------------ run
     def run(self, progress: bool = False) -> SimulationResult:
         """Integrate ``settings.duration`` seconds; returns histories and summary.
@@ -784,7 +795,7 @@ class _Coupling:
                 for h, spring in enumerate(sim.structure.hinge_springs):
                     mbs_.SetObjectParameter(spring, "offset", float(sim._signs[h] * sim.schedule.increment(t_end)))
             if n % s.record_every == 0:
-                pos, R, _, _ = sim.node_state(c, c_t)
+                pos, R = sim.station_poses(c)
                 self.recorder.record(t, pos, R, self.loads)
                 self.recorder.maybe_snapshot(t, pos, R)
             self.step = n + 1
