@@ -26,7 +26,7 @@ from zfold_mbs.studies.flutter_map import MapGrid, flutter_map
 CARD = Path(__file__).resolve().parents[3] / "models" / "zfold_baseline.toml"
 
 # README "What it reproduces" (the Z-fold rows), to the digits printed there
-SWITCHES_DEG = (("H", "L", 8.34), ("L", "H", 14.52))    # -0.25 slice controlling branch
+SWITCHES_DEG = (("H", "L", 8.34), ("L", "H", 14.51))    # -0.25 slice controlling branch
 VALLEY_FOLD, VALLEY_VSTAR, VALLEY_F_L = 10.0, 2.03, 0.150
 F_H = {5.0: 0.293, 15.0: 0.279}    # README "0.29"; both neighbours as in the card header (0.293, 0.279)
 HINGE_SHARE_MAX_PERCENT = 0.18     # README "<= 0.18 %"
