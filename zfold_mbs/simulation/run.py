@@ -50,8 +50,9 @@ are written.
 
 Initial states: rest; a linear-mode *velocity* (``InitialState.qdot`` or
 ``xdot``; a displacement start ``q`` is relaxed by a static solve first, see
-``_relax_to``); or the nonlinear static aeroelastic equilibrium
-(``_static_equilibrium``: steady wake <-> nonlinear statics fixed point).
+``_relax_to``, and released with zero initial accelerations); or the nonlinear
+static aeroelastic equilibrium (``_static_equilibrium``: steady wake <-> nonlinear
+statics fixed point).
 
 Folding. ``FoldSchedule`` (zfold_mbs.simulation.manoeuvre) either drives the hinges
 kinematically (``fold_drive="prescribed"``: each hinge joint locks all six
@@ -94,6 +95,7 @@ __all__ = ["RunSettings", "Simulation", "SimulationResult", "generalized_alpha_a
 
 GRAVITY = 9.81  # m/s^2
 FOLD_MAX_DT = 0.008  # s, largest structural step used during a fold manoeuvre
+RELAX_ABSOLUTE_TOLERANCE = 1e-6  # [N, N m] static Newton goal of a displacement start (_relax_to)
 STATIC_RESIDUAL_MAX = 1e-4  # final Newton residual [N, N m] above which a static solve is repeated (_solve_static)
 
 
@@ -516,16 +518,22 @@ class Simulation:
         mbs = self.structure.mbs
         lie = self.model.structure
         f = self.model.full.K @ self.model.full_vector(q)
+        settings = self._static_settings()
+        # the residual's round-off floor is ~2e-7 (near-rigid axial stiffness): an absolute goal
+        # of 1e-9 is unreachable when the load, and with it the relative goal, is small (it
+        # failed for q <= 1e-4 on the baseline card)
+        settings.staticSolver.newton.absoluteTolerance = RELAX_ABSOLUTE_TOLERANCE
         j = lie.ode2_index[:, None] + np.arange(6)[None, :]
         forces = f[j[:, :3]]
         moments = np.einsum("nij,nj->ni", lie.node_frames, f[j[:, 3:]])
         self._loads.set(forces, moments)
         try:
-            mbs.SolveStatic(self._static_settings())
+            mbs.SolveStatic(settings)
         except Exception as exc:  # noqa: BLE001
             raise SolverError(f"initial state: static solve for the initial shape failed ({str(exc).strip()}); "
                               "try a smaller amplitude") from exc
         self._loads.set(np.zeros_like(forces), np.zeros_like(moments))
+        self._zero_initial_accelerations = True
 
     # ------------------------------------------------------------------ state
     def node_states(self, c, c_t) -> NodeStates:
@@ -632,6 +640,13 @@ class Simulation:
         ss.timeIntegration.newton.absoluteTolerance = self._abs_tol
         ss.timeIntegration.verboseMode = self._verbose
         ss.timeIntegration.adaptiveStep = False  # a retried step would advance the UVLM twice
+        if self._zero_initial_accelerations:
+            # a displacement start released from its static load: the exact initial accelerations
+            # -M^-1 K Phi q carry the card's stiff axial and shear content, which dt does not
+            # resolve; generalized alpha's first predictor diverged on them (Newton residual
+            # 2e6 -> 4e55, measured). Starting at rest in acceleration is the scheme's usual
+            # start; the error it makes in the unresolved modes is damped out by rho_inf.
+            ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
         ss.linearSolver.solverType = getattr(exu.LinearSolverType, self._linear_solver)
         # the sparsity pattern of the Jacobian is the same in every step: analyse it once
         # (bit-identical histories, measured; ~5 % of a fold run's wall time)
@@ -668,6 +683,7 @@ class Simulation:
         }
 
     _verbose = 0
+    _zero_initial_accelerations = False   # set by _relax_to (displacement starts)
     _abs_tol = 1e-5
     _newton_extra: dict = {"modifiedNewtonJacUpdatePerStep": True}  # fastest measured (benchmarks/simulate.py)
     _linear_solver = "EigenSparse"

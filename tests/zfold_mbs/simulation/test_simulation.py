@@ -324,3 +324,27 @@ def test_prestep_loads_act_at_the_end_of_the_step(tau_steps, phase):
     a, b = np.linalg.lstsq(np.column_stack([np.sin(w * t[late]), np.cos(w * t[late])]), x[late], rcond=None)[0]
     got = np.angle((a + 1j * b) * (k - m * w**2 + 1j * w * d))
     assert abs(got - phase) < 2e-3
+
+
+@pytest.mark.parametrize("amplitude", [1e-6, 1e-4, 1e-2])
+def test_displacement_start_is_the_linear_shape(amplitude):
+    """InitialState("mode", q): the static relax under K Phi q gives the linear shape Phi q to
+    first order (tip dz against the linear model's, the relative difference O(q): measured
+    2e-7 at 1e-4, so 1e-5 is three orders of nonlinearity above it at 1e-6 and 1e-4, and 1e-3
+    allows the O(q) term at 1e-2), and the release integrates: 0.2 s in still air, where the
+    slowest out-of-plane mode (0.083 Hz) moves the tip by less than 1 - cos(2 pi 0.083 0.2) =
+    0.55 %. Small amplitudes used to fail in the static relax (absolute Newton goal below the
+    round-off floor), larger ones in the first dynamic step (initial accelerations)."""
+    card = load_card(CARD)
+    model = structural_model(card)
+    q = np.zeros(model.n_q)
+    q[model.index("B1")] = amplitude
+    sim = Simulation(card, RunSettings(speed=0.0, dt=0.0108, duration=0.2, initial=InitialState("mode", q=q)),
+                     model=model)
+    res = sim.run()
+    tip = sim.structure.geometry.stations(card.n_components - 1)[-1]
+    linear = model.full_vector(q)[model.structure.ode2_index[tip] + 2]
+    dz = res.histories["tip3_dz_m"]
+    assert res.summary["completed"]
+    assert dz[0] == pytest.approx(linear, rel=1e-5 if amplitude <= 1e-4 else 1e-3)
+    assert np.max(np.abs(dz - dz[0])) <= 0.01 * abs(dz[0])
