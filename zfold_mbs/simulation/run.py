@@ -644,8 +644,8 @@ class Simulation:
             # a displacement start released from its static load: the exact initial accelerations
             # -M^-1 K Phi q carry the card's stiff axial and shear content, which dt does not
             # resolve; generalized alpha's first predictor diverged on them (Newton residual
-            # 2e6 -> 4e55, measured). Starting at rest in acceleration is the scheme's usual
-            # start; the error it makes in the unresolved modes is damped out by rho_inf.
+            # 2e6 -> 4e55, measured). Starting at rest in acceleration neglects them in the first
+            # steps: small in the resolved modes (omega^2 q), damped by rho_inf in the others.
             ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
         ss.linearSolver.solverType = getattr(exu.LinearSolverType, self._linear_solver)
         # the sparsity pattern of the Jacobian is the same in every step: analyse it once
