@@ -125,6 +125,15 @@ def _ring_major(lattice: Lattice, grids, bases, strides, out: np.ndarray) -> np.
     return out
 
 
+def _checked_out(out: np.ndarray, shape: tuple) -> np.ndarray:
+    """``out`` if it is a C-ordered float array of ``shape`` (written in place), else ValueError."""
+    if not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == float and out.flags.c_contiguous
+            and out.flags.writeable):
+        raise ValueError(f"out must be a writable C-ordered float array of shape {shape}, got "
+                         f"{getattr(out, 'shape', type(out).__name__)}")
+    return out
+
+
 def bound_influence_t(lattice: Lattice, out: np.ndarray | None = None, shed_grids: Sequence[np.ndarray] = ()
                       ) -> np.ndarray:
     """Transpose of :func:`bound_influence` at the collocation points, ``K1^T`` (P, P): row k is
@@ -138,7 +147,7 @@ def bound_influence_t(lattice: Lattice, out: np.ndarray | None = None, shed_grid
     ``wake_influence_t(lattice, shed_grids)[0]``."""
     p = lattice.n_panels
     rows = p + (lattice.n_strips if len(shed_grids) else 0)
-    out = np.empty((rows, p)) if out is None else out
+    out = np.empty((rows, p)) if out is None else _checked_out(out, (rows, p))
     offsets, strips = lattice.panel_offsets, lattice.strip_offsets
     grids = tuple(lattice.vertices) + tuple(shed_grids)
     bases = list(offsets[:-1]) + [p + int(o) for o in strips[:-1]][:len(shed_grids)]
@@ -154,7 +163,7 @@ def wake_influence_t(lattice: Lattice, grids: Sequence[np.ndarray], out: np.ndar
     n_rows = np.shape(grids[0])[0] - 1 if len(grids) else 0
     s_tot = sum(np.shape(g)[1] - 1 for g in grids)
     p = lattice.n_panels
-    out = np.empty((n_rows, s_tot, p)) if out is None else out
+    out = np.empty((n_rows, s_tot, p)) if out is None else _checked_out(out, (n_rows, s_tot, p))
     bases = np.concatenate([[0], np.cumsum([np.shape(g)[1] - 1 for g in grids])])[:-1]
     _ring_major(lattice, grids, bases, [s_tot] * len(grids), out.reshape(n_rows * s_tot, p))
     return out

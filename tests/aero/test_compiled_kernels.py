@@ -180,3 +180,15 @@ def test_bound_and_shed_row_in_one_call_equal_the_separate_calls_bitwise():
     assert both.shape == (p + lat.n_strips, p)
     assert np.array_equal(both[:p], bound_influence_t(lat))
     assert np.array_equal(both[p:], wake_influence_t(lat, shed)[0])
+
+
+def test_ring_major_influences_refuse_an_output_they_cannot_write_in_place():
+    from aero.influence import bound_influence_t, wake_grids, wake_influence_t
+
+    lat = _kinked_lattice(False)
+    grids = wake_grids(lat, 3, 0.05)
+    p, s = lat.n_panels, lat.n_strips
+    with pytest.raises(ValueError, match="C-ordered"):
+        wake_influence_t(lat, grids, out=np.empty((s, 3, p)).transpose(1, 0, 2))   # right shape, strided
+    with pytest.raises(ValueError, match="shape"):
+        bound_influence_t(lat, out=np.empty((p + 1, p)))
