@@ -21,7 +21,7 @@ import threading
 
 import numpy as np
 
-__all__ = ["COMPILED", "grid_ring_normalwash_compiled", "grids_ring_normalwash_compiled",
+__all__ = ["COMPILED", "grid_ring_normalwash_compiled",
            "grids_ring_normalwash_t", "segment_normalwash_compiled",
            "transport_compiled", "warm_up"]
 
@@ -49,24 +49,6 @@ def grid_ring_normalwash_compiled(points: np.ndarray, normals: np.ndarray, verti
     if image is not None:
         ring_grid(pts, nrm, np.ascontiguousarray(image, dtype=float), eps2, out, -1)
     return out
-
-
-def grids_ring_normalwash_compiled(points: np.ndarray, normals: np.ndarray, grids, images,
-                                   core_relative: float) -> list[np.ndarray]:
-    """:func:`grid_ring_normalwash_compiled` of several vertex grids in one compiled call (the
-    same values; one dispatch instead of two per grid, which matters in a time step that
-    evaluates a dozen small grids). ``images``: the grids' mirror images, or None."""
-    pts = np.ascontiguousarray(points, dtype=float)
-    nrm = np.ascontiguousarray(normals, dtype=float)
-    gs = tuple(np.ascontiguousarray(g, dtype=float) for g in grids)
-    ims = () if images is None else tuple(np.ascontiguousarray(g, dtype=float) for g in images)
-    outs = tuple(np.empty((pts.shape[0], g.shape[0] - 1, g.shape[1] - 1)) for g in gs)
-    if len(gs) == 0:
-        return []
-    if ims and len(ims) != len(gs):
-        raise ValueError(f"{len(ims)} images for {len(gs)} grids")
-    _jit().ring_grids(pts, nrm, gs, ims if ims else gs, bool(ims), float(core_relative) ** 2, outs)
-    return list(outs)
 
 
 _SCRATCH = threading.local()

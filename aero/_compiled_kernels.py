@@ -5,7 +5,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["kernel", "ring_grid", "ring_grid_t", "ring_grids", "ring_grids_t", "transport"]
+__all__ = ["kernel", "ring_grid", "ring_grid_t", "ring_grids_t", "transport"]
 
 
 # error_model="numpy": a zero divisor gives inf/nan like numpy (the cut-off selects 0.0 there);
@@ -75,17 +75,6 @@ def ring_grid(points, normals, V, eps2, out, sign):  # pragma: no cover - compil
                     out[p, i, j] = r
                 else:
                     out[p, i, nc - 1 - j] += r
-
-
-@numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
-def ring_grids(points, normals, grids, images, mirror, eps2, outs):  # pragma: no cover - compiled
-    """``ring_grid`` over a tuple of vertex grids (and, when ``mirror``, their images, a tuple
-    of the same length) in one call: outs[g] (N, nr_g, nc_g). Same values as one call per grid."""
-    for g in range(len(grids)):
-        ring_grid(points, normals, grids[g], eps2, outs[g], 1)
-    if mirror:
-        for g in range(len(grids)):
-            ring_grid(points, normals, images[g], eps2, outs[g], -1)
 
 
 # fastmath={"contract"}: fused multiply-adds (each rounded once; no reassociation, no approximate

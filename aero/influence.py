@@ -17,8 +17,7 @@ from typing import Sequence
 
 import numpy as np
 
-from aero._compiled import (COMPILED, grid_ring_normalwash_compiled, grids_ring_normalwash_compiled,
-                            grids_ring_normalwash_t)
+from aero._compiled import COMPILED, grid_ring_normalwash_compiled, grids_ring_normalwash_t
 from aero.errors import AeroInputError
 from aero.kernels import CORE_RELATIVE, grid_ring_normalwash, segment_normalwash, semi_infinite_normalwash
 from aero.lattice import Lattice, mirror_grid, reflect
@@ -52,7 +51,8 @@ def grid_influence(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray
         same values to round-off, ~15x faster per call, but loading it costs ~0.5 s once
         per process. None (default): compiled from ``COMPILED_MIN_PAIRS`` point-edge
         pairs per grid on (numpy ~0.06 s and more per grid), i.e. for the wake operators of fine
-        grids; the time marching of a moving surface passes True. The choice depends on
+        grids (the time marching of a moving surface uses the ring-major
+        :func:`bound_influence_t` / :func:`wake_influence_t` instead). The choice depends on
         the problem size only, so a given problem always takes the same path.
 
     Returns
@@ -90,23 +90,9 @@ def bound_influence(lattice: Lattice, points: np.ndarray | None = None,
     """
     points = lattice.collocation if points is None else points
     normals = lattice.normals if normals is None else normals
-    many = _many_compiled(points, normals, lattice.vertices, lattice.mirror, compiled)
-    if many is not None:
-        return np.hstack([w.reshape(len(points), -1) for w in many])
     cols = [grid_influence(points, normals, v, lattice.mirror, compiled).reshape(len(points), -1)
             for v in lattice.vertices]
     return np.hstack(cols)
-
-
-def _many_compiled(points, normals, grids, mirror: bool, compiled: bool | None) -> list | None:
-    """The grids' ring wash in one compiled call when ``compiled`` is True (the time-marching
-    path), else None: exactly the values of :func:`grid_influence` per grid."""
-    if not (compiled and COMPILED) or np.ndim(points) != 2 or np.shape(normals) != np.shape(points) \
-            or len(grids) == 0 or any(np.ndim(g) != 3 or np.shape(g)[2] != 3 or np.shape(g)[0] < 2
-                                      or np.shape(g)[1] < 2 for g in grids):
-        return None
-    return grids_ring_normalwash_compiled(points, normals, grids, [mirror_grid(g) for g in grids] if mirror else None,
-                                          CORE_RELATIVE)
 
 
 def _ring_major(lattice: Lattice, grids, bases, strides, out: np.ndarray) -> np.ndarray:
@@ -220,9 +206,6 @@ def wake_influence(lattice: Lattice, grids: Sequence[np.ndarray], points: np.nda
     """
     points = lattice.collocation if points is None else points
     normals = lattice.normals if normals is None else normals
-    many = _many_compiled(points, normals, grids, lattice.mirror, compiled)
-    if many is not None:
-        return np.concatenate(many, axis=2)
     return np.concatenate([grid_influence(points, normals, g, lattice.mirror, compiled) for g in grids], axis=2)
 
 

@@ -509,7 +509,7 @@ class UnsteadyUVLM:
         """``"quarter_row"``: (P, S) normal wash of the shed row, unit circulation per strip."""
         if self._shed_wash is not None:
             return self._shed_wash
-        return wake_influence_t(lat, self._shed_grids(lat), out=self._buffer("shed", (1, lat.n_strips, lat.n_panels)))[0].T
+        return wake_influence(lat, self._shed_grids(lat))[:, 0]   # (a moving surface: with K1 in _factor)
 
     def _factor(self, lat: Lattice, w0: np.ndarray | None):
         st = self.settings

@@ -53,37 +53,6 @@ def test_grid_influence_with_mirror_matches_numpy():
     assert CORE_RELATIVE == 1e-10
 
 
-def test_several_grids_in_one_call_equal_one_call_per_grid_bitwise():
-    """The time step's merged dispatch (bound, shed and wake grids of every surface at once)
-    computes each grid with the same kernel: identical bits, with and without images; and
-    wake_influence / bound_influence give the per-grid concatenation."""
-    from aero.influence import wake_influence
-
-    rng = np.random.default_rng(5)
-    grids = []
-    for nr, nc in ((6, 4), (1, 4), (9, 3)):
-        g = np.zeros((nr + 1, nc + 1, 3))
-        g[..., 0] = np.arange(nr + 1)[:, None] * 0.1
-        g[..., 1] = 0.05 + np.arange(nc + 1)[None, :] * 0.2
-        g[..., 2] = 0.02 * rng.normal(size=(nr + 1, nc + 1))
-        grids.append(g)
-    p, nrm = _points(rng, 30)
-    for images in (None, [mirror_grid(g) for g in grids]):
-        many = _compiled.grids_ring_normalwash_compiled(p, nrm, grids, images, CORE_RELATIVE)
-        for k, g in enumerate(grids):
-            one = _compiled.grid_ring_normalwash_compiled(p, nrm, g, None if images is None else images[k],
-                                                          CORE_RELATIVE)
-            assert np.array_equal(many[k], one)
-
-    class _Lat:  # the two attributes wake_influence reads
-        mirror, collocation, normals = True, p, nrm
-
-    same_rows = [grids[0], grids[0] + np.array([0.0, 1.0, 0.0])]
-    w = wake_influence(_Lat, same_rows, compiled=True)
-    ref = np.concatenate([grid_influence(p, nrm, g, True, compiled=True) for g in same_rows], axis=2)
-    assert np.array_equal(w, ref)
-
-
 @pytest.mark.parametrize("mirror", [True, False])
 def test_compiled_transport_matches_the_numpy_sums(mirror):
     """The time step's U_m . grad_s Gamma (Kutta-Joukowski on the ring segments) in one compiled

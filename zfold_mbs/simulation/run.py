@@ -539,12 +539,16 @@ class Simulation:
     def node_states(self, c, c_t) -> NodeStates:
         """Node states (``zfold_mbs.plugin.NodeStates``: positions, node rotation matrices,
         velocities, global omegas, each (n, ...)) from ODE2 coordinates and rates."""
-        x = c[self._idx] + self._ref
-        p = x[:, 3:]
-        p = p / np.linalg.norm(p, axis=1)[:, None]
+        x, p = self._positions_and_parameters(c)
         v = c_t[self._idx]
         w = 2.0 * np.einsum("nij,nj->ni", _G(p), v[:, 3:])
-        return NodeStates(x[:, :3], _quat_to_matrix(p), v[:, :3], w)
+        return NodeStates(x, _quat_to_matrix(p), v[:, :3], w)
+
+    def _positions_and_parameters(self, c):
+        """Node positions (n, 3) and unit Euler parameters (n, 4) from ODE2 coordinates."""
+        x = c[self._idx] + self._ref
+        p = x[:, 3:]
+        return x[:, :3], p / np.linalg.norm(p, axis=1)[:, None]
 
     def node_state(self, c, c_t):
         """Station positions (n, 3), section frames (n, 3, 3), velocities (n, 3), global omegas (n, 3)
@@ -557,10 +561,8 @@ class Simulation:
         att = self.attachment
         if not (att.one_per_node and att.on_nodes):
             return self.node_state(c, np.zeros_like(c))[:2]
-        x = c[self._idx] + self._ref
-        p = x[:, 3:]
-        p = p / np.linalg.norm(p, axis=1)[:, None]
-        return x[:, :3], _quat_to_matrix(p) @ att.axes
+        x, p = self._positions_and_parameters(c)
+        return x, _quat_to_matrix(p) @ att.axes
 
     # ------------------------------------------------------------------ run
     def run(self, progress: bool = False) -> SimulationResult:
