@@ -33,8 +33,12 @@ __all__ = [
 ]
 
 
-COMPILED_MIN_PAIRS = 250_000
-"""Point-edge pairs (images included) from which ``compiled=None`` uses the compiled kernel."""
+COMPILED_MIN_PAIRS = 4_000_000
+"""Point-edge pairs (images included) of one grid from which ``compiled=None`` uses the compiled
+kernel: about where the numpy evaluation (~0.3 s at this size) costs as much as importing numba
+and loading the kernel from its cache once per process (~0.5 s), so a command that builds one
+Goland-sized operator (2.7M pairs) does not pay the load, and fine grids (tens of millions of
+pairs) do not pay numpy's time and temporaries."""
 
 
 def grid_influence(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray, mirror: bool,
@@ -50,8 +54,7 @@ def grid_influence(points: np.ndarray, normals: np.ndarray, vertices: np.ndarray
         Use the compiled kernel (:mod:`aero._compiled`, when numba is installed): the
         same values to round-off, ~15x faster per call, but loading it costs ~0.5 s once
         per process. None (default): compiled from ``COMPILED_MIN_PAIRS`` point-edge
-        pairs per grid on (numpy ~0.06 s and more per grid), i.e. for the wake operators of fine
-        grids (the time marching of a moving surface uses the ring-major
+        pairs per grid on, i.e. for the wake operators of fine grids (the time marching of a moving surface uses the ring-major
         :func:`bound_influence_t` / :func:`wake_influence_t` instead). The choice depends on
         the problem size only, so a given problem always takes the same path.
 

@@ -67,13 +67,12 @@ from zfold_mbs import io
 from zfold_mbs.card import Card
 from zfold_mbs.errors import InputError
 from zfold_mbs.figures import new_figure, subplots
+from zfold_mbs.studies.slice_defaults import DEFAULT_FOLDS_DEG, DEFAULT_OFFSET
 
 __all__ = ["DEFAULT_FOLDS_DEG", "DEFAULT_OFFSET", "GROUPS", "AncestorShape", "BranchFigures", "ancestor_shape",
            "branch_cases", "branch_figures", "element_energy_density", "fix_phase", "folds_around_switches",
            "root_locus_data", "shares_data", "vg_vf_data"]
 
-DEFAULT_OFFSET = -0.25
-DEFAULT_FOLDS_DEG = (6.25, 12.5, 13.125)  # paper Sec. IV B: H, L, H
 GROUPS = ("B1", "B2", "B3", "J12", "J23", "wake")
 BEAM_WIDTH = 0.3        # drawn beam width [chords]
 DISPLAY_FRACTION = 0.12  # max displayed out-of-plane displacement / span

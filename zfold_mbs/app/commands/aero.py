@@ -13,10 +13,8 @@ import argparse
 import json
 import math
 
-from aero.steady import solve_steady
 from zfold_mbs.card import load_card
 from zfold_mbs.errors import InputError
-from zfold_mbs.coupling.geometry import undeformed_lattice
 
 NAME = "aero"
 HELP = "steady lift of the undeformed card geometry at an angle of attack"
@@ -30,6 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from aero.steady import solve_steady
+    from zfold_mbs.coupling.geometry import undeformed_lattice
+
     if not math.isfinite(args.alpha_deg) or abs(args.alpha_deg) >= 90.0:
         raise InputError(f"--alpha-deg: must be finite and within (-90, 90), got {args.alpha_deg}")
     if not math.isfinite(args.speed) or args.speed <= 0.0:

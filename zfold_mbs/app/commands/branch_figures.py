@@ -25,7 +25,7 @@ HELP = "root loci, V-g/V-f, shares and ancestor shapes around the switches of an
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from zfold_mbs.studies.branch_figures import DEFAULT_FOLDS_DEG, DEFAULT_OFFSET
+    from zfold_mbs.studies.slice_defaults import DEFAULT_FOLDS_DEG, DEFAULT_OFFSET
 
     parser.add_argument("card", help="model card (TOML)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")

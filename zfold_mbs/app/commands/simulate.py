@@ -26,11 +26,13 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from zfold_mbs.card import load_card
 from zfold_mbs.errors import InputError, SolverError
+
+if TYPE_CHECKING:
+    import numpy as np
 
 NAME = "simulate"
 HELP = "time-domain simulation (Exudyn + UVLM): fold manoeuvres, free responses"
@@ -67,6 +69,8 @@ def _finite(name, value):
 
 def perturbation(model, mode: str, amplitude: float) -> np.ndarray:
     """Initial reduced rate qdot for ``--perturb MODE AMPLITUDE`` (module docstring)."""
+    import numpy as np
+
     if mode in model.labels:
         shape = np.zeros(model.n_q)
         shape[model.index(mode)] = 1.0
@@ -85,6 +89,8 @@ def perturbation(model, mode: str, amplitude: float) -> np.ndarray:
 
 
 def write_csv(path, histories: dict) -> None:
+    import numpy as np
+
     from zfold_mbs.io import write_text
 
     cols = [c for c in histories if c != "hinge_schedule_error_deg"]
@@ -117,6 +123,8 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(f"--perturb: AMPLITUDE must be a number, got {args.perturb[1]!r}") from None
         _finite("perturb", amplitude)
     card = load_card(args.card)
+
+    import numpy as np
 
     from zfold_mbs.simulation.animation import plot_histories, write_animation
     from zfold_mbs.structure.basis import structural_model
