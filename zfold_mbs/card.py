@@ -69,7 +69,7 @@ _STR = "str"
 
 _SCHEMA: dict[str, dict[str, tuple[str, Any]]] = {
     "model": {"name": (_STR, _REQUIRED), "reference_frequency_hz": (_FLOAT, None)},
-    "air": {"density": (_FLOAT, _REQUIRED), "symmetry_plane": (_BOOL, True)},
+    "air": {"density": (_FLOAT, _REQUIRED), "symmetry_plane": (_BOOL, True), "speed_of_sound": (_FLOAT, 340.29)},
     "configuration": {"offset": (_FLOAT, _REQUIRED), "fold_deg": (_FLOAT, _REQUIRED)},
     "component": {
         "length": (_FLOAT, _REQUIRED),
@@ -105,6 +105,9 @@ _SCHEMA: dict[str, dict[str, tuple[str, Any]]] = {
     },
     "flutter": {"speed_min": (_FLOAT, _REQUIRED), "speed_max": (_FLOAT, _REQUIRED), "speed_count": (_INT, 41)},
 }
+INCOMPRESSIBLE_MACH = 0.3
+"""Mach number up to which the incompressible UVLM is trusted (density changes below ~5 %)."""
+
 _TABLES = ("model", "air", "configuration", "damping", "grid", "reduction", "flutter")
 _ARRAYS = ("component", "hinge")
 _OPTIONAL_SECTIONS = ("damping", "reduction", "hinge")
@@ -177,14 +180,28 @@ class Model:
 
 @dataclass(frozen=True)
 class Air:
-    """[air]: density [kg/m^3]; symmetry_plane mirrors the wing about the root plane y = 0."""
+    """[air]: density [kg/m^3]; symmetry_plane mirrors the wing about the root plane y = 0;
+    speed_of_sound [m/s] (default ISA sea level) sets the Mach number at which the
+    incompressible UVLM stops being trusted (:data:`INCOMPRESSIBLE_MACH`)."""
 
     density: float
     symmetry_plane: bool = True
+    speed_of_sound: float = 340.29
 
     def __post_init__(self):
         _check_types(self, "air", "air")
         _positive("air.density", self.density)
+        _positive("air.speed_of_sound", self.speed_of_sound)
+
+    def compressibility_warning(self, speed: float, what: str) -> str | None:
+        """One line when ``speed`` [m/s] lies above Mach :data:`INCOMPRESSIBLE_MACH`, else None;
+        ``what`` names the speed (e.g. "--speed 150")."""
+        mach = speed / self.speed_of_sound
+        if mach <= INCOMPRESSIBLE_MACH:
+            return None
+        return (f"{what} m/s is Mach {mach:.3g} (air.speed_of_sound = {self.speed_of_sound:g} m/s): the UVLM is "
+                f"incompressible, trusted up to Mach {INCOMPRESSIBLE_MACH:g} "
+                f"({INCOMPRESSIBLE_MACH * self.speed_of_sound:.0f} m/s)")
 
 
 @dataclass(frozen=True)

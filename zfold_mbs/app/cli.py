@@ -83,6 +83,26 @@ def _check_finite_options(args: argparse.Namespace) -> None:
                 raise InputError(f"{name}: must be finite, got {v}")
 
 
+def _compressibility_warning(args: argparse.Namespace) -> str | None:
+    """The card's one-line warning for the fastest speed the command uses (``--speed``, else the
+    card's ``flutter.speed_max``) above the incompressible range, or None. A card that does not
+    load gets no warning here: the command reports it in its own one line."""
+    card_arg = getattr(args, "card", None)
+    if not isinstance(card_arg, str):
+        return None
+    from zfold_mbs.card import load_card
+
+    try:
+        card = load_card(card_arg)
+    except (InputError, OSError):
+        return None
+    speed = getattr(args, "speed", None)
+    if isinstance(speed, float):
+        return card.air.compressibility_warning(speed, f"--speed {speed:g}")
+    return card.air.compressibility_warning(card.flutter.speed_max,
+                                            f"flutter.speed_max = {card.flutter.speed_max:g}")
+
+
 def _one_line(exc: BaseException) -> str:
     text = str(exc).strip()
     return text.splitlines()[0] if text else type(exc).__name__
@@ -103,6 +123,9 @@ def main(argv: list[str] | None = None) -> int:
             # (a command whose --out is a FILE, e.g. `zfold export`, sets _out_is_file: its folder is checked)
             out = Path(args.out).parent if getattr(args, "_out_is_file", False) else args.out
             check_output_dir(out)
+        warning = _compressibility_warning(args)
+        if warning is not None:  # its own line, before the work (an error, if any, follows on one line)
+            print(f"{where}: warning: {warning}", file=sys.stderr)
         return int(args._run(args) or 0)
     except USER_ERRORS as exc:
         print(f"{where}: error: {_one_line(exc)}", file=sys.stderr)

@@ -154,6 +154,8 @@ class RunSettings:
     record_every : int           record histories every n structural steps
     snapshot_every : float [s] or None   wake/wing snapshots for the animation
     predictor : bool             second-order prediction of the load-time state (module docstring)
+    max_steps : int              structural steps a run may take; a longer one is refused up front
+                                  (InputError naming the count: about 15 min at ~4 ms per step)
     """
 
     speed: float
@@ -173,6 +175,7 @@ class RunSettings:
     record_every: int = 1
     snapshot_every: float | None = None
     predictor: bool = True
+    max_steps: int = 250_000
 
     def __post_init__(self):
         for key in ("speed", "duration", "alpha", "rho_inf", "structural_damping", "hinge_damping"):
@@ -195,11 +198,26 @@ class RunSettings:
             raise InputError("dt: needed when speed = 0 (no air sets no wake-row rule)")
         if not (0.0 <= self.rho_inf <= 1.0):
             raise InputError(f"rho_inf: must be in [0, 1], got {self.rho_inf}")
-        for key in ("substeps", "record_every"):
+        for key in ("substeps", "record_every", "max_steps"):
             if getattr(self, key) < 1:
                 raise InputError(f"{key}: must be >= 1, got {getattr(self, key)}")
         if self.structural_damping < 0 or self.hinge_damping < 0:
             raise InputError("structural_damping, hinge_damping: must be >= 0")
+
+
+
+def step_plan(card: Card, s: RunSettings, fold: FoldSchedule) -> tuple[float, int, int]:
+    """(dt_aero [s], structural substeps per aerodynamic step, structural steps of the run).
+
+    dt_aero is ``settings.dt`` or the card's wake-row rule dx_w / U. Folding: the implicit
+    integrator needs dt_struct <= FOLD_MAX_DT (measured: a 60 deg fold fails at 0.018 s and
+    converges at 0.01 s), so the structure substeps.
+    """
+    dt_aero = s.dt if s.dt is not None else card.grid.wake_spacing * card.components[0].chord / s.speed
+    substeps = s.substeps
+    if not fold.is_fixed:
+        substeps = max(s.substeps, int(math.ceil(dt_aero / FOLD_MAX_DT - 1e-9)))
+    return dt_aero, substeps, int(math.ceil(s.duration / (dt_aero / substeps) - 1e-9))
 
 
 @dataclass(frozen=True, eq=False)
@@ -291,6 +309,10 @@ class Simulation:
         fold = s.fold if s.fold is not None else FoldSchedule.fixed(card.configuration.fold)
         if s.fold is not None and fold.t_start + 0.0 > s.duration:
             raise InputError(f"fold schedule: starts at {fold.t_start} s, after the end of the run ({s.duration} s)")
+        n_steps = step_plan(card, s, fold)[2]
+        if n_steps > s.max_steps:
+            raise InputError(f"duration: {s.duration:g} s at speed {s.speed:g} m/s takes {n_steps:.3g} structural "
+                             f"steps, more than max_steps = {s.max_steps} (--max-steps N allows it)")
         self.settings = s
         self.schedule = fold
         self.card = card.with_configuration(fold_deg=math.degrees(fold.phi_from))
@@ -303,16 +325,9 @@ class Simulation:
             raise InputError("structure: EP and Lie-group station ordering differ")
         self.attachment: Attachment = card_attachment(st)   # station i = node i = beam station i
         self._loads = NodeLoads(st.mbs, self.attachment.nodes)
-        chord = card.components[0].chord
         self.air = s.speed > 0
-        self.dt_aero = s.dt if s.dt is not None else card.grid.wake_spacing * chord / s.speed
-        # folding: the implicit integrator needs dt_struct <= FOLD_MAX_DT (measured: a 60 deg fold
-        # fails at 0.018 s and converges at 0.01 s), so the structure substeps
-        self.substeps = s.substeps
-        if not fold.is_fixed:
-            self.substeps = max(s.substeps, int(math.ceil(self.dt_aero / FOLD_MAX_DT - 1e-9)))
+        self.dt_aero, self.substeps, self.n_steps = step_plan(card, s, fold)
         self.dt = self.dt_aero / self.substeps
-        self.n_steps = int(math.ceil(s.duration / self.dt - 1e-9))
         self.freestream = s.speed * np.array([math.cos(s.alpha), 0.0, math.sin(s.alpha)])
         geometry = s.geometry if s.geometry != "auto" else ("linear" if fold.is_fixed else "exact")
         self.geometry = geometry

@@ -20,8 +20,9 @@ BASELINE = str(MODELS / "zfold_baseline.toml")
 
 
 def _run(argv, capsys):
+    # the error lines; a warning (e.g. the Goland card's speeds above Mach 0.3) is a line of its own
     rc = main(argv)
-    err = capsys.readouterr().err.strip().splitlines()
+    err = [line for line in capsys.readouterr().err.strip().splitlines() if ": warning: " not in line]
     return rc, err
 
 
@@ -111,3 +112,32 @@ def test_solver_failure_keeps_partial_histories_exit_3(monkeypatch, tmp_path, ca
     dt = 0.30 * 0.18 / 3.0
     np.testing.assert_allclose(data[:, 0], [0.0, dt, 2 * dt], rtol=1e-12, atol=1e-15)
     assert summary["duration_s"] == pytest.approx(2 * dt, rel=1e-12)
+
+
+def test_speed_above_the_incompressible_range_warns_in_one_line(tmp_path, capsys):
+    # Mach 0.3 at the card's speed of sound (ISA 340.29 m/s unless the card states one)
+    rc = main(["aero", GOLAND, "--alpha-deg", "2", "--speed", "150"])
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert rc == 0 and len(lines) == 1 and lines[0].startswith("zfold aero: warning: --speed 150 m/s is Mach 0.441")
+    assert main(["aero", GOLAND, "--alpha-deg", "2", "--speed", "100"]) == 0  # Mach 0.294: no warning
+    assert capsys.readouterr().err == ""
+    # a stated speed of sound moves the limit: 100 m/s at 300 m/s is Mach 0.333
+    card = tmp_path / "slow_sound.toml"
+    card.write_text(Path(GOLAND).read_text().replace("[air]\n", "[air]\nspeed_of_sound = 300.0\n", 1))
+    assert main(["aero", str(card), "--alpha-deg", "2", "--speed", "100"]) == 0
+    assert "is Mach 0.333 (air.speed_of_sound = 300 m/s)" in capsys.readouterr().err
+    # without --speed the card's flutter range counts: Goland sweeps up to 200 m/s
+    assert main(["check", GOLAND]) == 0
+    assert "flutter.speed_max = 200 m/s is Mach 0.588" in capsys.readouterr().err
+
+
+def test_a_run_that_would_take_hours_is_refused_up_front(tmp_path, capsys):
+    # 0.1 s at 1e9 m/s: dt = wake_spacing * chord / U, the step count ceil(0.1 / dt)
+    from zfold_mbs.card import load_card
+
+    card = load_card(BASELINE)
+    steps = int(np.ceil(0.1 / (card.grid.wake_spacing * card.components[0].chord / 1e9) - 1e-9))
+    rc, err = _run(["simulate", BASELINE, "--speed", "1e9", "--duration", "0.1", "--out", str(tmp_path / "o")],
+                   capsys)
+    assert rc == 2 and len(err) == 1 and f"takes {steps:.3g} structural steps" in err[0] and "--max-steps" in err[0]
+    assert not (tmp_path / "o").exists()

@@ -141,7 +141,8 @@ def _cli(argv):
     out, err = io.StringIO(), io.StringIO()
     with redirect_stdout(out), contextlib.redirect_stderr(err):
         rc = main(argv)
-    return rc, out.getvalue(), err.getvalue().strip().splitlines()
+    # the error lines; a warning (speeds above Mach 0.3) is a line of its own
+    return rc, out.getvalue(), [line for line in err.getvalue().strip().splitlines() if ": warning: " not in line]
 
 
 def _check_card(doc, tmp_path_factory):
