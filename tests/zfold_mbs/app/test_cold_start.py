@@ -63,3 +63,11 @@ def test_the_probe_sees_a_heavy_import():
     # the rule can fail: a command that runs (here `zfold aero`, which needs the UVLM) does
     # import numpy, and the probe reports it
     assert "numpy" in _heavy_modules_after(["aero", "goland", "--alpha-deg", "2", "--speed", "50"]).split()
+
+
+def test_a_command_imports_what_it_uses():
+    # `zfold check` validates a card: no numerics at all. `zfold flutter goland` (no --out: no
+    # figures) needs numpy, scipy and Exudyn, but not numba (its Goland-sized operators are below
+    # aero.influence.COMPILED_MIN_PAIRS), matplotlib, dask or tqdm
+    assert _heavy_modules_after(["check", "goland"]) == "-"
+    assert _heavy_modules_after(["flutter", "goland"]).split() == ["exudyn", "numpy", "scipy"]
