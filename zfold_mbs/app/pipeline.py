@@ -13,10 +13,10 @@ from earlier stages and nothing half-written.
 
 Concurrency. A stage names the stages whose results it reads (``needs``;
 ``None``: every earlier stage, the sequential default). With ``workers > 1``
-the stages run as tasks on a dask cluster (``zfold_mbs.studies.engine``; a
-local one of ``workers`` processes, or ``scheduler``), each as soon as the
-stages it needs are done; a stage that distributes its own points (the flutter
-map) submits them to the same cluster. The numbers do not depend on it (every
+the stages run side by side, each as soon as the stages it needs are done: in
+``workers`` local processes, a fresh one per stage (its engines run their
+points in order, ``zfold_mbs.studies.engine.run_serially_here``), or as tasks
+on the dask cluster at ``scheduler``. The numbers do not depend on it (every
 stage is the same deterministic function with one BLAS thread), the report
 keeps the stage order, and each finished stage is cached and written at once.
 """
@@ -26,6 +26,7 @@ import functools
 import hashlib
 import inspect
 import json
+import os
 import time
 import uuid
 from dataclasses import dataclass, field
@@ -35,6 +36,9 @@ from typing import Any, Callable
 from zfold_mbs import __version__, io
 
 __all__ = ["StageOutput", "Stage", "StudyResult", "code_digest", "run_study"]
+
+#: environment of a stage process: one BLAS / OpenMP thread (the stages run side by side)
+ONE_BLAS_THREAD = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 
 
 @dataclass(frozen=True)
@@ -203,8 +207,76 @@ def run_study(card_path: Path, out_dir: Path, stages: list[Stage], title: str,
     return study
 
 
+def _stage_process_init() -> None:
+    """Initializer of a stage process: its engines run their points in order (the stage is one
+    task of the concurrent run, which gets its parallelism from the sibling stages)."""
+    from zfold_mbs.studies.engine import run_serially_here
+
+    run_serially_here()
+
+
 def _run_concurrently(stages, needs, cached, finish, previous, card_path, out_dir, workers, scheduler, bar) -> None:
-    """Submit every stage whose needs are done; finish stages as their tasks complete."""
+    """Run the stages side by side: in fresh local processes, or on the dask cluster at `scheduler`."""
+    if scheduler is None:
+        _run_in_processes(stages, needs, cached, finish, previous, card_path, out_dir, workers, bar)
+    else:
+        _run_on_dask(stages, needs, cached, finish, previous, card_path, out_dir, workers, scheduler, bar)
+
+
+def _run_in_processes(stages, needs, cached, finish, previous, card_path, out_dir, workers, bar) -> None:
+    """Submit every stage whose needs are done to `workers` local processes, one fresh process per stage.
+
+    A stage process exits after its stage (``max_tasks_per_child=1``), so no stage inherits the
+    memory of another: a long-lived worker that runs stage after stage grows without bound in
+    native (non-Python) memory (measured on ``zfold reproduce``, 2 dask workers: 6.8 GiB in one
+    worker, 0.3 GiB for its largest stage in a process of its own; benchmarks/reproduce_memory.py).
+    Of the stages ready together the costlier starts first.
+    """
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    done: set[str] = set()
+    running: dict = {}  # future -> (stage, cache file)
+    saved = {k: os.environ.get(k) for k in ONE_BLAS_THREAD}
+    os.environ.update(ONE_BLAS_THREAD)  # inherited by the stage processes at their start
+    pool = ProcessPoolExecutor(max_workers=max(int(workers), 2), mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_stage_process_init, max_tasks_per_child=1)
+    try:
+        while len(done) < len(stages):
+            busy = {st.name for st, _ in running.values()}
+            ready = [st for st in stages if st.name not in done and st.name not in busy
+                     and all(n in done for n in needs[st.name])]
+            for stage in sorted(ready, key=lambda st: -float(st.cost)):
+                cfile, out = cached(stage)
+                if out is not None:
+                    finish(stage, cfile, out, 0.0, True)
+                    done.add(stage.name)
+                    continue
+                fut = pool.submit(_timed, stage.run, card_path, out_dir, previous(stage))
+                running[fut] = (stage, cfile)
+            if not running:
+                continue
+            if bar is not None:
+                bar.set_postfix_str(", ".join(st.name for st, _ in running.values()))
+            finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+            for fut in finished:
+                stage, cfile = running.pop(fut)
+                out, seconds = fut.result()  # a stage's exception is re-raised here
+                finish(stage, cfile, out, seconds, False)
+                done.add(stage.name)
+    finally:
+        for fut in running:
+            fut.cancel()
+        pool.shutdown(wait=True, cancel_futures=True)
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _run_on_dask(stages, needs, cached, finish, previous, card_path, out_dir, workers, scheduler, bar) -> None:
+    """Submit every stage whose needs are done to the cluster; finish stages as their tasks complete."""
     from distributed import wait
 
     from zfold_mbs.studies.engine import Engine

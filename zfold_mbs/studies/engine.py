@@ -50,7 +50,16 @@ from typing import Any, Callable, Iterator, Sequence
 
 from zfold_mbs.errors import InputError, SolverError
 
-__all__ = ["Engine", "engine_for", "in_dask_task"]
+__all__ = ["Engine", "engine_for", "in_dask_task", "run_serially_here"]
+
+_SERIAL_HERE = False  # set in a process that is itself one task of a larger run (run_serially_here)
+
+
+def run_serially_here() -> None:
+    """Make every engine of this process serial: it is itself one task of a larger concurrent run
+    (a stage process of ``zfold reproduce``), which gets its parallelism from its sibling tasks."""
+    global _SERIAL_HERE
+    _SERIAL_HERE = True
 
 
 def in_dask_task() -> bool:
@@ -86,8 +95,9 @@ class Engine:
     # ------------------------------------------------------------------ setup
     @property
     def distributed(self) -> bool:
-        """True when points run on dask.distributed (local cluster or scheduler; never inside a dask task)."""
-        return (self.scheduler is not None or self.workers > 1) and not in_dask_task()
+        """True when points run on dask.distributed (local cluster or scheduler; never inside a dask task
+        or a process marked by :func:`run_serially_here`)."""
+        return (self.scheduler is not None or self.workers > 1) and not _SERIAL_HERE and not in_dask_task()
 
     @property
     def client(self):
