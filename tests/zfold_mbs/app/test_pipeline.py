@@ -105,3 +105,26 @@ def test_a_stage_cannot_need_a_later_stage(tmp_path):
     with pytest.raises(ValueError, match="needs \\['sq'\\]"):
         run_study(card, tmp_path / "o", [Stage("dbl", "Double", _double_of_sq, needs=("sq",)),
                                          Stage("sq", "Square", _square)], "t", progress=False)
+
+
+def _where(card, out, prev):
+    import os
+
+    from zfold_mbs.studies.engine import Engine
+
+    return StageOutput({"pid": os.getpid(), "engine_distributed": Engine(workers=2).distributed}, "where")
+
+
+def test_concurrent_stages_each_run_in_a_fresh_process_with_serial_engines(tmp_path):
+    """Every stage of a concurrent local run gets a process of its own (none inherits another
+    stage's memory), and the engines inside a stage run their points in that process."""
+    import os
+
+    card = tmp_path / "c.toml"
+    card.write_text("x = 1.0")
+    names = ["a", "b", "c", "d"]
+    study = run_study(card, tmp_path / "out", [Stage(n, n, _where, needs=()) for n in names], "t",
+                      progress=False, workers=2)
+    pids = {study.results[n]["pid"] for n in names}
+    assert len(pids) == 4 and os.getpid() not in pids
+    assert [study.results[n]["engine_distributed"] for n in names] == [False] * 4
