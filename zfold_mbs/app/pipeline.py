@@ -229,7 +229,7 @@ def _run_in_processes(stages, needs, cached, finish, previous, card_path, out_di
     A stage process exits after its stage (``max_tasks_per_child=1``), so no stage inherits the
     memory of another: a long-lived worker that runs stage after stage grows without bound in
     native (non-Python) memory (measured on ``zfold reproduce``, 2 dask workers: 6.8 GiB in one
-    worker, 0.3 GiB for its largest stage in a process of its own; benchmarks/reproduce_memory.py).
+    worker, 0.8 GiB for the largest stage in a process of its own; benchmarks/reproduce_memory.py).
     Of the stages ready together the costlier starts first.
     """
     import multiprocessing
