@@ -17,12 +17,28 @@ The machine is shared: beside the wall-clock real-time factor the CPU-time one
 (simulated time / CPU time of this process) is printed, and the load average.
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/simulate.py [--duration 4]
+
+Against another tree (``--against DIR``: a checkout of another commit): the fold run of
+``zfold simulate CARD --speed 5.5 --fold-from 0 --fold-to 30 --fold-time 2 --duration 4``
+(the same settings, 30 animation snapshots) in a fresh process per run, this tree and DIR
+alternating, ``--pairs`` pairs; prints the median wall and CPU time of ``Simulation.run``
+of both and their ratios, and the largest difference of every history column between the two
+trees (relative to the column's largest magnitude, on the common time grid). ``--command``
+times the whole command instead (process wall and CPU, plots and GIF included).
+
+    OMP_NUM_THREADS=1 python benchmarks/simulate.py --against /path/to/other/tree --pairs 5 [--command]
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import resource
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 
 import numpy as np  # noqa: E402
@@ -33,14 +49,112 @@ from zfold_mbs.simulation.manoeuvre import FoldSchedule, InitialState  # noqa: E
 from zfold_mbs.simulation.run import RunSettings, Simulation  # noqa: E402
 
 
+FOLD_CASE = dict(speed=5.5, fold_to_deg=30.0, fold_time=2.0, duration=4.0, frames=30)
+
+
+def _worker(card_path: str, out: str) -> None:
+    """One fold run of FOLD_CASE in this process (the tree on sys.path): timings as JSON on
+    stdout, histories to ``out`` (.npz)."""
+    import math
+
+    c = FOLD_CASE
+    card = load_card(card_path).with_configuration(fold_deg=0.0)
+    model = structural_model(card)
+    settings = RunSettings(speed=c["speed"], duration=c["duration"],
+                           fold=FoldSchedule(0.0, math.radians(c["fold_to_deg"]), duration=c["fold_time"]),
+                           snapshot_every=c["duration"] / c["frames"])
+    sim = Simulation(card, settings, model=model)
+    w0, c0 = time.perf_counter(), time.process_time()
+    res = sim.run()
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    np.savez(out, **res.histories)
+    print(json.dumps({"wall": wall, "cpu": cpu, "steps": res.summary["steps"],
+                      "substeps": res.summary["substeps"]}))
+
+
+def _one(tree: Path, card: str, out: str, command: bool) -> dict:
+    env = dict(os.environ, PYTHONPATH=str(tree), OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    c = FOLD_CASE
+    if command:
+        cmd = [sys.executable, "-m", "zfold_mbs.app.cli", "simulate", card, "--speed", str(c["speed"]),
+               "--fold-from", "0", "--fold-to", str(c["fold_to_deg"]), "--fold-time", str(c["fold_time"]),
+               "--duration", str(c["duration"]), "--frames", str(c["frames"]), "--quiet", "--out", out]
+    else:
+        cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", out, "--card", card]
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    w0 = time.perf_counter()
+    p = subprocess.run(cmd, env=env, cwd=tree, capture_output=True, text=True)
+    wall = time.perf_counter() - w0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if p.returncode != 0:
+        raise SystemExit(f"{tree}: run failed\n{p.stderr[-2000:]}")
+    if command:
+        return {"wall": wall, "cpu": (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)}
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def _histories(path: str) -> dict:
+    if path.endswith(".npz"):
+        return dict(np.load(path))
+    rows = Path(path, "histories.csv").read_text().splitlines()
+    cols = rows[0].split(",")
+    data = np.array([[float(v) for v in r.split(",")] for r in rows[1:]])
+    return {k: data[:, i] for i, k in enumerate(cols)}
+
+
+def against(other: Path, pairs: int, card: str, command: bool) -> None:
+    here = Path(__file__).resolve().parents[1]
+    what = "whole command (process)" if command else "Simulation.run"
+    print(f"fold case {FOLD_CASE}: {what}; this tree {here} vs {other}, {pairs} alternating pairs")
+    print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
+    runs: dict[str, list] = {"this": [], "other": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        outs = {}
+        for i in range(pairs):
+            for name, tree in (("this", here), ("other", other)) if i % 2 == 0 else (("other", other), ("this", here)):
+                out = os.path.join(tmp, f"{name}.npz" if not command else name)
+                r = _one(tree, card, out, command)
+                runs[name].append(r)
+                outs[name] = out
+                print(f"  pair {i + 1} {name:5s}: wall {r['wall']:.2f} s, cpu {r['cpu']:.2f} s"
+                      + (f" ({r['steps']} steps, {r['substeps']} per aerodynamic step)" if "steps" in r else ""),
+                      flush=True)
+        a, b = _histories(outs["this"]), _histories(outs["other"])
+    print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    med = {k: {m: float(np.median([r[m] for r in v])) for m in ("wall", "cpu")} for k, v in runs.items()}
+    for m in ("wall", "cpu"):
+        print(f"median {m}: this {med['this'][m]:.2f} s, other {med['other'][m]:.2f} s -> other / this = "
+              f"{med['other'][m] / med['this'][m]:.2f}x (pairwise ratios "
+              f"{', '.join(f'{o[m] / t[m]:.2f}' for t, o in zip(runs['this'], runs['other']))})")
+    ta, tb = a["t"], b["t"]
+    keep = ta <= tb[-1] + 1e-12
+    print(f"histories: this {len(ta)} rows, other {len(tb)} rows; max |difference| / max |column| "
+          "(other interpolated to this tree's times):")
+    for k in a:
+        if k == "t" or k not in b or k == "hinge_schedule_error_deg":
+            continue
+        y = np.interp(ta[keep], tb, b[k])
+        scale = float(np.max(np.abs(y))) or 1.0
+        print(f"  {k:26s} {float(np.max(np.abs(a[k][keep] - y))) / scale:.3e}")
+
+
 def main() -> None:
+    if len(sys.argv) > 2 and sys.argv[1] == "--worker":
+        card = sys.argv[sys.argv.index("--card") + 1]
+        return _worker(card, sys.argv[2])
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--card", default="models/zfold_baseline.toml")
     ap.add_argument("--speed", type=float, default=5.0)
     ap.add_argument("--duration", type=float, default=4.0)
     ap.add_argument("--modes", nargs="+", default=["structure", "linear", "exact", "fold"])
     ap.add_argument("--repeat", type=int, default=2, help="runs per mode; the lowest CPU time is reported (shared machine)")
+    ap.add_argument("--against", type=Path, default=None, metavar="DIR",
+                    help="another tree (checkout): the fold case of both, alternating (module docstring)")
+    ap.add_argument("--pairs", type=int, default=5, help="alternating pairs with --against")
+    ap.add_argument("--command", action="store_true", help="with --against: time the whole zfold simulate command")
     args = ap.parse_args()
+    if args.against is not None:
+        return against(args.against.resolve(), args.pairs, args.card, args.command)
     card = load_card(args.card)
     g = card.grid
     t0 = time.perf_counter()

@@ -95,7 +95,9 @@ from zfold_mbs.structure.builder import Structure, build_structure
 __all__ = ["RunSettings", "Simulation", "SimulationResult", "generalized_alpha_amplification", "simulate"]
 
 GRAVITY = 9.81  # m/s^2
-FOLD_MAX_DT = 0.008  # s, largest structural step used during a fold manoeuvre
+FOLD_MAX_DT = 0.011  # s, largest structural step used during a fold manoeuvre
+FOLD_RETRY_DT = 0.008  # s, its limit in the repeat of a fold run whose Newton iteration failed
+FOLD_RELATIVE_TOLERANCE = 1e-7  # Newton relative tolerance of a fold manoeuvre (fixed fold: 1e-5)
 RELAX_ABSOLUTE_TOLERANCE = 1e-6  # [N, N m] static Newton goal of a displacement start (_relax_to)
 STATIC_RESIDUAL_MAX = 1e-4  # final Newton residual [N, N m] above which a static solve is repeated (_solve_static)
 
@@ -287,8 +289,11 @@ class Simulation:
         Euler-parameter system ``structure`` (``attachment``, plugin API).
     """
 
-    def __init__(self, card: Card, settings: RunSettings, model: StructuralModel | None = None):
+    def __init__(self, card: Card, settings: RunSettings, model: StructuralModel | None = None,
+                 fold_max_dt: float = FOLD_MAX_DT):
         s = settings
+        self._args = (card, settings, model)
+        self.fold_max_dt = float(fold_max_dt)
         fold = s.fold if s.fold is not None else FoldSchedule.fixed(card.configuration.fold)
         if s.fold is not None and fold.t_start + 0.0 > s.duration:
             raise InputError(f"fold schedule: starts at {fold.t_start} s, after the end of the run ({s.duration} s)")
@@ -307,11 +312,15 @@ class Simulation:
         chord = card.components[0].chord
         self.air = s.speed > 0
         self.dt_aero = s.dt if s.dt is not None else card.grid.wake_spacing * chord / s.speed
-        # folding: the implicit integrator needs dt_struct <= FOLD_MAX_DT (measured: a 60 deg fold
-        # fails at 0.018 s and converges at 0.01 s), so the structure substeps
+        # folding: the implicit integrator needs dt_struct <= fold_max_dt (FOLD_MAX_DT; measured on
+        # the baseline card: a 60 deg fold fails at 0.018 s and converges at 0.0108 s), so the
+        # structure substeps below 4.9 m/s there; from there on one structural step per
+        # aerodynamic step (a second one changes the histories by less than the time-step error,
+        # docs/simulation.md). A stiffer or preloaded card may need less: run() repeats a fold
+        # whose Newton iteration failed with FOLD_RETRY_DT
         self.substeps = s.substeps
         if not fold.is_fixed:
-            self.substeps = max(s.substeps, int(math.ceil(self.dt_aero / FOLD_MAX_DT - 1e-9)))
+            self.substeps = max(s.substeps, int(math.ceil(self.dt_aero / self.fold_max_dt - 1e-9)))
         self.dt = self.dt_aero / self.substeps
         self.n_steps = int(math.ceil(s.duration / self.dt - 1e-9))
         self.freestream = s.speed * np.array([math.cos(s.alpha), 0.0, math.sin(s.alpha)])
@@ -578,7 +587,25 @@ class Simulation:
         the coupling pre-step (:class:`_Coupling`: predicted state -> UVLM step -> node
         loads, and the :class:`_Recorder` histories), run Exudyn's generalized-alpha
         solver, record the end state and summarize.
+
+        A fold manoeuvre whose time integration fails is run again from the start with
+        structural steps of at most ``FOLD_RETRY_DT`` if that means more substeps (this object
+        is rebuilt; the summary then has ``fold_retry``, the first attempt's failure line).
         """
+        try:
+            return self._run(progress)
+        except SolverError as exc:
+            card, settings, model = self._args
+            if self.schedule.is_fixed or self.fold_max_dt <= FOLD_RETRY_DT or self.substeps >= int(
+                    math.ceil(self.dt_aero / FOLD_RETRY_DT - 1e-9)):
+                raise
+            first = str(exc)
+            self.__init__(card, settings, model=self.model if model is None else model, fold_max_dt=FOLD_RETRY_DT)
+            result = self._run(progress)
+            result.summary["fold_retry"] = first
+            return result
+
+    def _run(self, progress: bool) -> SimulationResult:
         s, mbs = self.settings, self.structure.mbs
         recorder = _Recorder(self)
         bar = _progress_bar(s.duration) if progress else None
@@ -642,7 +669,10 @@ class Simulation:
         ss.timeIntegration.numberOfSteps = self.n_steps
         ss.timeIntegration.endTime = self.n_steps * self.dt
         ss.timeIntegration.generalizedAlpha.spectralRadius = float(s.rho_inf)
-        ss.timeIntegration.newton.relativeTolerance = 1e-5
+        # a fold drives the hinges through the whole step: at 1e-5 the Newton error of its
+        # histories (0.5 % of the tip twist) is a third of the time-step error; 1e-7 puts it
+        # below 1e-4 (docs/simulation.md, "Accuracy of a fold run")
+        ss.timeIntegration.newton.relativeTolerance = 1e-5 if self.schedule.is_fixed else FOLD_RELATIVE_TOLERANCE
         for key, value in self._newton_extra.items():
             setattr(ss.timeIntegration.newton, key, value)
         ss.timeIntegration.newton.absoluteTolerance = self._abs_tol
@@ -681,6 +711,7 @@ class Simulation:
             "dt_aero_s": self.dt_aero,
             "dt_struct_s": self.dt,
             "substeps": self.substeps,
+            "fold_max_dt_s": self.fold_max_dt,
             "aero_ms_per_step": 1e3 * coupling.aero_time / max(coupling.aero_steps, 1),
             "geometry": self.geometry if self.air else "none",
             "fold_from_deg": math.degrees(self.schedule.phi_from),
