@@ -68,21 +68,24 @@ def write_animation(snapshots: list, path: str | os.PathLike, max_frames: int = 
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".gif", dir=path.parent)
     os.close(fd)
+    # one set of axes for all frames (limits, labels and ticks are the same): each frame only
+    # replaces the wireframes and the title (clearing the axes rebuilt every tick, 2/3 of the cost)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    drawn: list = []
     try:
         with writer.saving(fig, tmp, dpi=60):
             for f in frames:
-                ax.cla()
-                for c in f["surfaces"]:
-                    ax.plot_wireframe(c[..., 0], c[..., 1], c[..., 2], color="tab:blue", linewidth=0.6)
-                for g in f["wake"]:
-                    if len(g) > 1:
-                        ax.plot_wireframe(g[..., 0], g[..., 1], g[..., 2], color="tab:gray", linewidth=0.3)
+                for artist in drawn:
+                    artist.remove()
+                drawn = [ax.plot_wireframe(c[..., 0], c[..., 1], c[..., 2], color="tab:blue", linewidth=0.6)
+                         for c in f["surfaces"]]
+                drawn += [ax.plot_wireframe(g[..., 0], g[..., 1], g[..., 2], color="tab:gray", linewidth=0.3)
+                          for g in f["wake"] if len(g) > 1]
                 ax.set_xlim(lo[0], hi[0])
                 ax.set_ylim(lo[1], hi[1])
                 ax.set_zlim(min(lo[2], -0.1), max(hi[2], 0.1))
-                ax.set_xlabel("x [m]")
-                ax.set_ylabel("y [m]")
-                ax.set_zlabel("z [m]")
                 ax.set_title(f"{title} t = {f['t']:.2f} s".strip(), fontsize=9)
                 writer.grab_frame()
         os.replace(tmp, path)
