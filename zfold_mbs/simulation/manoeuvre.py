@@ -97,6 +97,12 @@ class FoldSchedule:
         ds = 30.0 * x**2 * (1.0 - x) ** 2 if self.shape == "smoothstep" else 0.5 * np.pi * np.sin(np.pi * x)
         return np.where(inside, (self.phi_to - self.phi_from) * ds / self.duration, 0.0)
 
+    @property
+    def max_rate(self) -> float:
+        """Largest |dphi/dt| [rad/s] of the ramp: 15/8 (smoothstep) or pi/2 (cosine) |phi_to - phi_from| / duration."""
+        peak = 15.0 / 8.0 if self.shape == "smoothstep" else math.pi / 2.0
+        return peak * abs(self.phi_to - self.phi_from) / self.duration
+
     def increment(self, t):
         """phi(t) - phi_from [rad]: the prescribed hinge rotation per unit fold_sign."""
         return self.angle(t) - self.phi_from

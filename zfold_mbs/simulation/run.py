@@ -95,8 +95,9 @@ from zfold_mbs.structure.builder import Structure, build_structure
 __all__ = ["RunSettings", "Simulation", "SimulationResult", "generalized_alpha_amplification", "simulate"]
 
 GRAVITY = 9.81  # m/s^2
-FOLD_MAX_DT = 0.011  # s, largest structural step used during a fold manoeuvre
-FOLD_RETRY_DT = 0.008  # s, its limit in the repeat of a fold run whose Newton iteration failed
+FOLD_DT = 0.008  # s, largest structural step of a fold manoeuvre
+FOLD_MAX_DT = 0.011  # s, ... of a slow one: hinges moving at most FOLD_STEP_ANGLE per step
+FOLD_STEP_ANGLE = math.radians(0.3)  # rad, hinge rotation per structural step of a slow fold
 FOLD_RELATIVE_TOLERANCE = 1e-7  # Newton relative tolerance of a fold manoeuvre (fixed fold: 1e-5)
 RELAX_ABSOLUTE_TOLERANCE = 1e-6  # [N, N m] static Newton goal of a displacement start (_relax_to)
 STATIC_RESIDUAL_MAX = 1e-4  # final Newton residual [N, N m] above which a static solve is repeated (_solve_static)
@@ -312,15 +313,18 @@ class Simulation:
         chord = card.components[0].chord
         self.air = s.speed > 0
         self.dt_aero = s.dt if s.dt is not None else card.grid.wake_spacing * chord / s.speed
-        # folding: the implicit integrator needs dt_struct <= fold_max_dt (FOLD_MAX_DT; measured on
-        # the baseline card: a 60 deg fold fails at 0.018 s and converges at 0.0108 s), so the
-        # structure substeps below 4.9 m/s there; from there on one structural step per
-        # aerodynamic step (a second one changes the histories by less than the time-step error,
-        # docs/simulation.md). A stiffer or preloaded card may need less: run() repeats a fold
-        # whose Newton iteration failed with FOLD_RETRY_DT
+        # folding: the implicit integrator needs dt_struct <= FOLD_DT (measured on the baseline card:
+        # a 60 deg fold fails at 0.018 s and converges at 0.0108 s), so the structure substeps.
+        # A slow fold (hinges turning by at most FOLD_STEP_ANGLE per step) takes steps up to
+        # fold_max_dt (FOLD_MAX_DT): there a second structural step changes the histories by
+        # less than the time-step error; in a faster fold the structural step error grows with
+        # the hinge rate (docs/simulation.md, "Accuracy of a fold run"). A stiffer or preloaded
+        # card may not converge at the longer step: run() repeats such a run with FOLD_DT
         self.substeps = s.substeps
         if not fold.is_fixed:
-            self.substeps = max(s.substeps, int(math.ceil(self.dt_aero / self.fold_max_dt - 1e-9)))
+            ceil = lambda x: int(math.ceil(x - 1e-9))  # noqa: E731
+            slow = max(ceil(self.dt_aero / self.fold_max_dt), ceil(fold.max_rate * self.dt_aero / FOLD_STEP_ANGLE))
+            self.substeps = max(s.substeps, min(ceil(self.dt_aero / FOLD_DT), slow))
         self.dt = self.dt_aero / self.substeps
         self.n_steps = int(math.ceil(s.duration / self.dt - 1e-9))
         self.freestream = s.speed * np.array([math.cos(s.alpha), 0.0, math.sin(s.alpha)])
@@ -588,19 +592,19 @@ class Simulation:
         loads, and the :class:`_Recorder` histories), run Exudyn's generalized-alpha
         solver, record the end state and summarize.
 
-        A fold manoeuvre whose time integration fails is run again from the start with
-        structural steps of at most ``FOLD_RETRY_DT`` if that means more substeps (this object
-        is rebuilt; the summary then has ``fold_retry``, the first attempt's failure line).
+        A fold manoeuvre that took structural steps longer than ``FOLD_DT`` (a slow fold) and
+        whose time integration failed is run again from the start with steps of at most
+        ``FOLD_DT`` (this object is rebuilt; the summary then has ``fold_retry``, the first
+        attempt's failure line).
         """
         try:
             return self._run(progress)
         except SolverError as exc:
             card, settings, model = self._args
-            if self.schedule.is_fixed or self.fold_max_dt <= FOLD_RETRY_DT or self.substeps >= int(
-                    math.ceil(self.dt_aero / FOLD_RETRY_DT - 1e-9)):
+            if self.schedule.is_fixed or self.dt <= FOLD_DT * (1 + 1e-9):
                 raise
             first = str(exc)
-            self.__init__(card, settings, model=self.model if model is None else model, fold_max_dt=FOLD_RETRY_DT)
+            self.__init__(card, settings, model=self.model if model is None else model, fold_max_dt=FOLD_DT)
             result = self._run(progress)
             result.summary["fold_retry"] = first
             return result
@@ -671,7 +675,7 @@ class Simulation:
         ss.timeIntegration.generalizedAlpha.spectralRadius = float(s.rho_inf)
         # a fold drives the hinges through the whole step: at 1e-5 the Newton error of its
         # histories (0.5 % of the tip twist) is a third of the time-step error; 1e-7 puts it
-        # below 1e-4 (docs/simulation.md, "Accuracy of a fold run")
+        # at 1e-4 (docs/simulation.md, "Accuracy of a fold run")
         ss.timeIntegration.newton.relativeTolerance = 1e-5 if self.schedule.is_fixed else FOLD_RELATIVE_TOLERANCE
         for key, value in self._newton_extra.items():
             setattr(ss.timeIntegration.newton, key, value)

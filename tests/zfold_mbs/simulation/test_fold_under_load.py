@@ -98,3 +98,24 @@ def test_fold_under_load_with_and_without_gravity_on_a_stiff_card(gravity):
                                          geometry="exact", initial=InitialState("static"))).run().histories
     for k in range(card.n_components):
         assert h[f"tip{k + 1}_dz_m"][0] == pytest.approx(ref[f"tip{k + 1}_dz_m"][0], rel=1e-4), k
+
+
+def test_a_failed_slow_fold_step_is_repeated_with_the_short_step(monkeypatch):
+    # the stiff card folding from its gravity-loaded equilibrium diverges at 9.8 ms structural
+    # steps (measured: Newton fails at step 24); forced to take them (every fold counted as slow),
+    # the run is repeated from the start with steps <= FOLD_DT and equals that run
+    import zfold_mbs.simulation.run as run_module
+
+    card = _stiffened(_coarse(load_card(CARD)), 100.0)
+    sched = FoldSchedule(0.0, math.radians(30.0), duration=RAMP, t_start=HOLD)
+    settings = RunSettings(speed=SPEED, duration=HOLD + RAMP + 0.05, fold=sched, alpha=ALPHA, gravity=True,
+                           initial=InitialState("static"))
+    monkeypatch.setattr(run_module, "FOLD_STEP_ANGLE", 1.0)
+    sim = Simulation(card, settings)
+    assert sim.substeps == 2
+    res = sim.run()
+    assert "fold_retry" in res.summary and sim.substeps == 3 and res.summary["completed"]
+    ref = Simulation(card, settings, fold_max_dt=run_module.FOLD_DT).run()
+    assert ref.summary["substeps"] == 3 and "fold_retry" not in ref.summary
+    for k, v in ref.histories.items():
+        assert np.array_equal(res.histories[k], v), k

@@ -21,6 +21,7 @@ from zfold_mbs.structure.beams import SECTION_TO_NODE
 from zfold_mbs.card import load_card
 from zfold_mbs.simulation.manoeuvre import FoldSchedule, InitialState
 from zfold_mbs.simulation.response_fit import matrix_pencil
+import zfold_mbs.simulation.run as run_module
 from zfold_mbs.simulation.run import RunSettings, Simulation, generalized_alpha_amplification
 
 CARD = "models/zfold_baseline.toml"
@@ -154,6 +155,42 @@ def test_short_fold_follows_schedule():
     assert np.abs(h["theta12_deg"] - total).max() < 0.5
     assert np.abs(h["theta23_deg"] + total).max() < 0.5  # Z-fold: hinge 2 has fold_sign -1
     assert abs(res.summary["final_hinge_angles_deg"][0] - 60.0) < 0.5
+
+
+def test_one_structural_step_per_slow_fold_step_is_within_the_time_step_error():
+    # a slow fold (0 -> 8 deg in 0.55 s: 0.27 deg per 9.8 ms step at 5.5 m/s) takes one structural
+    # step per aerodynamic step; a second one must change the histories by less than the default's
+    # time-step error, estimated (second order, Richardson) as 4/3 of the change from halving the
+    # aerodynamic step (wake rows doubled to keep the wake length). Measured ratios: tip twist
+    # 0.77, tip dz 0.44, lift 0.40, root bending 0.73 (the structural step is most of the twist's
+    # time-step error in this start transient)
+    card = load_card(CARD)
+    sched = FoldSchedule(0.0, math.radians(8.0), duration=0.55)
+    dt = card.grid.wake_spacing * card.components[0].chord / 5.5
+
+    def run(**kw):
+        sim = Simulation(card, RunSettings(speed=5.5, duration=0.65, fold=sched, **kw))
+        return sim, sim.run().histories
+
+    sim1, h1 = run()
+    sim2, h2 = run(substeps=2)
+    sim3, h3 = run(dt=dt / 2, wake_rows=2 * card.grid.wake_rows)
+    assert (sim1.substeps, sim2.substeps, sim3.substeps) == (1, 2, 1)
+    t = h1["t"]
+    for col in ("tip3_twist_deg", "tip3_dz_m", "lift_N", "root_bending_moment_Nm"):
+        d_sub = np.abs(np.interp(t, h2["t"], h2[col]) - h1[col]).max()
+        d_dt = np.abs(np.interp(t, h3["t"], h3[col]) - h1[col]).max()
+        assert d_sub < 4.0 / 3.0 * d_dt, (col, d_sub, d_dt)
+    assert np.abs(h1["theta12_deg"] - np.degrees(sched.angle(t))).max() < 1e-6
+
+
+def test_fast_fold_keeps_the_short_structural_step():
+    # 0 -> 30 deg in 0.5 s at 5.5 m/s turns the hinges by 1.1 deg in 9.8 ms: two steps of 4.9 ms
+    card = load_card(CARD)
+    sim = Simulation(card, RunSettings(speed=5.5, duration=0.1, fold=FoldSchedule(0.0, math.radians(30.0), 0.5)))
+    assert sim.substeps == 2 and sim.dt <= run_module.FOLD_DT
+    assert FoldSchedule(0.0, math.radians(30.0), 0.5).max_rate == pytest.approx(
+        np.abs(FoldSchedule(0.0, math.radians(30.0), 0.5).rate(np.linspace(0, 0.5, 100001))).max(), rel=1e-8)
 
 
 @pytest.mark.slow
