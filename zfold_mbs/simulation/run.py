@@ -558,10 +558,9 @@ class Simulation:
         w = 2.0 * np.einsum("nij,nj->ni", _G(p), v[:, 3:])
         return NodeStates(x, _quat_to_matrix(p), v[:, :3], w)
 
-    def _positions_and_parameters(self, c, nodes=None):
-        """Node positions (n, 3) and unit Euler parameters (n, 4) from ODE2 coordinates
-        (of the nodes ``nodes``, an index array, if given)."""
-        x = c[self._idx] + self._ref if nodes is None else c[self._idx[nodes]] + self._ref[nodes]
+    def _positions_and_parameters(self, c):
+        """Node positions (n, 3) and unit Euler parameters (n, 4) from ODE2 coordinates."""
+        x = c[self._idx] + self._ref
         p = x[:, 3:]
         return x[:, :3], p / np.linalg.norm(p, axis=1)[:, None]
 
@@ -570,17 +569,14 @@ class Simulation:
         (the plugin's station map of :meth:`node_states`)."""
         return station_states(self.attachment, self.node_states(c, c_t))
 
-    def station_poses(self, c, stations=None):
-        """Station positions (n, 3) and section frames (n, 3, 3) alone: :meth:`node_state` without
-        the rates, the same values; ``stations`` (index array) restricts them to those stations
-        (the recorder reads the tips every structural step)."""
+    def station_poses(self, c):
+        """Station positions (n, 3) and section frames (n, 3, 3) alone (what the recorder reads
+        every structural step): :meth:`node_state` without the rates, the same values."""
         att = self.attachment
         if not (att.one_per_node and att.on_nodes):
-            x, R = self.node_state(c, np.zeros_like(c))[:2]
-            return (x, R) if stations is None else (x[stations], R[stations])
-        x, p = self._positions_and_parameters(c, stations)
-        axes = att.axes if stations is None else att.axes[stations]
-        return x, _quat_to_matrix(p) @ axes
+            return self.node_state(c, np.zeros_like(c))[:2]
+        x, p = self._positions_and_parameters(c)
+        return x, _quat_to_matrix(p) @ att.axes
 
     # ------------------------------------------------------------------ run
     def run(self, progress: bool = False) -> SimulationResult:
@@ -638,7 +634,7 @@ class Simulation:
         pos, R, vel, om = self.node_state(c, c_t)
         t_end = self.n_steps * self.dt
         if failure is None:
-            recorder.record(t_end, pos[recorder.tips], R[recorder.tips], coupling.loads)
+            recorder.record(t_end, pos, R, coupling.loads)
             if s.snapshot_every is not None:
                 recorder.snapshots.append(self._snapshot(t_end, pos, R))
         hist = recorder.histories()
@@ -733,7 +729,7 @@ class Simulation:
 
     def _snapshot(self, t, pos, R) -> dict:
         # the animation draws the panel corners: only that station set is placed (the same
-        # map as attachment.place, 1/4 of its cost)
+        # map as attachment.place, half its cost)
         surfaces = [np.array(_place(m["corners"], pos, R)) for m in self.attachment.maps]
         wake = [np.array(g) for g in self.element.uvlm.wake_snapshot().grids] if self.element is not None else []
         return {"t": float(t), "surfaces": surfaces, "wake": wake, "beam": np.array(pos)}
@@ -769,13 +765,12 @@ class _Recorder:
         return [float(np.ravel(mbs.GetObjectOutput(sp, exu.OutputVariableType.Rotation))[0]) for sp in self.springs]
 
     def record(self, t: float, pos: np.ndarray, R: np.ndarray, loads) -> None:
-        """One row of the histories; ``pos``, ``R``: poses of the tip stations (``tips`` order)."""
         sim, rec = self.sim, self.rec
         geo, mbs = sim.structure.geometry, sim.structure.mbs
         rec["t"].append(t)
         for k, i in enumerate(self.tips):
-            rec[f"tip{k + 1}_twist_deg"].append(math.degrees(_log_y(geo.R0[i].T @ R[k])))
-            rec[f"tip{k + 1}_dz_m"].append(pos[k, 2] - geo.r0[i, 2])
+            rec[f"tip{k + 1}_twist_deg"].append(math.degrees(_log_y(geo.R0[i].T @ R[i])))
+            rec[f"tip{k + 1}_dz_m"].append(pos[i, 2] - geo.r0[i, 2])
         ths = self._hinge_rotations()
         for h, th in enumerate(ths):
             rec[f"theta{h + 1}{h + 2}_deg"].append(math.degrees(self.ref_fold[h] + th))
@@ -788,14 +783,11 @@ class _Recorder:
         torque = np.asarray(mbs.GetObjectOutput(sim._clamp, exu.OutputVariableType.TorqueLocal))
         rec["root_bending_moment_Nm"].append(float(torque[0]) * sim._rbm_sign)
 
-    def snapshot_due(self, t: float) -> bool:
+    def maybe_snapshot(self, t: float, pos: np.ndarray, R: np.ndarray) -> None:
         every = self.sim.settings.snapshot_every
-        return every is not None and t >= self.next_snapshot - 1e-12
-
-    def snapshot(self, t: float, pos: np.ndarray, R: np.ndarray) -> None:
-        """Keep a snapshot (all station poses ``pos``, ``R``) and schedule the next one."""
-        self.next_snapshot += self.sim.settings.snapshot_every
-        self.snapshots.append(self.sim._snapshot(t, pos, R))
+        if every is not None and t >= self.next_snapshot - 1e-12:
+            self.next_snapshot += every
+            self.snapshots.append(self.sim._snapshot(t, pos, R))
 
     def histories(self) -> dict:
         return {k: np.asarray(v, dtype=float) for k, v in self.rec.items()}
@@ -859,10 +851,9 @@ class _Coupling:
                 for h, spring in enumerate(sim.structure.hinge_springs):
                     mbs_.SetObjectParameter(spring, "offset", float(sim._signs[h] * sim.schedule.increment(t_end)))
             if n % s.record_every == 0:
-                rec = self.recorder
-                self.recorder.record(t, *sim.station_poses(c, rec.tips), self.loads)
-                if rec.snapshot_due(t):
-                    rec.snapshot(t, *sim.station_poses(c))
+                pos, R = sim.station_poses(c)
+                self.recorder.record(t, pos, R, self.loads)
+                self.recorder.maybe_snapshot(t, pos, R)
             self.step = n + 1
             if self.bar is not None and n % 10 == 0:
                 wall = time.perf_counter() - self.wall0
