@@ -49,7 +49,7 @@ from zfold_mbs.simulation.manoeuvre import FoldSchedule, InitialState  # noqa: E
 from zfold_mbs.simulation.run import RunSettings, Simulation  # noqa: E402
 
 
-FOLD_CASE = dict(speed=5.5, fold_to_deg=30.0, fold_time=2.0, duration=4.0, frames=30)
+FOLD_CASE = {"speed": 5.5, "fold_to_deg": 30.0, "fold_time": 2.0, "duration": 4.0, "frames": 30}
 
 
 def _worker(card_path: str, out: str) -> None:
@@ -83,7 +83,7 @@ def _one(tree: Path, card: str, out: str, command: bool) -> dict:
         cmd = [sys.executable, str(Path(__file__).resolve()), "--worker", out, "--card", card]
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     w0 = time.perf_counter()
-    p = subprocess.run(cmd, env=env, cwd=tree, capture_output=True, text=True)
+    p = subprocess.run(cmd, env=env, cwd=tree, capture_output=True, text=True, check=False)
     wall = time.perf_counter() - w0
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     if p.returncode != 0:

@@ -34,15 +34,19 @@ wake row length is ``U dt_aero``; the default ``dt_aero = dx_w / U`` with
 ``dx_w = wake_spacing * chord`` of the card gives the wake of the linear
 model (``wake_rows`` transported rows behind the quarter-row shed row).
 ``dt_struct = dt_aero / substeps``. Without air (``speed = 0``) ``dt`` must
-be given.
+be given. A fold manoeuvre substeps to ``dt_struct <= FOLD_DT`` (8 ms), or to
+``FOLD_MAX_DT`` (11 ms) when the hinges turn by at most ``FOLD_STEP_ANGLE``
+(0.3 deg) per step at the schedule's peak rate; a failed run of the longer
+step is repeated with ``FOLD_DT`` (``Simulation.run``).
 
 Integrator. Generalized-alpha with spectral radius ``rho_inf`` (default
 0.8): second-order accurate, dissipation vanishing as (omega dt)^3 for
 resolved modes, amplification -> rho_inf for unresolved ones; the exact
 decay of a mode at omega dt is the spectral radius of the scheme's
 amplification matrix (``generalized_alpha_amplification``), used as the
-reference of the energy test. Newton: relative tolerance 1e-5, absolute
-1e-5 (the residual's round-off is ~2e-7 with the card's near-rigid axial
+reference of the energy test. Newton: relative tolerance 1e-5 (1e-7 during a
+fold manoeuvre, ``FOLD_RELATIVE_TOLERANCE``: its Newton error at 1e-5 is a third
+of the time-step error of the histories), absolute 1e-5 (the residual's round-off is ~2e-7 with the card's near-rigid axial
 stiffness, so tighter absolute goals stall at these step sizes), modified
 Newton with one Jacobian update per step (fastest measured), EigenSparse, no
 adaptive step (a retried step would advance the UVLM twice); no solution files
@@ -322,9 +326,11 @@ class Simulation:
         # card may not converge at the longer step: run() repeats such a run with FOLD_DT
         self.substeps = s.substeps
         if not fold.is_fixed:
-            ceil = lambda x: int(math.ceil(x - 1e-9))  # noqa: E731
-            slow = max(ceil(self.dt_aero / self.fold_max_dt), ceil(fold.max_rate * self.dt_aero / FOLD_STEP_ANGLE))
-            self.substeps = max(s.substeps, min(ceil(self.dt_aero / FOLD_DT), slow))
+            def steps(x: float) -> int:
+                return int(math.ceil(x - 1e-9))
+
+            slow = max(steps(self.dt_aero / self.fold_max_dt), steps(fold.max_rate * self.dt_aero / FOLD_STEP_ANGLE))
+            self.substeps = max(s.substeps, min(steps(self.dt_aero / FOLD_DT), slow))
         self.dt = self.dt_aero / self.substeps
         self.n_steps = int(math.ceil(s.duration / self.dt - 1e-9))
         self.freestream = s.speed * np.array([math.cos(s.alpha), 0.0, math.sin(s.alpha)])
