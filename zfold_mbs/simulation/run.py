@@ -292,6 +292,9 @@ class Simulation:
         Lie-group structural model at the initial fold (reused if given; it supplies
         the mode shapes and stiffness of the initial states). The surfaces ride on the
         Euler-parameter system ``structure`` (``attachment``, plugin API).
+    fold_max_dt : float [s]
+        Longest structural step of a slow fold (module docstring, "Time-step rule");
+        ``FOLD_DT`` gives every fold the short step.
     """
 
     def __init__(self, card: Card, settings: RunSettings, model: StructuralModel | None = None,
