@@ -45,9 +45,10 @@ resolved modes, amplification -> rho_inf for unresolved ones; the exact
 decay of a mode at omega dt is the spectral radius of the scheme's
 amplification matrix (``generalized_alpha_amplification``), used as the
 reference of the energy test. Newton: relative tolerance 1e-5 (1e-7 during a
-fold manoeuvre, ``FOLD_RELATIVE_TOLERANCE``: its Newton error at 1e-5 is a third
-of the time-step error of the histories), absolute 1e-5 (the residual's round-off is ~2e-7 with the card's near-rigid axial
-stiffness, so tighter absolute goals stall at these step sizes), modified
+fold manoeuvre, ``FOLD_RELATIVE_TOLERANCE``: its Newton error at 1e-5 is a
+third of the time-step error of the histories), absolute 1e-5 (the residual's
+round-off is ~2e-7 with the card's near-rigid axial stiffness, so tighter
+absolute goals stall at these step sizes), modified
 Newton with one Jacobian update per step (fastest measured), EigenSparse, no
 adaptive step (a retried step would advance the UVLM twice); no solution files
 are written.
