@@ -162,7 +162,7 @@ def test_one_structural_step_per_slow_fold_step_is_within_the_time_step_error():
     # step per aerodynamic step; a second one must change the histories by less than the default's
     # time-step error, estimated (second order, Richardson) as 4/3 of the change from halving the
     # aerodynamic step (wake rows doubled to keep the wake length). Measured ratios: tip twist
-    # 0.77, tip dz 0.44, lift 0.40, root bending 0.73 (the structural step is most of the twist's
+    # 0.56, tip dz 0.59, lift 0.40, root bending 0.83 (the structural step is a large part of the
     # time-step error in this start transient)
     card = load_card(CARD)
     sched = FoldSchedule(0.0, math.radians(8.0), duration=0.55)
@@ -177,9 +177,10 @@ def test_one_structural_step_per_slow_fold_step_is_within_the_time_step_error():
     sim3, h3 = run(dt=dt / 2, wake_rows=2 * card.grid.wake_rows)
     assert (sim1.substeps, sim2.substeps, sim3.substeps) == (1, 2, 1)
     t = h1["t"]
+    m = t <= min(h2["t"][-1], h3["t"][-1]) + 1e-12   # the common time span (no extrapolation)
     for col in ("tip3_twist_deg", "tip3_dz_m", "lift_N", "root_bending_moment_Nm"):
-        d_sub = np.abs(np.interp(t, h2["t"], h2[col]) - h1[col]).max()
-        d_dt = np.abs(np.interp(t, h3["t"], h3[col]) - h1[col]).max()
+        d_sub = np.abs(np.interp(t[m], h2["t"], h2[col]) - h1[col][m]).max()
+        d_dt = np.abs(np.interp(t[m], h3["t"], h3[col]) - h1[col][m]).max()
         assert d_sub < 4.0 / 3.0 * d_dt, (col, d_sub, d_dt)
     assert np.abs(h1["theta12_deg"] - np.degrees(sched.angle(t))).max() < 1e-6
 
