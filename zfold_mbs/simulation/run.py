@@ -34,16 +34,21 @@ wake row length is ``U dt_aero``; the default ``dt_aero = dx_w / U`` with
 ``dx_w = wake_spacing * chord`` of the card gives the wake of the linear
 model (``wake_rows`` transported rows behind the quarter-row shed row).
 ``dt_struct = dt_aero / substeps``. Without air (``speed = 0``) ``dt`` must
-be given.
+be given. A fold manoeuvre substeps to ``dt_struct <= FOLD_DT`` (8 ms), or to
+``FOLD_MAX_DT`` (11 ms) when the hinges turn by at most ``FOLD_STEP_ANGLE``
+(0.3 deg) per step at the schedule's peak rate; a failed run of the longer
+step is repeated with ``FOLD_DT`` (``Simulation.run``).
 
 Integrator. Generalized-alpha with spectral radius ``rho_inf`` (default
 0.8): second-order accurate, dissipation vanishing as (omega dt)^3 for
 resolved modes, amplification -> rho_inf for unresolved ones; the exact
 decay of a mode at omega dt is the spectral radius of the scheme's
 amplification matrix (``generalized_alpha_amplification``), used as the
-reference of the energy test. Newton: relative tolerance 1e-5, absolute
-1e-5 (the residual's round-off is ~2e-7 with the card's near-rigid axial
-stiffness, so tighter absolute goals stall at these step sizes), modified
+reference of the energy test. Newton: relative tolerance 1e-5 (1e-7 during a
+fold manoeuvre, ``FOLD_RELATIVE_TOLERANCE``: its Newton error at 1e-5 is a
+third of the time-step error of the histories), absolute 1e-5 (the residual's
+round-off is ~2e-7 with the card's near-rigid axial stiffness, so tighter
+absolute goals stall at these step sizes), modified
 Newton with one Jacobian update per step (fastest measured), EigenSparse, no
 adaptive step (a retried step would advance the UVLM twice); no solution files
 are written.
@@ -81,6 +86,7 @@ import numpy as np
 import exudyn as exu
 import exudyn.itemInterface as eii
 
+from zfold_mbs.coupling.attachment import _place
 from zfold_mbs.plugin.attach import Attachment, NodeStates, station_states
 from zfold_mbs.plugin.card_wing import card_attachment
 from zfold_mbs.plugin.time_domain import NodeLoads, PluginForceElement
@@ -94,7 +100,10 @@ from zfold_mbs.structure.builder import Structure, build_structure
 __all__ = ["RunSettings", "Simulation", "SimulationResult", "generalized_alpha_amplification", "simulate"]
 
 GRAVITY = 9.81  # m/s^2
-FOLD_MAX_DT = 0.008  # s, largest structural step used during a fold manoeuvre
+FOLD_DT = 0.008  # s, largest structural step of a fold manoeuvre
+FOLD_MAX_DT = 0.011  # s, ... of a slow one: hinges moving at most FOLD_STEP_ANGLE per step
+FOLD_STEP_ANGLE = math.radians(0.3)  # rad, hinge rotation per structural step of a slow fold
+FOLD_RELATIVE_TOLERANCE = 1e-7  # Newton relative tolerance of a fold manoeuvre (fixed fold: 1e-5)
 RELAX_ABSOLUTE_TOLERANCE = 1e-6  # [N, N m] static Newton goal of a displacement start (_relax_to)
 STATIC_RESIDUAL_MAX = 1e-4  # final Newton residual [N, N m] above which a static solve is repeated (_solve_static)
 
@@ -206,18 +215,28 @@ class RunSettings:
 
 
 
-def step_plan(card: Card, s: RunSettings, fold: FoldSchedule) -> tuple[float, int, int]:
+def step_plan(card: Card, s: RunSettings, fold: FoldSchedule,
+              fold_max_dt: float = FOLD_MAX_DT) -> tuple[float, int, int]:
     """(dt_aero [s], structural substeps per aerodynamic step, structural steps of the run).
 
     dt_aero is ``settings.dt`` or the card's wake-row rule dx_w / U. Folding: the implicit
-    integrator needs dt_struct <= FOLD_MAX_DT (measured: a 60 deg fold fails at 0.018 s and
-    converges at 0.01 s), so the structure substeps.
+    integrator needs dt_struct <= FOLD_DT (measured on the baseline card: a 60 deg fold fails
+    at 0.018 s and converges at 0.0108 s), so the structure substeps. A slow fold (hinges
+    turning by at most FOLD_STEP_ANGLE per step) takes steps up to ``fold_max_dt``
+    (FOLD_MAX_DT): there a second structural step changes the histories by less than the
+    time-step error; in a faster fold the structural step error grows with the hinge rate
+    (docs/simulation.md, "Accuracy of a fold run"). A stiffer or preloaded card may not
+    converge at the longer step: ``Simulation.run`` repeats such a run with FOLD_DT.
     """
+    def steps(x: float) -> int:
+        return int(math.ceil(x - 1e-9))
+
     dt_aero = s.dt if s.dt is not None else card.grid.wake_spacing * card.components[0].chord / s.speed
     substeps = s.substeps
     if not fold.is_fixed:
-        substeps = max(s.substeps, int(math.ceil(dt_aero / FOLD_MAX_DT - 1e-9)))
-    return dt_aero, substeps, int(math.ceil(s.duration / (dt_aero / substeps) - 1e-9))
+        slow = max(steps(dt_aero / fold_max_dt), steps(fold.max_rate * dt_aero / FOLD_STEP_ANGLE))
+        substeps = max(s.substeps, min(steps(dt_aero / FOLD_DT), slow))
+    return dt_aero, substeps, steps(s.duration / (dt_aero / substeps))
 
 
 @dataclass(frozen=True, eq=False)
@@ -302,14 +321,20 @@ class Simulation:
         Lie-group structural model at the initial fold (reused if given; it supplies
         the mode shapes and stiffness of the initial states). The surfaces ride on the
         Euler-parameter system ``structure`` (``attachment``, plugin API).
+    fold_max_dt : float [s]
+        Longest structural step of a slow fold (module docstring, "Time-step rule");
+        ``FOLD_DT`` gives every fold the short step.
     """
 
-    def __init__(self, card: Card, settings: RunSettings, model: StructuralModel | None = None):
+    def __init__(self, card: Card, settings: RunSettings, model: StructuralModel | None = None,
+                 fold_max_dt: float = FOLD_MAX_DT):
         s = settings
+        self._args = (card, settings, model)
+        self.fold_max_dt = float(fold_max_dt)
         fold = s.fold if s.fold is not None else FoldSchedule.fixed(card.configuration.fold)
         if s.fold is not None and fold.t_start + 0.0 > s.duration:
             raise InputError(f"fold schedule: starts at {fold.t_start} s, after the end of the run ({s.duration} s)")
-        n_steps = step_plan(card, s, fold)[2]
+        n_steps = step_plan(card, s, fold, self.fold_max_dt)[2]
         if n_steps > s.max_steps:
             raise InputError(f"duration: {s.duration:g} s at speed {s.speed:g} m/s takes {n_steps:.3g} structural "
                              f"steps, more than max_steps = {s.max_steps} (--max-steps N allows it)")
@@ -326,7 +351,7 @@ class Simulation:
         self.attachment: Attachment = card_attachment(st)   # station i = node i = beam station i
         self._loads = NodeLoads(st.mbs, self.attachment.nodes)
         self.air = s.speed > 0
-        self.dt_aero, self.substeps, self.n_steps = step_plan(card, s, fold)
+        self.dt_aero, self.substeps, self.n_steps = step_plan(card, s, fold, self.fold_max_dt)
         self.dt = self.dt_aero / self.substeps
         self.freestream = s.speed * np.array([math.cos(s.alpha), 0.0, math.sin(s.alpha)])
         geometry = s.geometry if s.geometry != "auto" else ("linear" if fold.is_fixed else "exact")
@@ -587,7 +612,25 @@ class Simulation:
         the coupling pre-step (:class:`_Coupling`: predicted state -> UVLM step -> node
         loads, and the :class:`_Recorder` histories), run Exudyn's generalized-alpha
         solver, record the end state and summarize.
+
+        A fold manoeuvre that took structural steps longer than ``FOLD_DT`` (a slow fold) and
+        whose time integration failed is run again from the start with steps of at most
+        ``FOLD_DT`` (this object is rebuilt; the summary then has ``fold_retry``, the first
+        attempt's failure line).
         """
+        try:
+            return self._run(progress)
+        except SolverError as exc:
+            card, settings, model = self._args
+            if self.schedule.is_fixed or self.dt <= FOLD_DT * (1 + 1e-9):
+                raise
+            first = str(exc)
+            self.__init__(card, settings, model=self.model if model is None else model, fold_max_dt=FOLD_DT)
+            result = self._run(progress)
+            result.summary["fold_retry"] = first
+            return result
+
+    def _run(self, progress: bool) -> SimulationResult:
         s, mbs = self.settings, self.structure.mbs
         recorder = _Recorder(self)
         bar = _progress_bar(s.duration) if progress else None
@@ -651,7 +694,10 @@ class Simulation:
         ss.timeIntegration.numberOfSteps = self.n_steps
         ss.timeIntegration.endTime = self.n_steps * self.dt
         ss.timeIntegration.generalizedAlpha.spectralRadius = float(s.rho_inf)
-        ss.timeIntegration.newton.relativeTolerance = 1e-5
+        # a fold drives the hinges through the whole step: at 1e-5 the Newton error of its
+        # histories (0.5 % of the tip twist) is a third of the time-step error; 1e-7 puts it
+        # at 1e-4 (docs/simulation.md, "Accuracy of a fold run")
+        ss.timeIntegration.newton.relativeTolerance = 1e-5 if self.schedule.is_fixed else FOLD_RELATIVE_TOLERANCE
         for key, value in self._newton_extra.items():
             setattr(ss.timeIntegration.newton, key, value)
         ss.timeIntegration.newton.absoluteTolerance = self._abs_tol
@@ -690,6 +736,7 @@ class Simulation:
             "dt_aero_s": self.dt_aero,
             "dt_struct_s": self.dt,
             "substeps": self.substeps,
+            "fold_max_dt_s": self.fold_max_dt,
             "aero_ms_per_step": 1e3 * coupling.aero_time / max(coupling.aero_steps, 1),
             "geometry": self.geometry if self.air else "none",
             "fold_from_deg": math.degrees(self.schedule.phi_from),
@@ -707,7 +754,9 @@ class Simulation:
     _rbm_sign = 1.0  # clamp joint torque about x is positive for upward lift (checked against the lift)
 
     def _snapshot(self, t, pos, R) -> dict:
-        surfaces = [np.array(p.corners) for p in self.attachment.place(pos, R)]
+        # the animation draws the panel corners: only that station set is placed (the same
+        # map as attachment.place, half its cost)
+        surfaces = [np.array(_place(m["corners"], pos, R)) for m in self.attachment.maps]
         wake = [np.array(g) for g in self.element.uvlm.wake_snapshot().grids] if self.element is not None else []
         return {"t": float(t), "surfaces": surfaces, "wake": wake, "beam": np.array(pos)}
 
