@@ -37,7 +37,7 @@ import scipy.linalg as sla
 from scipy.sparse.csgraph import connected_components
 
 from analyses.descriptor import Primitives, assemble, effective_structure
-from analyses.errors import AnalysisInputError
+from analyses.errors import AnalysisFailure, AnalysisInputError
 from analyses.structured import StructuredGenerator
 from analyses.structured_pencil import StructuredPencil
 
@@ -545,14 +545,14 @@ class TargetedSolver:
             lam, ok = self._newton_many(targets, U, eff, tol, maxiter, guesses)
             if not ok.all():
                 sigma = targets[np.flatnonzero(~ok)[0]]
-                raise AnalysisInputError(f"targeted eigen-solve did not converge from target {sigma} at U={U}")
+                raise AnalysisFailure(f"targeted eigen-solve did not converge from target {sigma} at U={U}")
             self._check_distinct(lam, U)
             return self._structured_pairs(lam, U, eff)
         lams = []
         for k, sigma in enumerate(targets):
             lam, ok = self._newton(sigma, U, eff, tol, maxiter, None if guesses is None else guesses[:, k])
             if not ok:
-                raise AnalysisInputError(f"targeted eigen-solve did not converge from target {sigma} at U={U}")
+                raise AnalysisFailure(f"targeted eigen-solve did not converge from target {sigma} at U={U}")
             lams.append(lam)
         lam = np.array(lams)
         self._check_distinct(lam, U)
@@ -566,7 +566,7 @@ class TargetedSolver:
     def _check_distinct(lam, U):
         sep = np.abs(lam[:, None] - lam[None, :]) + np.diag(np.full(lam.size, np.inf))
         if lam.size > 1 and sep.min() <= 1e-8 * max(1.0, np.abs(lam).max()):
-            raise AnalysisInputError(f"two targets converged to the same eigenvalue at U={U}")
+            raise AnalysisFailure(f"two targets converged to the same eigenvalue at U={U}")
 
     def _T_many(self, lam, U, eff):
         # structured path: T(lam_j) for several lam (m,), stacked (m, n_q, n_q)

@@ -35,7 +35,7 @@ import scipy.linalg as sla
 
 from analyses.descriptor import Primitives
 from analyses.eigen import TargetedSolver
-from analyses.errors import AnalysisInputError
+from analyses.errors import AnalysisFailure, AnalysisInputError
 from analyses.structured import StructuredGenerator
 from analyses.tracking import TrackedBranches, Stepper, march, track_branches
 
@@ -254,7 +254,7 @@ def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, 
             return l0, V0, W0, stepper.dlambda_dspeed(U, l0, V0, W0)
         steps, _ = march(stepper, U0, l0, V0, W0, U, overlap_min=overlap_min, max_halvings=max_halvings)
         if steps[-1][0] != U:
-            raise AnalysisInputError(f"branch {j} stopped oscillating before U={U} during neutral refinement")
+            raise AnalysisFailure(f"branch {j} stopped oscillating before U={U} during neutral refinement")
         _, l, V, W, *_ = steps[-1]
         return l, V, W, stepper.dlambda_dspeed(U, l, V, W)
 
@@ -285,7 +285,7 @@ def refine_neutral(prims: Primitives, tracked: TrackedBranches, j: int, k: int, 
             l, V, W, dl = evaluate(U)
             break
     else:
-        raise AnalysisInputError(f"neutral-speed iteration for branch {j} did not converge near U={U}")
+        raise AnalysisFailure(f"neutral-speed iteration for branch {j} did not converge near U={U}")
     return NeutralPoint(branch=j, speed=float(U), frequency=float(l[0].imag), eigenvalue=complex(l[0]),
                         right=V[:, 0], left=W[:, 0], dlam_dU=complex(dl[0]), direction=direction,
                         kind="flutter" if abs(l[0].imag) > freq_tol else "divergence")

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from analyses.errors import AnalysisInputError
+from analyses.errors import AnalysisFailure, AnalysisInputError
 from analyses.orbits import integrate_variational
 
 __all__ = ["PeriodicOrbit", "shoot_periodic"]
@@ -108,7 +108,7 @@ def shoot_periodic(f: Callable, x0, period0: float, jac: Callable | None = None,
         x = x + step[:n]
         T = T + step[n]
         if not T > 0:
-            raise AnalysisInputError(f"shooting diverged: period became {T}")
+            raise AnalysisFailure(f"shooting diverged: period became {T}")
     xT2 = solve_ivp(lambda t, y: f(y), (0.0, T), x, method=closure_method,
                     rtol=rtol / 10, atol=atol / 10).y[:, -1]
     closure = float(np.linalg.norm(xT2 - x) / np.linalg.norm(x))

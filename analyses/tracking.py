@@ -175,7 +175,7 @@ class Stepper:
             guesses = None if V_prev is None else V_prev[self.prims.blocks.slice("q")]
             try:
                 return self.targeted.solve(U, lam_pred, guesses=guesses)
-            except AnalysisInputError:
+            except (AnalysisInputError, AnalysisFailure):  # a Newton that failed: the dense solve
                 if not fallback:
                     raise
 
@@ -208,7 +208,7 @@ def _seed(stepper: Stepper, U0, n_branches, freq_min, structural) -> EigenResult
             keep = keep[:n_branches]
         try:
             return stepper.targeted.solve(U0, 1j * om[keep], guesses=modes[:, keep].astype(complex))
-        except AnalysisInputError as exc:
+        except (AnalysisInputError, AnalysisFailure) as exc:
             # two seeds fell into one Newton basin: seed once from the dense spectrum, unless the
             # pencil is so large that the O(n^3) dense solve would stall for minutes unannounced
             n = 2 * p.n_q + p.n_w
@@ -258,7 +258,7 @@ def march(stepper: Stepper, U0: float, lam, V, W, U1: float, *, overlap_min: flo
                                           fallback=halving == max_halvings, V_prev=V)
                 cols, ovl = assign(stepper.E, V, W, cand.right, cand.left)
                 ok = ovl.min() >= overlap_min
-            except AnalysisInputError:
+            except (AnalysisInputError, AnalysisFailure):
                 if halving == max_halvings:
                     raise
                 ok = False

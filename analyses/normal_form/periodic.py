@@ -50,7 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import root
 
-from analyses.errors import AnalysisInputError
+from analyses.errors import AnalysisFailure, AnalysisInputError
 from analyses.floquet import FloquetResult, floquet_from_monodromy
 from analyses.normal_form.quotient import polar_quotient
 from analyses.orbits import integrate_field, to_complex, to_real
@@ -322,13 +322,13 @@ def orbit_from_guess(field: DoubleHopfField, z0, period: float, *, samples: int 
     Newton corrections stall at that size, and the orbit is accepted when the residual
     is below tol * max(1, |x0|) (``shoot_periodic`` also asks the correction to be).
 
-    Raises AnalysisInputError when Newton does not converge.
+    Raises AnalysisFailure when Newton does not converge.
     """
     x0 = to_real(np.asarray(z0, dtype=complex))
     orb = shoot_periodic(field.real, x0, period, field.jacobian, tol=tol, rtol=rtol, atol=atol,
                          max_iter=max_iter)
     if not (orb.converged or orb.residual <= tol * max(1.0, float(np.max(np.abs(orb.x0))))):
-        raise AnalysisInputError(f"shooting did not converge (residual {orb.residual:.3g} after "
+        raise AnalysisFailure(f"shooting did not converge (residual {orb.residual:.3g} after "
                                  f"{orb.iterations} iterations)")
     fl = floquet_from_monodromy(orb.monodromy, orb.period, field.real(orb.x0))
     tau = np.linspace(0.0, orb.period, samples)

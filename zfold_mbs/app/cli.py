@@ -25,7 +25,7 @@ import sys
 from pathlib import Path
 
 from aero.errors import AeroInputError
-from analyses.errors import AnalysisInputError
+from analyses.errors import AnalysisFailure, AnalysisInputError
 from zfold_mbs.errors import InputError, SolverError
 
 __all__ = ["USER_ERRORS", "build_parser", "main"]
@@ -146,7 +146,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{where}: internal error: {type(exc).__name__}: {_one_line(exc)} (--debug shows the traceback)",
               file=sys.stderr)
         return EXIT_INTERNAL
-    except SolverError as exc:
+    except (SolverError, AnalysisFailure) as exc:
         if args.debug:
             raise
         print(f"{where}: failed: {_one_line(exc)} (--debug shows the traceback)", file=sys.stderr)

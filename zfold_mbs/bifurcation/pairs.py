@@ -22,11 +22,12 @@ from typing import Mapping
 import numpy as np
 
 from analyses.eigen import eig_dense
+from zfold_mbs.errors import SolverError
 
 __all__ = ["BRANCHES", "FOLLOW_TOL", "CriticalPairs", "DoubleHopfError", "critical_pairs", "follows"]
 
 BRANCHES = ("L", "H")
-class DoubleHopfError(RuntimeError):
+class DoubleHopfError(SolverError):
     """Internal failure of the double-Hopf analysis (branches lost, Newton not converged); one line."""
 
 

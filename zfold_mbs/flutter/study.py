@@ -60,7 +60,7 @@ from analyses.sensitivity import branch_tangent, dlambda_dprimitive
 from analyses.tracking import Stepper, TrackedBranches, track_branches
 from zfold_mbs.card import Card
 from zfold_mbs.coupling.primitives import CoupledModel, coupled_model
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.flutter.resolution import study_resolution
 from zfold_mbs.flutter.rule import INERT_DAMPING, ROWS_PER_WAVELENGTH, crossings, name_branches
 from zfold_mbs.io import to_json
@@ -511,7 +511,7 @@ def full_order_neutral(study: FlutterStudy, label: str | None = None, *, tol: fl
             if abs(d[n]) <= tol * abs(lam):
                 state.update(lam=lam, x=x)
                 return lam
-        raise InputError(f"full-order Newton did not converge near lam = {lam} at U = {U}")
+        raise SolverError(f"full-order Newton did not converge near lam = {lam} at U = {U}")
 
     U0, U1 = p.speed, p.speed * (1 + 1e-4)
     g0, g1 = lam_at(U0).real, lam_at(U1).real
@@ -521,4 +521,4 @@ def full_order_neutral(study: FlutterStudy, label: str | None = None, *, tol: fl
         U1, g1 = U2, lam_at(U2).real
         if abs(U1 - U0) <= 1e-11 * U1:
             return float(U1), float(abs(state["lam"].imag))
-    raise InputError(f"full-order neutral speed of branch {label!r} did not converge")
+    raise SolverError(f"full-order neutral speed of branch {label!r} did not converge")

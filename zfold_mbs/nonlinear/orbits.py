@@ -42,7 +42,7 @@ from analyses.continuation import newton_scaled
 from analyses.normal_form.periodic import (DoubleHopfField, HopfCycle, NormalFormOrbit, PhaseLockedState,
                                            hopf_cycle, orbit_from_guess, phase_locked_states)
 from zfold_mbs.card import Card
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.nonlinear.model import WingPoint, nonlinear_model, wing_point_model
 from zfold_mbs.nonlinear.hinge_sweep import hinge_channels
 from zfold_mbs.nonlinear.normal_form import COEFFICIENT_NAMES, WingNormalForm, wing_normal_form
@@ -146,7 +146,7 @@ def check_26_state(wnf: WingNormalForm, orbit: NormalFormOrbit, n_periods: int =
     scale = max(np.abs(x0).max(), 1e-300)
     sol = solve_ivp(f, (0.0, t[-1]), x0, method="DOP853", t_eval=t, rtol=rtol, atol=rtol * scale)
     if not sol.success:
-        raise RuntimeError(f"26-state integration failed: {sol.message}")
+        raise SolverError(f"26-state integration failed: {sol.message}")
     x = sol.y
     closure = float(np.linalg.norm(x[:, n] - x0) / np.linalg.norm(x0))
     y = model.C[0] @ x
@@ -249,7 +249,7 @@ def eq51_point(card: Card, beta: float = 0.25, progress=None):
     res = newton_scaled(lambda x: direct.conditions(x) - target, rp.x, jac=direct.jacobian,
                         scale=np.array(BOX_WIDTHS), ftol=1e-9, xtol=1e-12, max_iter=10)
     if not res.converged:
-        raise InputError(f"point: Newton on the shifted conditions did not converge (|F| {res.residual:.3g})")
+        raise SolverError(f"point: Newton on the shifted conditions did not converge (|F| {res.residual:.3g})")
     pairs = direct.pairs(res.x)
     e, phi, v = (float(t) for t in res.x)
     point = WingPoint(e, math.degrees(phi), v)

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.nonlinear.model import OBSERVATIONS
 from zfold_mbs.nonlinear.normal_form import WingNormalForm
 
@@ -106,7 +106,7 @@ def reconstruct(wnf: WingNormalForm, z0=Z0, *, periods: float = PERIODS, samples
     scale = max(np.abs(x0).max(), 1e-300)
     sol = solve_ivp(f, (t[0], t[-1]), x0, method="DOP853", t_eval=t, rtol=rtol, atol=rtol * scale)
     if not sol.success:
-        raise RuntimeError(f"26-state integration failed: {sol.message}")
+        raise SolverError(f"26-state integration failed: {sol.message}")
     x26 = sol.y
 
     def g(tau, u):
@@ -118,7 +118,7 @@ def reconstruct(wnf: WingNormalForm, z0=Z0, *, periods: float = PERIODS, samples
     soln = solve_ivp(g, (0.0, w0 * t[-1]), u0, method="DOP853", t_eval=w0 * t, rtol=rtol,
                      atol=rtol * max(abs(zL0), abs(zH0), 1e-300))
     if not soln.success:
-        raise RuntimeError(f"normal-form integration failed: {soln.message}")
+        raise SolverError(f"normal-form integration failed: {soln.message}")
     z = np.column_stack([soln.y[0] + 1j * soln.y[1], soln.y[2] + 1j * soln.y[3]])
     xnf = np.real(nf.reconstruct(_zeta4(z[:, 0], z[:, 1]))).T
     y26, ynf = model.C @ x26, model.C @ xnf

@@ -60,7 +60,7 @@ from analyses.descriptor import Primitives, project_wake
 from analyses.structured import StructuredGenerator
 from zfold_mbs.coupling.attachment import AttachedLattice, attached_lattice
 from zfold_mbs.rotations import hat
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.plugin.attach import Attachment, node_states
 
 __all__ = ["LinearModel", "UserStructure", "attachment_maps", "linear_model", "linearize_structure",
@@ -124,7 +124,7 @@ def _linearized(mbs, simulation_settings):
                                                     returnConstraintJacobian=True,
                                                     returnConstraintNullspace=True, **kw)
     except Exception as exc:  # noqa: BLE001
-        raise RuntimeError(f"Exudyn linearization of the MainSystem failed: {str(exc).splitlines()[0]}") from None
+        raise SolverError(f"Exudyn linearization of the MainSystem failed: {str(exc).splitlines()[0]}") from None
     M, K, D = (np.asarray(a, dtype=float) for a in (M, K, D))
     n = M.shape[0]
     C = np.asarray(C, dtype=float)

@@ -50,7 +50,7 @@ import exudyn as exu
 import exudyn.itemInterface as eii
 
 from zfold_mbs.coupling.force_element import AeroLoads, UVLMForceElement
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.plugin.attach import Attachment, NodeStates, node_states, station_states
 
 __all__ = ["NodeLoads", "PluginForceElement", "register_force_element", "solve_dynamic"]
@@ -185,8 +185,8 @@ class PluginForceElement:
     def check(self) -> None:
         """Raise the error that stopped the integration, if any."""
         if self.error is not None:
-            raise RuntimeError(f"UVLM force element stopped the integration after {self.steps} "
-                               f"aerodynamic steps: {self.error}") from self.error
+            raise SolverError(f"UVLM force element stopped the integration after {self.steps} "
+                              f"aerodynamic steps: {self.error}") from self.error
 
     def histories(self) -> dict[str, np.ndarray]:
         """Recorded t (k,) [s], force (k, 3) [N], moment (k, 3) [N m] (modelled half, global frame)."""

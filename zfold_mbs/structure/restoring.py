@@ -122,7 +122,7 @@ from scipy.spatial.transform import Rotation
 import exudyn as exu
 
 from zfold_mbs.card import Card, Component
-from zfold_mbs.errors import InputError
+from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.structure.basis import FAMILIES, _chain_card, _component_eigenvectors
 from zfold_mbs.structure.builder import build_structure
 from zfold_mbs.structure.hinges import hinge_stiffnesses
@@ -328,8 +328,8 @@ class _ComponentTensors:
             if t * np.linalg.norm(db) <= max(CONDENSE_TOL * np.linalg.norm(b), 1e-13):
                 break
         else:
-            raise RuntimeError(f"slave condensation did not converge at |q| = {np.linalg.norm(q):.3g}: "
-                               f"scaled residual {np.linalg.norm(r):.3e}")
+            raise SolverError(f"slave condensation did not converge at |q| = {np.linalg.norm(q):.3g}: "
+                              f"scaled residual {np.linalg.norm(r):.3e}")
         a = D * b
         return self.Phi.T @ g(y0 + self.Psi @ a), a
 
