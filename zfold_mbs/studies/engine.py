@@ -14,6 +14,14 @@ Backends
 * ``workers=N > 1``: a ``dask.distributed.LocalCluster`` of N worker processes
   with one thread each (no dashboard, scheduler on a free port), started on
   first use and closed with the engine.
+* ``workers=N > 1, main_lane=True``: this process is one of the N lanes. The
+  local cluster has N - 1 worker processes and is started in a background
+  thread while this process already runs the first tasks; :meth:`Engine.pipeline`
+  then hands each task to whichever lane is free first. One worker process
+  fewer to spawn, import and keep alive, and no lane idles while the cluster
+  starts. Only
+  :meth:`Engine.pipeline` uses the lane; the other methods and :attr:`client`
+  see the N - 1 workers.
 * ``scheduler="tcp://host:port"``: an existing dask cluster; the worker
   machines need the same ``zfold-mbs`` installed. Users who outgrow one
   machine point the same command at their cluster.
@@ -33,19 +41,22 @@ store results by point key neither lose nor duplicate a point.
 
 Public API
 ----------
-Engine(workers=1, scheduler=None)     context manager
+Engine(workers=1, scheduler=None, main_lane=False)     context manager
 in_dask_task() -> bool                whether the caller runs as a task on a dask worker
 Engine.map(fn, tasks, bar=None) -> list          results in task order
 Engine.as_completed(fn, tasks) -> iterator of (index, result) in completion order
 Engine.pipeline(fn, tasks, then) -> count      tasks plus the follow-ups ``then(index, result)`` returns
-engine_for(engine, workers, scheduler)           reuse a given engine or make a private one
+engine_for(engine, workers, scheduler, main_lane=False)  reuse a given engine or make a private one
 """
 from __future__ import annotations
 
 import contextlib
 import logging
+import queue as _queue
 import sys
+import threading
 import uuid
+from collections import deque
 from typing import Any, Callable, Iterator, Sequence
 
 from zfold_mbs.errors import InputError, SolverError
@@ -72,16 +83,21 @@ class Engine:
     ----------
     workers : int           worker processes of a local cluster (1: in-process, serial)
     scheduler : str | None  address of an existing dask scheduler (``tcp://host:8786``); overrides workers
+    main_lane : bool        a local cluster of workers - 1 processes plus this process as a lane of
+                            :meth:`pipeline` (module docstring); ignored with a scheduler
     """
 
-    def __init__(self, workers: int = 1, scheduler: str | None = None):
+    def __init__(self, workers: int = 1, scheduler: str | None = None, main_lane: bool = False):
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise InputError(f"--workers: must be an integer >= 1, got {workers!r}")
         if scheduler is not None and not str(scheduler).strip():
             raise InputError("--scheduler: empty address")
         self.workers, self.scheduler = workers, scheduler
+        self.main_lane = bool(main_lane) and scheduler is None and workers > 1
         self._client = None
         self._cluster = None
+        self._starter: threading.Thread | None = None
+        self._start_error: BaseException | None = None
 
     # ------------------------------------------------------------------ setup
     @property
@@ -92,9 +108,32 @@ class Engine:
     @property
     def client(self):
         """The ``dask.distributed.Client`` (started on first use); None for the serial engine."""
+        self._join_starter()
         if self._client is None and self.distributed:
             self._start()
         return self._client
+
+    def _start_in_background(self) -> None:
+        """Start the local cluster in a thread (the main-lane pipeline computes meanwhile)."""
+        if self._client is not None or self._starter is not None:
+            return
+
+        def run():
+            try:
+                self._start()
+            except BaseException as exc:  # noqa: BLE001 - re-raised in the calling thread
+                self._start_error = exc
+
+        self._starter = threading.Thread(target=run, name="zfold-engine-start", daemon=True)
+        self._starter.start()
+
+    def _join_starter(self) -> None:
+        if self._starter is not None:
+            self._starter.join()
+            self._starter = None
+        if self._start_error is not None:
+            exc, self._start_error = self._start_error, None
+            raise exc
 
     def _start(self) -> None:
         import dask
@@ -118,7 +157,8 @@ class Engine:
                    if k != "MALLOC_TRIM_THRESHOLD_"}
         try:
             with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
-                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                self._cluster = LocalCluster(n_workers=self.workers - 1 if self.main_lane else self.workers,
+                                             threads_per_worker=1, processes=True,
                                              dashboard_address=None, silence_logs=logging.CRITICAL,
                                              # the scheduler's small HTTP server (health routes) on a free port
                                              scheduler_kwargs={"dashboard_address": ":0"})
@@ -131,6 +171,9 @@ class Engine:
 
     def close(self) -> None:
         """Close the client and the local cluster (if this engine started one)."""
+        if self._starter is not None:
+            self._starter.join()
+            self._starter, self._start_error = None, None
         if self._client is not None:
             with contextlib.suppress(Exception):
                 self._client.close()
@@ -147,6 +190,8 @@ class Engine:
 
     def __repr__(self) -> str:
         where = self.scheduler or (f"local cluster of {self.workers} processes" if self.workers > 1 else "serial")
+        if self.main_lane:
+            where = f"this process and a local cluster of {self.workers - 1} processes"
         return f"Engine({where})"
 
     # ------------------------------------------------------------------ work
@@ -193,6 +238,8 @@ class Engine:
         (remaining tasks are cancelled).
         """
         queue = list(tasks)
+        if self.main_lane and self.distributed:
+            return self._pipeline_main_lane(fn, queue, then)
         if not self.distributed:
             todo, n = list(range(len(queue))), len(queue)
             while todo:
@@ -230,6 +277,78 @@ class Engine:
                 client.cancel(pending)
         return len(futures)
 
+    def _pipeline_main_lane(self, fn, queue: list, then) -> int:
+        """:meth:`pipeline` with this process as one lane (module docstring).
+
+        Tasks wait in one queue, follow-ups ahead of the rest (as the priority of the
+        cluster pipeline). Each worker process runs one task at a time and gets the next
+        one from the queue the moment it finishes (in the client's callback thread); this
+        process takes the head of the queue whenever it is free, and ``then`` runs here,
+        in the order in which results are taken up.
+        """
+        self._start_in_background()
+        lock = threading.RLock()   # todo, queue, running; add_done_callback may call back at once
+        todo = deque(range(len(queue)))
+        done: _queue.SimpleQueue = _queue.SimpleQueue()
+        running: dict = {}         # future -> task index, on a worker
+        lanes = self.workers - 1
+        name, tag = getattr(fn, "__name__", "task"), uuid.uuid4().hex[:12]
+        state = {"client": None, "closed": False}
+
+        def feed() -> None:        # with the lock held: every idle worker gets the head of the queue
+            client = state["client"]
+            while client is not None and not state["closed"] and todo and len(running) < lanes:
+                i = todo.popleft()
+                fut = client.submit(fn, queue[i], key=f"zfold-{name}-{tag}-{i}", pure=False, retries=0)
+                running[fut] = i
+                fut.add_done_callback(arrived)
+
+        def arrived(fut) -> None:  # a client thread
+            with lock:
+                i = running.pop(fut, None)
+                if i is not None:
+                    done.put((fut, i))
+                    feed()
+
+        def finish(i, result) -> None:
+            new = list(then(i, result) or ())
+            with lock:
+                n = len(queue)
+                queue.extend(new)
+                todo.extendleft(reversed(range(n, n + len(new))))
+                feed()
+
+        try:
+            while True:
+                if state["client"] is None and (self._starter is None or not self._starter.is_alive()):
+                    client = self.client   # re-raises a failed start
+                    with lock:
+                        state["client"] = client
+                        feed()
+                while True:
+                    try:
+                        fut, i = done.get_nowait()
+                    except _queue.Empty:
+                        break
+                    finish(i, fut.result())
+                with lock:
+                    mine = todo.popleft() if todo else None
+                    busy = bool(running)
+                if mine is not None:
+                    finish(mine, fn(queue[mine]))
+                elif busy or not done.empty():
+                    fut, i = done.get()
+                    finish(i, fut.result())
+                elif state["client"] is not None or not todo:
+                    break
+        finally:
+            with lock:
+                state["closed"] = True
+                pending = [f for f in running if not f.done()]
+            if pending and state["client"] is not None:
+                state["client"].cancel(pending)
+        return len(queue)
+
     def map(self, fn: Callable[[Any], Any], tasks: Sequence[Any], bar=None) -> list:
         """``[fn(t) for t in tasks]`` in task order; ``bar.update()`` after each completed task."""
         tasks = list(tasks)
@@ -242,10 +361,11 @@ class Engine:
 
 
 @contextlib.contextmanager
-def engine_for(engine: Engine | None, workers: int = 1, scheduler: str | None = None) -> Iterator[Engine]:
+def engine_for(engine: Engine | None, workers: int = 1, scheduler: str | None = None,
+               main_lane: bool = False) -> Iterator[Engine]:
     """Yield `engine` if given (left open for the caller), else a private one closed on exit."""
     if engine is not None:
         yield engine
         return
-    with Engine(workers=workers, scheduler=scheduler) as e:
+    with Engine(workers=workers, scheduler=scheduler, main_lane=main_lane) as e:
         yield e

@@ -712,7 +712,7 @@ def flutter_map(card: Card, grid: MapGrid | None = None, *, n_branches: int = 6,
         bar.total += len(jobs)
         return jobs
 
-    with engine_for(engine, workers, scheduler) as pool:
+    with engine_for(engine, workers, scheduler, main_lane=True) as pool:
         pool.pipeline(_pool_task, tasks, then)
     bar.close()
     if pending:  # every fold angle has arrived, so every interval's neighbour is labelled

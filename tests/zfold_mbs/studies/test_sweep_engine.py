@@ -141,15 +141,49 @@ def test_flutter_map_on_the_engine_is_byte_identical(card, engine):
     assert len(serial.switches) == 1  # L at 0 deg, H at 10 deg: one switch bisected on the engine
 
 
+def test_flutter_map_with_this_process_as_a_lane_is_byte_identical(card):
+    # the private engine of flutter_map(workers=2): this process and one worker process
+    from zfold_mbs.studies.flutter_map import MapGrid, flutter_map
+
+    grid = MapGrid((-0.20, -0.15), (0.0, 10.0, 20.0))
+    serial = flutter_map(card, grid, workers=1, switch_tol_deg=0.2)
+    lanes = flutter_map(card, grid, workers=2, switch_tol_deg=0.2)
+    assert to_json(lanes.to_dict()) == to_json(serial.to_dict()) and lanes.to_csv() == serial.to_csv()
+    assert lanes.extra_evaluations == serial.extra_evaluations
+
+
 def _collatz_step(n):
     return n // 2 if n % 2 == 0 else 3 * n + 1
 
 
-@pytest.mark.parametrize("where", ["serial", "cluster"])
+def _collatz_step_where(n):
+    import time
+
+    time.sleep(0.002)  # long enough for the worker lane to take part once it is up
+    return _collatz_step(n), os.getpid()
+
+
+@pytest.mark.parametrize("where", ["serial", "cluster", "main lane"])
 def test_pipeline_runs_follow_up_tasks_once_each(where, engine):
     # follow each start value through the Collatz map to 1, one engine task per step, the next
     # step submitted from the result of the last: the task count is the total stopping time
     # (analytic: 0 + 1 + 7 + 2 + 5 + 8 + 16 + 3 + 19 for the starts 1..9, OEIS A006577)
+    if where == "main lane":  # this process and one worker process, the cluster started meanwhile
+        with Engine(workers=2, main_lane=True) as eng:
+            seen, pids = {}, set()
+
+            def then_lane(i, r):
+                assert i not in seen
+                seen[i] = r[0]
+                pids.add(r[1])
+                return [r[0]] if r[0] != 1 else []
+
+            n = eng.pipeline(_collatz_step_where, [2, 3, 4, 5, 6, 7, 8, 9], then_lane)
+            workers = len(eng.client.scheduler_info()["workers"])
+        assert n == len(seen) == 1 + 7 + 2 + 5 + 8 + 16 + 3 + 19 and workers == 1
+        assert sorted(seen) == list(range(n)) and list(seen.values()).count(1) == 8
+        assert os.getpid() in pids
+        return
     eng = engine if where == "cluster" else Engine(workers=1)
     seen = {}
 
