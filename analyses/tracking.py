@@ -25,6 +25,7 @@ with equal right), so the branch ends there (NaN afterwards, speed in
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from scipy.linalg import eigh
@@ -277,7 +278,8 @@ def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
                    freq_min: float = 0.0, structural: bool = True, method: str = "dense",
                    overlap_min: float = 0.8, max_halvings: int = 8,
                    solver: TargetedSolver | None = None,
-                   generator: StructuredGenerator | None = None) -> TrackedBranches:
+                   generator: StructuredGenerator | None = None,
+                   stop: Callable[[float, Callable[[], TrackedBranches]], bool] | None = None) -> TrackedBranches:
     """Track every oscillatory branch over an increasing speed grid.
 
     Parameters
@@ -299,6 +301,10 @@ def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
     generator : structured form of prims.A1, prims.B1
         (:class:`analyses.structured.StructuredGenerator`) for method='targeted':
         the full-order wake is then eliminated without any dense n_w x n_w work.
+    stop : ``stop(U, tracked_so_far) -> bool``, called after each grid speed U with a
+        function that returns the branches tracked so far; True ends the sweep there
+        (the result then ends at U). The tracking is causal: what is returned up to U
+        is, bit for bit, what the whole sweep returns up to U.
     """
     speeds = np.asarray(speeds, dtype=float).ravel()
     if speeds.size < 2 or np.any(np.diff(speeds) <= 0) or not np.all(np.isfinite(speeds)):
@@ -336,6 +342,12 @@ def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
             rec.append((U1, np.full(nb, np.nan + 0j), np.full((n, nb), np.nan + 0j),
                         np.full((n, nb), np.nan + 0j), np.full(nb, np.nan), rec[-1][5], False))
             U_cur = U1
+        if stop is not None and stop(float(U1), lambda: _tracked(rec, method, ended)):
+            break
+    return _tracked(rec, method, ended)
+
+
+def _tracked(rec, method, ended) -> TrackedBranches:
     return TrackedBranches(
         speeds=np.array([r[0] for r in rec]),
         eigenvalues=np.array([r[1] for r in rec]).T,
@@ -345,4 +357,4 @@ def track_branches(prims: Primitives, speeds, *, n_branches: int | None = None,
         residuals=tuple(r[5] for r in rec),
         low_overlap=np.array([r[6] for r in rec]),
         method=method,
-        ended=ended)
+        ended=ended.copy())

@@ -274,8 +274,18 @@ def analyse_fold(card: Card, offsets, fold_deg: float, n_branches: int = 6) -> t
                  for i, e in enumerate(offsets))
 
 
-def _analyse(card: Card, offset: float, fold_deg: float, n_branches: int, aero_from=None, structure=None):
-    """(PointAnalysis, CoupledModel) of one configuration (:func:`analyse_point`)."""
+def _analyse(card: Card, offset: float, fold_deg: float, n_branches: int, aero_from=None, structure=None,
+             labels_from=None):
+    """(PointAnalysis, CoupledModel) of one configuration (:func:`analyse_point`).
+
+    ``labels_from = (a, la, overlap_min)``: a switch probe whose labels will be continued
+    from the configuration `a` labelled `la` (``locate_switch``). When that continuation
+    needs no midpoint (all overlaps >= overlap_min), the speed sweep ends once both of
+    the labelled L and H have their first accepted crossing: their values are then bit for
+    bit those of the whole sweep (the tracking is causal, and the crossing rule reads each
+    branch's brackets in order); the other branches' values, ``max_growth`` and ``names``
+    then cover the sweep up to that speed only (a probe reads L and H alone).
+    """
     from analyses.participation import energy_shares
     from analyses.tracking import Stepper, track_branches
     from zfold_mbs.coupling import primitives as _coupled
@@ -289,8 +299,13 @@ def _analyse(card: Card, offset: float, fold_deg: float, n_branches: int, aero_f
     sm = cm.structure
     prims = cm.primitives()
     stepper = Stepper(prims, "dense")
-    tr = track_branches(prims, _speeds(conf), method="dense", n_branches=n_branches)
-    neutral, status = crossings(prims, tr, conf, stepper=stepper)
+    early: dict = {}
+    stop = None if labels_from is None else _probe_stop(labels_from, sm, prims, conf, stepper, early)
+    tr = track_branches(prims, _speeds(conf), method="dense", n_branches=n_branches, stop=stop)
+    if "result" in early:   # the sweep ended at L's and H's crossings (found by the stop test on this tr)
+        neutral, status = early["result"]
+    else:
+        neutral, status = crossings(prims, tr, conf, stepper=stepper)
     nq, nb = sm.n_q, tr.n_branches
     vstar = np.full(nb, np.nan)
     freq = np.full(nb, np.nan)
@@ -310,6 +325,44 @@ def _analyse(card: Card, offset: float, fold_deg: float, n_branches: int, aero_f
                        neutral_vstar=vstar, neutral_frequency=freq, max_growth=growth, hinge_share=hinge,
                        names=name_branches(neutral, tr, status))
     return pa, cm
+
+
+def _probe_stop(labels_from, sm, prims, conf, stepper, early: dict):
+    """The ``stop`` test of a switch probe's sweep (:func:`_analyse` with ``labels_from``)."""
+    from zfold_mbs.flutter.rule import crossings
+
+    a, la, overlap_min = labels_from
+    state: dict = {"labels": None, "seen": None}
+
+    def stop(U, so_far) -> bool:
+        tr = None
+        if state["labels"] is None:
+            tr = so_far()
+            nb = tr.n_branches
+            probe = PointAnalysis(offset=a.offset, fold_deg=a.fold_deg, ancestors=tr.right[0, :sm.n_q, :],
+                                  mass=np.array(sm.M_s), ancestor_frequency=np.zeros(nb), neutral_vstar=np.zeros(nb),
+                                  neutral_frequency=np.zeros(nb), max_growth=np.zeros(nb), hinge_share=np.zeros(nb))
+            labels, ovl = continue_labels(a, la, probe)
+            # a continuation with midpoints ends elsewhere: no early end then
+            state["labels"] = sorted(set(labels.values())) if min(ovl.values()) >= overlap_min else []
+        js = state["labels"]
+        if not js:
+            return False
+        tr = tr or so_far()
+        g = tr.eigenvalues[js].real
+        # sign changes of Re lam so far on L and H (the rule's brackets): test only when a new one appeared
+        changes = tuple(int(np.count_nonzero((g[i, :-1] != 0.0) & ((g[i, :-1] * g[i, 1:] < 0) | (g[i, 1:] == 0.0))))
+                        for i in range(len(js)))
+        if min(changes) == 0 or changes == state["seen"]:
+            return False
+        state["seen"] = changes
+        neutral, status = crossings(prims, tr, conf, stepper=stepper)
+        if all(status.get(j) == "crossing" for j in js):
+            early["result"] = (neutral, status)
+            return True
+        return False
+
+    return stop
 
 
 # ----------------------------------------------------------------------------
@@ -508,7 +561,8 @@ def locate_switch(evaluate: Evaluator, cont: _Continuer, a: PointAnalysis, la: M
             converging, r_prev, move = new_move < 0.5 * move, r, new_move
         else:
             f, stalls, r_prev, move = 0.5 * (fa + fb), 0, None, math.inf
-        m = evaluate(a.offset, f)
+        probe = getattr(evaluate, "probe", None)   # PointCache: a sweep that ends at L's and H's crossings
+        m = evaluate(a.offset, f) if probe is None else probe(a.offset, f, a, la, cont.overlap_min)
         lm, _ = cont(a, la, m)
         if controlling(m, lm) == ca:
             known.append((fa, ga))
@@ -537,6 +591,7 @@ class PointCache:
     def __init__(self, card: Card, n_branches: int, seed=()):
         self.card, self.n_branches = card, n_branches
         self._table = {self._key(p.offset, p.fold_deg): p for p in seed}
+        self._probes: dict[tuple[float, float], PointAnalysis] = {}
 
     @staticmethod
     def _key(e: float, f: float) -> tuple[float, float]:
@@ -547,6 +602,18 @@ class PointCache:
         if key not in self._table:
             self._table[key] = analyse_point(self.card, e, f, self.n_branches)
         return self._table[key]
+
+    def probe(self, e: float, f: float, a: PointAnalysis, la: Mapping[str, int],
+              overlap_min: float) -> PointAnalysis:
+        """A switch probe at (e, f) whose labels are continued from `a` labelled `la`: L and H as
+        :func:`analyse_point` gives them, the sweep ended at their crossings (:func:`_analyse`).
+        Kept apart from the full analyses (``len`` counts both)."""
+        key = self._key(e, f)
+        if key in self._table:
+            return self._table[key]
+        if key not in self._probes:
+            self._probes[key] = _analyse(self.card, e, f, self.n_branches, labels_from=(a, la, overlap_min))[0]
+        return self._probes[key]
 
     def __getitem__(self, key: tuple[float, float]) -> PointAnalysis:
         return self(*key)
@@ -560,7 +627,7 @@ class PointCache:
             self._table[self._key(p.offset, p.fold_deg)] = p
 
     def __len__(self) -> int:
-        return len(self._table)
+        return len(self._table) + len(self._probes.keys() - self._table.keys())
 
 
 def _pool_eval(args):

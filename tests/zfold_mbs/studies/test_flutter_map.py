@@ -23,9 +23,9 @@ import pytest
 from zfold_mbs.card import load_card
 from zfold_mbs.errors import InputError
 from zfold_mbs.io import write_json
-from zfold_mbs.studies.flutter_map import (BranchValue, FlutterMap, MapGrid, MapPoint, PointAnalysis, Switch,
-                                           _Continuer, analyse_fold, analyse_point, continue_labels, controlling,
-                                           flutter_map, locate_switch, name_reference)
+from zfold_mbs.studies.flutter_map import (BranchValue, FlutterMap, MapGrid, MapPoint, PointAnalysis, PointCache,
+                                           Switch, _Continuer, analyse_fold, analyse_point, continue_labels,
+                                           controlling, flutter_map, locate_switch, name_reference)
 
 CARD = Path(__file__).resolve().parents[3] / "models" / "zfold_baseline.toml"
 OFFSETS = (-0.30, -0.25)
@@ -229,6 +229,38 @@ def test_switches_are_bracketed(point, fmap):
         d = [q.neutral_vstar[lab["L"]] - q.neutral_vstar[lab["H"]] for q, lab in ends]
         assert d[0] * d[1] <= 0.0
         assert abs(d[0]) + abs(d[1]) < 0.05  # 0.05 deg x |d(V_L - V_H)/dphi| (< 1 per deg, see map)
+
+
+def test_switch_probes_ending_their_sweep_equal_the_whole_sweep(card, point, fmap):
+    # a probe of the switch search (PointCache.probe) ends its speed sweep at the first accepted
+    # crossings of its L and H: the located switch and every L/H number at its probes are, bit for
+    # bit, those of the whole-sweep analysis (analyse_point)
+    s = fmap.switches[0]
+    sl = fmap.slice(s.offset)
+    k = max(i for i, p in enumerate(sl) if p.fold_deg <= s.fold_lo)
+    a, b = point(s.offset, sl[k].fold_deg), point(s.offset, sl[k + 1].fold_deg)
+    la, lb = sl[k].branch_index, sl[k + 1].branch_index
+    evaluated = {}
+
+    def evaluate(e, f):  # whole sweeps at the probes' own fold angles (the `point` fixture rounds them)
+        return evaluated.setdefault((e, f), analyse_point(card, e, f))
+
+    whole = locate_switch(evaluate, _Continuer(evaluate, 0.9, 3), a, la, b, lb, 0.05)
+    cache = PointCache(card, 6)
+    early = locate_switch(cache, _Continuer(cache, 0.9, 3), a, la, b, lb, 0.05)
+    assert early == whole and len(cache) == len(evaluated) >= 2
+    assert (early.from_, early.to) == (s.from_, s.to)
+    assert abs(early.fold_deg - s.fold_deg) <= 0.05
+    by_key = {(round(e, 9), round(f, 9)): p for (e, f), p in evaluated.items()}
+    for key, m in cache._probes.items():
+        full = by_key[key]
+        lab, _ = continue_labels(a, la, m)
+        assert lab == continue_labels(a, la, full)[0]
+        np.testing.assert_array_equal(m.ancestors, full.ancestors)
+        for j in lab.values():
+            assert m.neutral_vstar[j] == full.neutral_vstar[j] and np.isfinite(full.neutral_vstar[j])
+            assert m.neutral_frequency[j] == full.neutral_frequency[j]
+            assert m.hinge_share[j] == full.hinge_share[j]
 
 
 def test_labels_agree_with_fine_continuation(point, fmap):
