@@ -339,7 +339,7 @@ class Engine:
                 elif busy or not done.empty():
                     fut, i = done.get()
                     finish(i, fut.result())
-                elif state["client"] is not None or not todo:
+                else:   # nothing queued, nothing on a worker
                     break
         finally:
             with lock:
