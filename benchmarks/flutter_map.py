@@ -16,7 +16,8 @@ branches, switches).
 Otherwise it prints, in this order:
 * one configuration in this process (warm) and one fold-angle task (all 6
   offsets of one fold, the UVLM blocks built once), CPU per configuration;
-* the start of the local dask cluster (workers up);
+* the start of the local dask cluster (its workers - 1 processes up; this
+  process is the other lane, ``Engine(main_lane=True)``);
 * the map on that cluster: wall, CPU (this process plus its reaped worker
   processes, ``os.times``; the workers are reaped when the cluster closes),
   when the last grid point and the last switch arrived (the switch tasks start
@@ -206,7 +207,8 @@ def main() -> None:
     cpu = _cpu() - c0
     finite = sum(p.flutter_speed_vstar is not None for p in fmap.points)
     n_conf = grid.n_points + fmap.extra_evaluations
-    print(f"cluster start ({args.workers} worker(s)): {t_start:.2f} s")
+    print(f"cluster start ({args.workers - 1 if args.workers > 1 else 0} worker process(es); this process "
+          f"is the other lane): {t_start:.2f} s")
     print(f"78-point map, {args.workers} worker(s): wall {wall:.1f} s (+ {t_start:.1f} s cluster start = "
           f"{wall + t_start:.1f} s; target <= 10 s), cpu {cpu:.1f} s including the cluster; "
           f"last grid point at {arrivals['grid']:.1f} s, last switch at {arrivals['switch']:.1f} s")
