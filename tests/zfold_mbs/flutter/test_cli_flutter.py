@@ -37,7 +37,9 @@ def _write(tmp_path, text):
 def test_inconsistent_input_exits_2_with_one_line(tmp_path, capsys, args, key):
     assert main(["flutter", *args(tmp_path)]) == 2
     cap = capsys.readouterr()
-    assert cap.err.count("\n") == 1 and key in cap.err
+    # one error line; the Goland card's speed range (to Mach 0.59) adds its warning line before it
+    err = [line for line in cap.err.splitlines() if ": warning: " not in line]
+    assert len(err) == 1 and key in err[0]
     assert cap.out == ""
 
 
@@ -107,4 +109,7 @@ def test_full_order_json_on_goland(capsys):
     assert doc["residuals"]["max"] < 1e-10
     for br in doc["branches"]:
         assert sum(br["participation"].values()) == pytest.approx(1.0, abs=1e-12)
-    assert cap.err == ""
+    # nothing on stderr but the card's compressibility warning (speed_max 200 m/s is Mach 0.588)
+    assert cap.err.splitlines() == ["zfold flutter: warning: flutter.speed_max = 200 m/s is Mach 0.588 "
+                                    "(air.speed_of_sound = 340.29 m/s): the UVLM is incompressible, trusted "
+                                    "up to Mach 0.3 (102 m/s)"]
