@@ -97,7 +97,7 @@ from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.simulation.manoeuvre import FoldSchedule, InitialState
 from zfold_mbs.structure.builder import Structure, build_structure
 
-__all__ = ["RunSettings", "Simulation", "SimulationResult", "generalized_alpha_amplification", "simulate"]
+__all__ = ["ModalDamping", "RunSettings", "Simulation", "SimulationResult", "generalized_alpha_amplification", "simulate"]
 
 GRAVITY = 9.81  # m/s^2
 FOLD_DT = 0.008  # s, largest structural step of a fold manoeuvre
@@ -106,6 +106,7 @@ FOLD_STEP_ANGLE = math.radians(0.3)  # rad, hinge rotation per structural step o
 FOLD_RELATIVE_TOLERANCE = 1e-7  # Newton relative tolerance of a fold manoeuvre (fixed fold: 1e-5)
 RELAX_ABSOLUTE_TOLERANCE = 1e-6  # [N, N m] static Newton goal of a displacement start (_relax_to)
 STATIC_RESIDUAL_MAX = 1e-4  # final Newton residual [N, N m] above which a static solve is repeated (_solve_static)
+MODAL_DAMPING_OMEGA_DT = 1.0  # modal damping acts on the reduced modes with omega dt_struct <= this (ModalDamping)
 
 
 def generalized_alpha_amplification(omega_dt: float, rho_inf: float) -> np.ndarray:
@@ -138,6 +139,52 @@ def generalized_alpha_amplification(omega_dt: float, rho_inf: float) -> np.ndarr
     return X[[0, 1, 3]]
 
 
+class ModalDamping:
+    """The analyses' structural damping as node loads of the Euler-parameter structure.
+
+    The linear model's damping (``zfold_mbs.structure.basis``) is
+    C_s = M_s X diag(2 zeta omega) X^T M_s on the mass-normalized reduced modes X of the
+    basis Phi (X^T M_s X = I, M_s = Phi^T M Phi). Its full-order counterpart on the
+    Lie-group tangent coordinates (du global, dtheta node-local) is
+
+        f = -B diag(2 zeta omega) B^T v,   B = M Phi X   (M: full-order mass matrix),
+
+    whose projection Phi^T f = -C_s qdot for v = Phi qdot: a mode of the basis decays at
+    zeta omega, as in the analyses. v is the node velocity in the same coordinates
+    (global translational velocity, node-local angular velocity R^T omega); f is applied
+    as the global node force f_u and the global moment R f_theta (R: current node
+    rotation). Only the reduced modes the structural step resolves carry it
+    (omega dt <= ``omega_dt_max``); the integrator damps the others by far more
+    (generalized alpha: amplification -> rho_inf per step).
+
+    Parameters
+    ----------
+    model : StructuralModel      Lie-group model of the card (basis, modes, full-order M)
+    zeta : float                 modal damping ratio (card ``[damping] modal_ratio``)
+    dt : float [s]               structural step
+    omega_dt_max : float
+    """
+
+    def __init__(self, model: StructuralModel, zeta: float, dt: float, omega_dt_max: float = MODAL_DAMPING_OMEGA_DT):
+        omega = 2.0 * np.pi * np.asarray(model.frequencies_hz, dtype=float)
+        keep = omega * dt <= omega_dt_max
+        self.zeta = float(zeta)
+        self.omega = omega[keep]
+        self.rates = 2.0 * self.zeta * self.omega                       # 2 zeta omega [1/s]
+        B = model.full.M @ model.Phi @ model.modes[:, keep]              # (n_full, k)
+        j = model.structure.ode2_index[:, None] + np.arange(6)[None, :]
+        self.B = B[j]                                                    # (n_nodes, 6, k)
+        self.n_modes = int(keep.sum())
+
+    def loads(self, ns: NodeStates) -> tuple[np.ndarray, np.ndarray]:
+        """Global node forces (n, 3) and moments (n, 3) of the node states ``ns``."""
+        w_local = np.einsum("nji,nj->ni", ns.frames, ns.omegas)
+        v = np.concatenate([ns.velocities, w_local], axis=1)            # (n, 6) tangent rates
+        qdot = np.einsum("nck,nc->k", self.B, v)
+        g = -np.einsum("nck,k->nc", self.B, self.rates * qdot)
+        return g[:, :3], np.einsum("nij,nj->ni", ns.frames, g[:, 3:])
+
+
 @dataclass(frozen=True)
 class RunSettings:
     """One simulation run.
@@ -155,9 +202,12 @@ class RunSettings:
     dt : float [s] or None       aerodynamic step (default dx_w / U); required without air
     substeps : int               structural steps per aerodynamic step
     rho_inf : float              generalized-alpha spectral radius
+    modal_damping : bool         the analyses' structural damping: the card's ``[damping] modal_ratio``
+                                  on the modes of the structural basis (:class:`ModalDamping`); applied
+                                  with the loads (explicit, staggered). Fixed folds only
     structural_damping : float [1/s]  mass-proportional damping c: node force -c m v and moment
                                   -c I_p omega (zeta = c / (2 omega)); applied with the loads
-                                  (explicit, staggered), for settling runs
+                                  (explicit, staggered), for settling runs; adds to ``modal_damping``
     hinge_damping : float [N m s/rad]
     wake_rows : int or None      time-marching wake rows (default card wake_rows)
     record_every : int           record histories every n structural steps
@@ -178,6 +228,7 @@ class RunSettings:
     dt: float | None = None
     substeps: int = 1
     rho_inf: float = 0.8
+    modal_damping: bool = True
     structural_damping: float = 0.0
     hinge_damping: float = 0.0
     wake_rows: int | None = None
@@ -386,6 +437,7 @@ class Simulation:
         self._node_mass = np.concatenate(m_node)
         self._node_inertia = np.concatenate(j_node)
         self._clamp = [i for i, t in enumerate(types) if t == "JointGeneric" and i not in st.hinge_joints][0]
+        self._setup_modal_damping()
         for spring in st.hinge_springs:
             mbs.SetObjectParameter(spring, "damping", float(s.hinge_damping))
         signs = np.array([h.fold_sign for h in self.card.hinges], dtype=float)
@@ -422,6 +474,29 @@ class Simulation:
                     mbs.SetObjectParameter(joint, "offsetUserFunction_t", offset_t)
         mbs.Assemble()
         self._set_initial_state()
+
+    def _setup_modal_damping(self) -> None:
+        """``self.modal_damping`` (:class:`ModalDamping` or None) and its summary record."""
+        s, zeta = self.settings, float(self.card.damping.modal_ratio)
+        self.modal_damping = None
+        record = {"model": "none", "modal_ratio": zeta, "mass_proportional_per_s": s.structural_damping}
+        if not s.modal_damping:
+            record["reason"] = "switched off (modal_damping = False)"
+        elif zeta == 0.0:
+            record["reason"] = "card modal_ratio 0"
+        elif not self.schedule.is_fixed:
+            # the modes belong to one fold; a manoeuvre turns the outboard components away from them
+            record["reason"] = "fold manoeuvre (the modes are those of a fixed fold)"
+        else:
+            md = ModalDamping(self.model, zeta, self.dt)
+            self.modal_damping = md if md.n_modes else None
+            record.update(model="modal" if md.n_modes else "none", modes=md.n_modes, of_modes=self.model.n_q,
+                          basis=self.model.card.reduction.structural_basis,
+                          omega_dt_max=MODAL_DAMPING_OMEGA_DT,
+                          highest_damped_hz=float(md.omega.max() / (2 * np.pi)) if md.n_modes else None)
+            if not md.n_modes:
+                record["reason"] = f"no reduced mode with omega dt <= {MODAL_DAMPING_OMEGA_DT}"
+        self.damping_record = record
 
     def _state_from_poses(self, positions, frames, du_dot=None, omega_global=None):
         st = self.structure
@@ -743,6 +818,7 @@ class Simulation:
             "fold_to_deg": math.degrees(self.schedule.phi_to),
             "final_hinge_angles_deg": final_hinges,
             "max_hinge_schedule_error_deg": float(np.max(hist["hinge_schedule_error_deg"], initial=0.0)),
+            "structural_damping": dict(self.damping_record),
             "completed": ok,
         }
 
@@ -839,11 +915,16 @@ class _Coupling:
         self.aero_steps = 0
         self.tau = sim.dt_aero * (sim.substeps + 1) / (2 * sim.substeps) if s.predictor else 0.0
         self.damp = s.structural_damping > 0.0
+        self.modal = sim.modal_damping
+        # the damping loads act at the end of the structural step: predicted by dt_struct (the
+        # aerodynamic load time tau differs from it with substeps)
+        self.tau_struct = sim.dt if s.predictor else 0.0
         self.spring_drive = s.fold_drive == "spring" and not sim.schedule.is_fixed
 
-    def _predicted_state(self, mbs_, c, c_t) -> NodeStates:
-        """Node states at the load time t_n + tau (second-order Taylor step)."""
-        tau = self.tau
+    def _predicted_state(self, mbs_, c, c_t, tau: float | None = None) -> NodeStates:
+        """Node states at the load time t_n + tau (second-order Taylor step; default tau: the
+        aerodynamic load time)."""
+        tau = self.tau if tau is None else tau
         if tau > 0.0:
             c_tt = np.asarray(mbs_.systemData.GetODE2Coordinates_tt())
             return self.sim.node_states(c + tau * c_t + 0.5 * tau**2 * c_tt, c_t + tau * c_tt)
@@ -861,6 +942,11 @@ class _Coupling:
         if self.damp:
             fn -= s.structural_damping * sim._node_mass[:, None] * ns.velocities
             mn -= s.structural_damping * sim._node_inertia[:, None] * ns.omegas
+        if self.modal is not None:
+            ns_d = ns if self.tau_struct == self.tau else self._predicted_state(mbs_, c, c_t, self.tau_struct)
+            f_d, m_d = self.modal.loads(ns_d)
+            fn += f_d
+            mn += m_d
         sim._loads.set(fn, mn)
 
     def prestep(self, mbs_, t_end: float) -> bool:
@@ -871,7 +957,7 @@ class _Coupling:
             c = np.asarray(mbs_.systemData.GetODE2Coordinates())
             c_t = np.asarray(mbs_.systemData.GetODE2Coordinates_t())
             aero_step = sim.air and n % sim.substeps == 0
-            if aero_step or self.damp:
+            if aero_step or self.damp or self.modal is not None:
                 self._apply_loads(mbs_, aero_step, c, c_t)
             if self.spring_drive:
                 for h, spring in enumerate(sim.structure.hinge_springs):
