@@ -9,10 +9,10 @@ same point and speed.
 
 What makes the comparison differ by construction
 ------------------------------------------------
-* The Exudyn structure has no modal damping; the normal form's linear part has the card's
-  (``[damping] modal_ratio``). The prediction compared is therefore that of the normal form of
-  the *undamped* 26-state model at the same point (same restoring force, same point), and the
-  damped one is reported beside it.
+* The simulation runs with its modal damping off (``RunSettings(modal_damping=False)``); the
+  normal form's linear part has the card's (``[damping] modal_ratio``). The prediction compared is
+  therefore that of the normal form of the *undamped* 26-state model at the same point (same
+  restoring force, same point), and the damped one is reported beside it.
 * Aerodynamic and inertial operators are frozen and linear in the normal form (Eq. 40); the
   simulation's UVLM uses the ``linear`` geometry mode (first order in the displacement, as the
   linear model), so only the structure is geometrically nonlinear in both.
@@ -129,7 +129,8 @@ def time_domain_check(card: Card, point: WingPoint, wnf_damped: WingNormalForm, 
     lam, v = lam_full[picks[start]], V[:, picks[start]]
     nq = cm.structure.n_q
     vq = v[:nq] / v[:nq][np.argmax(np.abs(v[:nq]))]
-    sim = Simulation(conf, RunSettings(speed=U, duration=float(duration),
+    # the reference eigenvalues are those of the undamped structure (card0): modal damping off
+    sim = Simulation(conf, RunSettings(speed=U, duration=float(duration), modal_damping=False,
                                        initial=InitialState("mode", q=np.zeros(nq), qdot=AMPLITUDE * np.real(lam * vq))),
                      model=cm.structure)
     h = {k: np.asarray(val) for k, val in sim.run(progress=progress).histories.items()}

@@ -6,10 +6,11 @@ At a fixed fold and offset:
    flutter speed V_f with the card's modal damping (``flutter_analysis`` over
    ``[speed_min, speed_max]``);
 2. at U = r V_f the *reference eigenvalue*: the eigenvalue of the pencil
-   (Eq. 21) with the structural damping removed (C_s = 0: the Exudyn
-   structure has no modal damping), nearest the controlling branch of the
-   damped model at U;
-3. a free response of the Exudyn + UVLM simulation at U, started with the
+   (Eq. 21) with the structural damping removed (C_s = 0), nearest the
+   controlling branch of the damped model at U (``reference_eigenpair``;
+   ``damped=True`` keeps C_s);
+3. a free response of the Exudyn + UVLM simulation at U (modal damping off
+   for the undamped reference, ``free_response(modal_damping=...)``), started with the
    velocity of that eigenvector's q-part, ``qdot(0) = Re(lam v_q)`` (scaled to a
    small amplitude), q(0) = 0;
 4. a matrix-pencil fit (``zfold_mbs.simulation.response_fit``) of the tip deflections and
@@ -124,30 +125,34 @@ class CrossCheck:
         return self.fitted.real / self.reference.real - 1.0
 
 
-def reference_eigenpair(model, speed: float, flutter: FlutterReference):
-    """Undamped-structure eigenpair of the controlling branch at ``speed``.
+def reference_eigenpair(model, speed: float, flutter: FlutterReference, damped: bool = False):
+    """Eigenpair of the controlling branch at ``speed``: of the undamped structure (default),
+    or with the card's structural damping (``damped=True``).
 
     The controlling branch at ``speed`` is the damped eigenvalue nearest the tracked
-    branch (interpolated); the reference is the undamped eigenvalue nearest that.
+    branch (interpolated); the reference is the eigenvalue nearest that.
     """
     lam_d, _ = pencil_eigenvalues(model.full, speed, damped=True)
     ctrl = lam_d[np.argmin(np.abs(lam_d - flutter.branch_at(speed)))]
-    lam, V = pencil_eigenvalues(model.full, speed, damped=False)
+    lam, V = pencil_eigenvalues(model.full, speed, damped=damped)
     j = int(np.argmin(np.abs(lam - ctrl)))
     return complex(lam[j]), V[:, j], complex(ctrl)
 
 
 def free_response(card: Card, model, speed: float, lam: complex, v: np.ndarray, duration: float,
-                  amplitude: float = 0.001, skip: float = 1.0, progress: bool = False):
+                  amplitude: float = 0.001, skip: float = 1.0, progress: bool = False,
+                  modal_damping: bool = False):
     """Simulate the free response started along eigenvector ``v`` and fit it (module docstring).
 
-    amplitude : float   peak reduced-coordinate amplitude of the started mode (~ m of tip motion)
+    amplitude : float       peak reduced-coordinate amplitude of the started mode (~ m of tip motion)
+    modal_damping : bool    the card's modal damping in the simulation (``RunSettings.modal_damping``;
+                            off by default: the reference of ``run_crosscheck`` is undamped)
     """
     n_q = model.structure.n_q
     vq = v[:n_q]
     vq = vq / vq[np.argmax(np.abs(vq))]
     qdot = amplitude * np.real(lam * vq)
-    sim = Simulation(card, RunSettings(speed=speed, duration=duration,
+    sim = Simulation(card, RunSettings(speed=speed, duration=duration, modal_damping=modal_damping,
                                        initial=InitialState("mode", q=np.zeros(n_q), qdot=qdot)),
                      model=model.structure)
     res = sim.run(progress=progress)

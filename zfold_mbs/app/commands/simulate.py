@@ -57,6 +57,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="aerodynamic geometry update (auto: exact when folding)")
     parser.add_argument("--dt", type=float, default=None, help="aerodynamic time step [s] (default wake_spacing*chord/U)")
     parser.add_argument("--substeps", type=int, default=1, help="structural steps per aerodynamic step")
+    parser.add_argument("--no-modal-damping", action="store_true",
+                        help="no structural damping (default: the card's [damping] modal_ratio on the modes of "
+                             "its structural basis, as in the analyses; fixed folds)")
     parser.add_argument("--max-steps", type=int, default=250_000, metavar="N",
                         help="structural steps a run may take (default 250000, ~15 min); a longer run is refused")
     parser.add_argument("--frames", type=int, default=30, help="animation frames (default 30; 0: no animation)")
@@ -149,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
     settings = RunSettings(speed=args.speed, duration=args.duration, fold=schedule, fold_drive=args.fold_drive,
                            alpha=math.radians(args.alpha_deg), gravity=args.gravity, initial=initial,
                            geometry=args.geometry, dt=args.dt, substeps=args.substeps, snapshot_every=snap,
-                           max_steps=args.max_steps)
+                           max_steps=args.max_steps, modal_damping=not args.no_modal_damping)
     sim = Simulation(card, settings, model=model)
     out = Path(args.out)
     try:
