@@ -61,7 +61,8 @@ def _full_order_mode(model, f_min):
 @pytest.mark.parametrize("f_min", [1.0, 4.0])
 def test_free_vibration_without_air_frequency_and_energy(f_min):
     # Start with the velocity of a full-order linear mode (amplitude ~ 1 mm: geometric
-    # nonlinearity ~ (1e-3 / 2.25)^2, negligible), 32 steps per period, 4 periods.
+    # nonlinearity ~ (1e-3 / 2.25)^2, negligible), 32 steps per period, 4 periods. The
+    # reference is the undamped scheme: modal damping off (test_modal_damping.py has it on).
     card = load_card(CARD)
     model = structural_model(card)
     f, x = _full_order_mode(model, f_min)
@@ -70,7 +71,7 @@ def test_free_vibration_without_air_frequency_and_energy(f_min):
     scale = 1e-3 / np.abs(x[j]).max()  # 1 mm peak station displacement
     xdot = scale * omega * x
     dt, rho_inf = 1.0 / (32 * f), 0.8
-    sim = Simulation(card, RunSettings(speed=0.0, duration=4.0 / f, dt=dt, rho_inf=rho_inf,
+    sim = Simulation(card, RunSettings(speed=0.0, duration=4.0 / f, dt=dt, rho_inf=rho_inf, modal_damping=False,
                                        initial=InitialState("mode", q=np.zeros(model.n_q), xdot=xdot)),
                      model=model)
     res = sim.run()
@@ -112,7 +113,7 @@ def test_numerical_dissipation_equals_generalized_alpha_amplification():
     j = model.structure.ode2_index[:, None] + np.arange(3)[None, :]
     xdot = 1e-3 / np.abs(x[j]).max() * omega * x
     dt, rho_inf = 1.0 / (8 * f), 0.3
-    sim = Simulation(card, RunSettings(speed=0.0, duration=4.0 / f, dt=dt, rho_inf=rho_inf,
+    sim = Simulation(card, RunSettings(speed=0.0, duration=4.0 / f, dt=dt, rho_inf=rho_inf, modal_damping=False,
                                        initial=InitialState("mode", q=np.zeros(model.n_q), xdot=xdot)),
                      model=model)
     h = sim.run().histories
