@@ -154,8 +154,11 @@ class ModalDamping:
     (global translational velocity, node-local angular velocity R^T omega); f is applied
     as the global node force f_u and the global moment R f_theta (R: current node
     rotation). Only the reduced modes the structural step resolves carry it
-    (omega dt <= ``omega_dt_max``); the integrator damps the others by far more
-    (generalized alpha: amplification -> rho_inf per step).
+    (omega dt <= ``omega_dt_max``): the force is explicit (evaluated once per step at the
+    predicted end-of-step velocity), which is accurate to O((omega dt)^2) in the decay rate
+    (+0.9 % at omega dt = 0.2, tested) and stable while 2 zeta omega dt << 1. Above it the
+    step does not resolve the mode; generalized alpha (rho_inf = 0.8) gives those modes a
+    numerical damping ratio of 6e-4 at omega dt = 1, 3e-3 at 2 and 1.9e-2 at 6.5.
 
     Parameters
     ----------

@@ -3,7 +3,7 @@
 Reference: the eigenvalue of the linear descriptor pencil (Eq. 21) of the same
 card and grid (full-order wake, three structural vectors per family so that the
 basis represents the full-order structure; structural damping removed because
-the Exudyn model has none; zfold_mbs.simulation.crosscheck). The simulated response is
+the simulation runs with its modal damping off; zfold_mbs.simulation.crosscheck). The simulated response is
 fitted by the matrix pencil (zfold_mbs.simulation.response_fit).
 
 Tolerances: frequency within 5 %, growth rate of the right sign and
