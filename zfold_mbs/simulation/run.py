@@ -53,6 +53,11 @@ Newton with one Jacobian update per step (fastest measured), EigenSparse, no
 adaptive step (a retried step would advance the UVLM twice); no solution files
 are written.
 
+Structural damping (``ModalDamping``, on by default at a fixed fold): the analyses' modal
+damping C_s = M_s X diag(2 zeta omega) X^T M_s as the full-order force
+-M Phi X diag(2 zeta omega) X^T Phi^T M v on the node tangent rates, applied with the loads
+(explicit) on the reduced modes the step resolves (omega dt <= ``MODAL_DAMPING_OMEGA_DT``).
+
 Initial states: rest; a linear-mode *velocity* (``InitialState.qdot`` or
 ``xdot``; a displacement start ``q`` is relaxed by a static solve first, see
 ``_relax_to``, and released with zero initial accelerations); or the nonlinear
