@@ -9,7 +9,6 @@ flutter: the damped and undamped descriptor pencils (Eq. 21) of the same card.
 import dataclasses
 
 import numpy as np
-import pytest
 
 from zfold_mbs.card import load_card
 from zfold_mbs.coupling.primitives import coupled_model
