@@ -31,23 +31,15 @@ import time
 import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Callable
 
 from zfold_mbs import __version__, io
+from zfold_mbs.report import StageOutput
 
 __all__ = ["StageOutput", "Stage", "StudyResult", "code_digest", "run_study"]
 
 #: environment of a stage process: one BLAS / OpenMP thread (the stages run side by side)
 ONE_BLAS_THREAD = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-
-
-@dataclass(frozen=True)
-class StageOutput:
-    """What a stage produced: machine-readable results and a report fragment."""
-
-    results: dict[str, Any]
-    markdown: str
-    figures: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

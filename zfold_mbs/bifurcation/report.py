@@ -100,7 +100,7 @@ def markdown(study: DoubleHopfStudy) -> str:
 def stage_double_hopf(card_path: Path, out_dir: Path, previous: dict):
     """Curves, 1:2 point, chart check and unfolding (Sec. V A, V C) of the card's model."""
     from zfold_mbs import io
-    from zfold_mbs.app.pipeline import StageOutput
+    from zfold_mbs.report import StageOutput
     from zfold_mbs.bifurcation.figures import write_figures
 
     study = double_hopf_study(load_card(card_path))
@@ -119,7 +119,7 @@ def stage_model_form(card_path: Path, out_dir: Path, previous: dict):
     ``zfold reproduce`` runs it beside the others.
     """
     from zfold_mbs import io
-    from zfold_mbs.app.pipeline import StageOutput
+    from zfold_mbs.report import StageOutput
 
     card = load_card(card_path)
     try:

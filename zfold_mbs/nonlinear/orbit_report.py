@@ -63,7 +63,7 @@ def report_markdown(doc: dict, figures: list[str]) -> str:
 
 def stage_orbits(card_path: Path, out_dir: Path, previous: dict):
     """Periodic orbits, Floquet multipliers, hinge sweep (Sec. VI B, VII, Table 7, Figs. 20-22)."""
-    from zfold_mbs.app.pipeline import StageOutput
+    from zfold_mbs.report import StageOutput
     from zfold_mbs.card import load_card
     from zfold_mbs.io import write_json
     from zfold_mbs.nonlinear.orbit_figures import write_figures

@@ -62,7 +62,7 @@ def report_markdown(doc: dict, figures: list[str]) -> str:
 
 def stage_normal_form(card_path: Path, out_dir: Path, previous: dict):
     """Normal form, quotient and reconstruction (Sec. V B-VI A, Table 5-6, Figs. 14, 16-19)."""
-    from zfold_mbs.app.pipeline import StageOutput
+    from zfold_mbs.report import StageOutput
     from zfold_mbs.card import load_card
     from zfold_mbs.io import write_json
     from zfold_mbs.nonlinear.figures import write_figures

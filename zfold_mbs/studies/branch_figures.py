@@ -540,7 +540,7 @@ def stage_branches(card_path, out_dir, previous, *, offset: float = DEFAULT_OFFS
     the offset slice found by an earlier stage (any previous result with a ``switches`` list, i.e.
     ``flutter_map.json``), else the paper's angles; Markdown compares with Sec. IV B-C."""
     from zfold_mbs.card import load_card
-    from zfold_mbs.app.pipeline import StageOutput
+    from zfold_mbs.report import StageOutput
 
     sw = _switches(previous)
     try:

@@ -180,10 +180,10 @@ def write_verification(ver: Verification, out_dir: str | Path) -> list[Path]:
 
 def stage_verification(card_path, out_dir, previous, *, quick: bool = False):
     """``zfold reproduce`` stage: run the verification, write its files into OUT/verification,
-    return a ``zfold_mbs.app.pipeline.StageOutput`` (results: the JSON document; Markdown: Table 3
+    return a ``zfold_mbs.report.StageOutput`` (results: the JSON document; Markdown: Table 3
     beside the paper's and Figs. 3-7)."""
     from zfold_mbs.card import load_card
-    from zfold_mbs.app.pipeline import StageOutput
+    from zfold_mbs.report import StageOutput
     from zfold_mbs.studies.verification import VerificationPlan, run_verification
 
     ver = run_verification(load_card(card_path), VerificationPlan.quick() if quick else VerificationPlan.paper())
