@@ -40,6 +40,7 @@ from analyses.structured import StructuredGenerator
 from analyses.tracking import TrackedBranches, Stepper, march, track_branches
 
 __all__ = [
+    "INERT_DAMPING",
     "NeutralPoint",
     "FlutterResult",
     "CrossingRule",
@@ -55,6 +56,11 @@ __all__ = [
     "vg_vf",
     "root_locus",
 ]
+
+#: damping-ratio floor |Re lam| / |lam| of an inert branch: an undamped branch without normal
+#: wash has round-off Re lam (~1e-13 |lam|), so its sign flips stay below it
+#: (``CrossingRule(inert_damping=INERT_DAMPING)``; the rule's own default 0 disables the test)
+INERT_DAMPING = 1e-9
 
 
 @dataclass(frozen=True, eq=False)

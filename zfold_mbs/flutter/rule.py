@@ -6,7 +6,7 @@ figures and the verification. The generic parts live in ``analyses.flutter``
 (:class:`~analyses.flutter.CrossingRule`, :func:`~analyses.flutter.first_crossings`,
 :func:`~analyses.flutter.name_low_high`); this module sets the wing's values:
 
-* **Inert branches** (``INERT_DAMPING`` = 1e-9). A branch whose damping ratio
+* **Inert branches** (``INERT_DAMPING`` = 1e-9, ``analyses.flutter``). A branch whose damping ratio
   |Re lam| / |lam| stays below 1e-9 over the whole sweep has neither
   aerodynamic nor structural damping: on a flat wing with zero structural
   damping the in-plane vectors (IP) produce no normal wash (Eq. 13), so their
@@ -43,14 +43,13 @@ from __future__ import annotations
 from typing import Mapping
 
 from analyses.descriptor import Primitives
-from analyses.flutter import CrossingRule, NeutralPoint, first_crossings, label_low_high
+from analyses.flutter import INERT_DAMPING, CrossingRule, NeutralPoint, first_crossings, label_low_high
 from analyses.tracking import Stepper, TrackedBranches
 from zfold_mbs.card import Card
 
 __all__ = ["DIVERGENCE_FREQ_RATIO", "INERT_DAMPING", "ROWS_PER_WAVELENGTH", "crossing_rule", "crossings",
            "name_branches"]
 
-INERT_DAMPING = 1e-9
 ROWS_PER_WAVELENGTH = 10.0
 DIVERGENCE_FREQ_RATIO = 1e-6  # |Im lam| / omega0 at neutrality at or below this: a real root (divergence)
 

@@ -14,7 +14,7 @@ of its largest damping ratio Re lam / |lam|): the Eq. (33) left-right
 participation over the user's q groups and the wake, and the Eq. (34)
 energy shares over the same groups (K_s restricted to each group).
 
-A branch whose damping ratio stays below ``INERT_DAMPING`` over the sweep is
+A branch whose damping ratio stays below ``analyses.flutter.INERT_DAMPING`` over the sweep is
 'inert' (no normal wash, e.g. in-plane motion of a flat surface): its round-off
 sign changes are not crossings: the same ``analyses.flutter.CrossingRule`` as the
 card studies (``zfold_mbs.flutter.rule``), with the wing's inert floor.
@@ -27,11 +27,10 @@ from typing import Mapping
 import numpy as np
 
 from analyses.eigen import TargetedSolver
-from analyses.flutter import CrossingRule, FlutterResult, flutter_analysis
+from analyses.flutter import INERT_DAMPING, CrossingRule, FlutterResult, flutter_analysis
 from analyses.participation import energy_shares, participation, state_groups
 from analyses.tracking import Stepper
 from zfold_mbs.errors import InputError
-from zfold_mbs.flutter.rule import INERT_DAMPING
 from zfold_mbs.plugin.linear import LinearModel
 
 __all__ = ["PluginBranch", "PluginFlutter", "flutter"]
