@@ -5,7 +5,7 @@ Baseline card (models/zfold_baseline.toml): 3 components x 8 beam elements,
 rows (+ the shed row), fixed fold from the card, U = 5 m/s, dt = dx_w / U,
 small free response started along the first out-of-plane bending vector B1.
 Prints the real-time factor (simulated / wall time) and the aerodynamic cost
-per step for both geometry modes of the force element (zfold_mbs.coupling.force_element):
+per step for both geometry modes of the force element (zfold_mbs.plugin.force_element):
 "linear" (reference influence, exact normals and velocities; the default for
 fixed-fold runs) and "exact" (re-lattice and full wake influence every step;
 the default for fold manoeuvres), plus a fold manoeuvre (0 -> 30 deg in 1 s, exact

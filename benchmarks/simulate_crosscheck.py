@@ -10,7 +10,7 @@ docs/simulation-crosscheck.png.
 The force element marches ``aero.unsteady``'s lagged scheme with the
 quarter-row wake and ``"lumped"`` rate weighting over N_w rows, the discrete
 counterpart of ``aero.linear`` for any row/panel ratio
-(``zfold_mbs.coupling.force_element``).
+(``zfold_mbs.plugin.force_element``).
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 /work/venv/bin/python benchmarks/simulate_crosscheck.py
 """

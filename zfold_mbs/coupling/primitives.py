@@ -35,7 +35,7 @@ from aero.linear import LinearUVLM, WakeSettings
 from aero.reduction import BalancedWake
 from analyses.descriptor import Primitives
 from analyses.structured import StructuredGenerator
-from zfold_mbs.coupling.attachment import AttachedLattice
+from zfold_mbs.plugin.stations import AttachedLattice
 from zfold_mbs.plugin.attach import Attachment
 from zfold_mbs.plugin.card_wing import card_attachment, card_structure
 from zfold_mbs.plugin.linear import LinearModel, linear_model

@@ -1,11 +1,13 @@
 """The UVLM force element as an Exudyn plugin for a user's own ``MainSystem`` (paper Sec. II B-C, Eq. 12-21).
 
-``surface``      lifting surfaces (planform, panels, spacing) and their carriers (nodes, markers, bodies)
-``attach``       carriers -> stations on the user's nodes; the attachment map and the load pullback
-``linear``       Exudyn's linearization + attachment Jacobians -> coupled primitives (Eq. 19-21)
-``flutter``      flutter speeds, tracked branches and shares of any attached model (Eq. 22, 30-34)
-``time_domain``  the UVLM force element registered in the user's system (pre-step loads)
-``card_wing``    a model card's wing as surfaces on its own MainSystem: the card path is a user of this API
+``surface``        lifting surfaces (planform, panels, spacing) and their carriers (nodes, markers, bodies)
+``attach``         carriers -> stations on the user's nodes; the attachment map and the load pullback
+``linear``         Exudyn's linearization + attachment Jacobians -> coupled primitives (Eq. 19-21)
+``flutter``        flutter speeds, tracked branches and shares of any attached model (Eq. 22, 30-34)
+``time_domain``    the UVLM force element registered in the user's system (pre-step loads)
+``stations``       the attachment map: stations on beam sections, N_q1, N_v, P_out (Eq. 12-13, 16-17, App. B)
+``force_element``  attached-surface kinematics, time-marching UVLM, load pullback (Eq. 12-17)
+``card_wing``      a model card's wing as surfaces on its own MainSystem: the card path is a user of this API
 
 Typical use (docs/plugin.md)::
 

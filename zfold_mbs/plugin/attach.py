@@ -16,11 +16,11 @@ r_i = r_n + R_n d_i, R_i = R_n C_i, its velocity v_i = v_n + omega_n x (R_n d_i)
 (global frame, from ``GetNodeOutput``). The aerodynamic stations (panel
 corners, ring vertices, control points, force points) are then placed between
 stations by the very ``StationMap`` objects of the card wing
-(``zfold_mbs.coupling.attachment``), with the span fraction eta in place of
+(``zfold_mbs.plugin.stations``), with the span fraction eta in place of
 the beam arc length.
 
 Load pullback (Eq. 16-17, 70). The force element returns a force F_i and a
-moment M_i per station (``zfold_mbs.coupling.force_element.pullback``, the
+moment M_i per station (``zfold_mbs.plugin.force_element.pullback``, the
 exact transpose of the interpolation); a station passes them to its node as
 
     F_n += F_i,    M_n += M_i + (R_n d_i) x F_i,
@@ -39,7 +39,7 @@ import numpy as np
 import exudyn as exu
 
 from aero.lattice import Lattice, StationPositions, Stations, lattice_from_stations, station_coordinates
-from zfold_mbs.coupling.attachment import place_stations, station_map
+from zfold_mbs.plugin.stations import place_stations, station_map
 from zfold_mbs.errors import InputError
 from zfold_mbs.plugin.surface import Carrier, SurfaceAttachment
 

@@ -28,7 +28,7 @@ node frame, ``zfold_mbs.plugin.attach``) moves as
 
     du_i = du_n + dtheta_n x (R_n0 d_i),   dtheta_i = dtheta_n,
 
-and :func:`attachment_maps` (``zfold_mbs.coupling.attachment.attached_lattice``)
+and :func:`attachment_maps` (``zfold_mbs.plugin.stations.attached_lattice``)
 turns these into N_q1, N_v (Eq. 13) and P_out (Eq. 16-17). A structure with its
 own analytic node Jacobians passes them in a :class:`UserStructure`
 (``linear_model(structure=...)``): the card wing does
@@ -58,7 +58,7 @@ from aero.linear import LinearUVLM, WakeSettings, build_linear
 from aero.reduction import BalancedWake, balance_factors, balanced_truncation
 from analyses.descriptor import Primitives, project_wake
 from analyses.structured import StructuredGenerator
-from zfold_mbs.coupling.attachment import AttachedLattice, attached_lattice
+from zfold_mbs.plugin.stations import AttachedLattice, attached_lattice
 from zfold_mbs.rotations import hat
 from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.plugin.attach import Attachment, node_states

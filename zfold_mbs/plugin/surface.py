@@ -16,7 +16,7 @@ The panel normal is Eq. (1), n = e_c x s / |e_c x s|: with e_c = +x and s along
 
 Section frame. Every point of the surface moves with a *section frame*
 (columns e_x = e_c chordwise aft, e_y = n x e_c in the plane towards the tip,
-e_z = n), the frame of ``zfold_mbs.coupling.attachment``. The attachment axis
+e_z = n), the frame of ``zfold_mbs.plugin.stations``. The attachment axis
 is the straight line u = x_a / c of the surface (x_a the chordwise position of
 the axis aft of the leading edge, Eq. 17's x_S): a section point xi aft of it
 sits at X = r(eta) + xi R(eta) e_x (Eq. 66).

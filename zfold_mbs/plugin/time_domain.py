@@ -12,7 +12,7 @@
    v* = v + tau a, omega* = omega + tau alpha;
 2. forms the station poses and rates (``zfold_mbs.plugin.attach``) and advances
    the card wing's UVLM force element
-   (``zfold_mbs.coupling.force_element.UVLMForceElement``: attachment map,
+   (``zfold_mbs.plugin.force_element.UVLMForceElement``: attachment map,
    lagged-Kutta time marching with the quarter-row prescribed flat wake,
    unsteady Bernoulli pressure, virtual-work pullback to the stations);
 3. passes the station loads to the nodes (F_n = sum F_i,
@@ -49,7 +49,7 @@ from scipy.spatial.transform import Rotation
 import exudyn as exu
 import exudyn.itemInterface as eii
 
-from zfold_mbs.coupling.force_element import AeroLoads, UVLMForceElement
+from zfold_mbs.plugin.force_element import AeroLoads, UVLMForceElement
 from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.plugin.attach import Attachment, NodeStates, node_states, station_states
 

@@ -86,7 +86,7 @@ import numpy as np
 import exudyn as exu
 import exudyn.itemInterface as eii
 
-from zfold_mbs.coupling.attachment import _place
+from zfold_mbs.plugin.stations import _place
 from zfold_mbs.plugin.attach import Attachment, NodeStates, station_states
 from zfold_mbs.plugin.card_wing import card_attachment
 from zfold_mbs.plugin.time_domain import NodeLoads, PluginForceElement

@@ -256,7 +256,7 @@ def analyse_point(card: Card, offset: float, fold_deg: float, n_branches: int = 
 def analyse_fold(card: Card, offsets, fold_deg: float, n_branches: int = 6) -> tuple[PointAnalysis, ...]:
     """:func:`analyse_point` at several offsets of one fold angle, the linear UVLM built once.
 
-    The lattice does not move with eps_A (``zfold_mbs.coupling.attachment``), so the
+    The lattice does not move with eps_A (``zfold_mbs.plugin.stations``), so the
     speed-free UVLM blocks of the first offset serve the others, and so does one
     controllability ADI run of the wake through its shed row
     (``coupled_model(aero_from=...)``, ``aero.gramians.InputFamilyFactor``). Both

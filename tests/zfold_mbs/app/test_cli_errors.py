@@ -88,7 +88,7 @@ def test_internal_failure_is_one_line_exit_3_and_debug_shows_the_traceback(monke
 def test_solver_failure_keeps_partial_histories_exit_3(monkeypatch, tmp_path, capsys):
     # a real Exudyn stop: the aerodynamic step of the pre-step user function fails at its 4th
     # call, the pre-step returns False and Exudyn terminates SolveDynamic
-    from zfold_mbs.coupling.force_element import UVLMForceElement
+    from zfold_mbs.plugin.force_element import UVLMForceElement
 
     calls = {"n": 0}
     step = UVLMForceElement.step

@@ -47,7 +47,7 @@ def test_plugin_force_element_equals_the_bare_element_on_beam_stations():
     at the reference state at 2 deg incidence (lift builds up). Round-off: 1e-12 relative."""
     import exudyn as exu
 
-    from zfold_mbs.coupling.force_element import UVLMForceElement
+    from zfold_mbs.plugin.force_element import UVLMForceElement
     from zfold_mbs.plugin import node_states
     from zfold_mbs.plugin.card_wing import card_attachment
     from zfold_mbs.plugin.time_domain import PluginForceElement

@@ -1,6 +1,6 @@
 """UVLM force element: attachment kinematics, pullback and node-state conversion.
 
-References: the nonlinear attachment map ``zfold_mbs.coupling.attachment.place_stations``
+References: the nonlinear attachment map ``zfold_mbs.plugin.stations.place_stations``
 (exact poses), the linear attachment Jacobians J_force and P_out of the linear
 model (the card's attachment through the plugin: ``card_attachment`` +
 ``attachment_maps``), finite differences of the exact map, and Exudyn's own node outputs.
@@ -10,8 +10,8 @@ import pytest
 
 import exudyn as exu
 
-from zfold_mbs.coupling.force_element import merge_maps, pullback, station_kinematics
-from zfold_mbs.coupling.attachment import place_stations
+from zfold_mbs.plugin.force_element import merge_maps, pullback, station_kinematics
+from zfold_mbs.plugin.stations import place_stations
 from zfold_mbs.plugin.card_wing import card_attachment
 from zfold_mbs.plugin.linear import attachment_maps
 from zfold_mbs.structure.basis import structural_model

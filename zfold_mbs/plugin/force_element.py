@@ -5,13 +5,13 @@ Once per aerodynamic step the element takes the exact poses and rates of the
 beam stations (Exudyn node states) and
 
 1. places every aerodynamic station by the attachment map of
-   :mod:`zfold_mbs.coupling.attachment` (the *same* ``StationMap`` objects the linear
+   :mod:`zfold_mbs.plugin.stations` (the *same* ``StationMap`` objects the linear
    model is built from): ``X = r(s) + R(s) rho``, ``rho = xi e_x`` (Eq. 12, 66)
    with ``r(s) = (1 - alpha) r_a + alpha r_b`` and
    ``R(s) = R_a exp(alpha log(R_a^T R_b))``. The evaluation here is a merged,
-   vectorized copy of :func:`zfold_mbs.coupling.attachment.place_stations` (one
+   vectorized copy of :func:`zfold_mbs.plugin.stations.place_stations` (one
    relative rotation per beam element, Rodrigues per station);
-   ``tests/zfold_mbs/test_simulation_aero.py`` checks it against that
+   ``tests/zfold_mbs/simulation/test_simulation_aero.py`` checks it against that
    function to round-off;
 2. gives the station velocities
    ``v = (1 - alpha) v_a + alpha v_b + omega(s) x (X - r(s))``,
@@ -66,7 +66,7 @@ import numpy as np
 from aero.kernels import cross
 from aero.lattice import Lattice, StationPositions, lattice_from_stations
 from aero.unsteady import StepResult, UnsteadySettings, UnsteadyUVLM
-from zfold_mbs.coupling.attachment import AttachedLattice
+from zfold_mbs.plugin.stations import AttachedLattice
 from zfold_mbs.errors import InputError, SolverError
 
 __all__ = ["AeroLoads", "MergedMap", "UVLMForceElement", "merge_maps", "pullback", "station_kinematics"]
@@ -190,7 +190,7 @@ def station_kinematics(m: MergedMap, positions: np.ndarray, frames: np.ndarray,
 
 
 def _station_kinematics_compiled(m: MergedMap, positions, frames, velocities, omegas):
-    from zfold_mbs.coupling._kinematics_compiled import station_kinematics_loop
+    from zfold_mbs.plugin._kinematics_compiled import station_kinematics_loop
 
     n = len(m.a)
     X, rho = np.empty((n, 3)), np.empty((n, 3))

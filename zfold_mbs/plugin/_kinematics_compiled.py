@@ -1,4 +1,4 @@
-"""The numba loop behind :func:`zfold_mbs.coupling.force_element.station_kinematics` (Eq. 12, 66).
+"""The numba loop behind :func:`zfold_mbs.plugin.force_element.station_kinematics` (Eq. 12, 66).
 
 Imported on first use (importing numba costs ~1 s). The same arithmetic as the numpy
 expression, in one pass over the elements and one over the stations instead of ~40 array
