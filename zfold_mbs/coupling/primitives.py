@@ -4,7 +4,7 @@ One configuration (offset eps_A, fold phi) of a model card becomes:
 
 1. the reduced structural model (``zfold_mbs.structure.basis``: M_s, C_s, K_s, Eq. 23, 27);
 2. the card's surfaces attached to the nodes of that model's own Exudyn system
-   through the plugin API (``zfold_mbs.plugin.card_wing.card_attachment``), and the
+   through the plugin API (``zfold_mbs.coupling.card_wing.card_attachment``), and the
    linear maps N_q1, N_v, P_out of the attachment (Eq. 13, 16-17) from the model's
    analytic station Jacobians (``card_structure``);
 3. the speed-free linear UVLM of that (folded, undeformed) lattice
@@ -37,7 +37,7 @@ from analyses.descriptor import Primitives
 from analyses.structured import StructuredGenerator
 from zfold_mbs.plugin.stations import AttachedLattice
 from zfold_mbs.plugin.attach import Attachment
-from zfold_mbs.plugin.card_wing import card_attachment, card_structure
+from zfold_mbs.coupling.card_wing import card_attachment, card_structure
 from zfold_mbs.plugin.linear import LinearModel, linear_model
 from zfold_mbs.structure.basis import StructuralModel, structural_model
 from zfold_mbs.card import Card

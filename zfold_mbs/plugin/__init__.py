@@ -7,7 +7,8 @@
 ``time_domain``    the UVLM force element registered in the user's system (pre-step loads)
 ``stations``       the attachment map: stations on beam sections, N_q1, N_v, P_out (Eq. 12-13, 16-17, App. B)
 ``force_element``  attached-surface kinematics, time-marching UVLM, load pullback (Eq. 12-17)
-``card_wing``      a model card's wing as surfaces on its own MainSystem: the card path is a user of this API
+
+A model card's wing is one user of this API (``zfold_mbs.coupling.card_wing``).
 
 Typical use (docs/plugin.md)::
 
@@ -18,7 +19,6 @@ Typical use (docs/plugin.md)::
     mbs.SolveDynamic(my_settings)
 """
 from zfold_mbs.plugin.attach import Attachment, NodeStates, attach_surfaces, node_states, station_states
-from zfold_mbs.plugin.card_wing import card_attachment, card_structure, card_surfaces
 # the function zfold_mbs.plugin.flutter.flutter is not re-exported: it would shadow its module
 from zfold_mbs.plugin.flutter import PluginBranch, PluginFlutter
 from zfold_mbs.plugin.linear import (LinearModel, UserStructure, attachment_maps, linear_model, linearize_structure,
@@ -28,6 +28,5 @@ from zfold_mbs.plugin.time_domain import NodeLoads, PluginForceElement, register
 
 __all__ = ["Attachment", "Carrier", "LiftingSurface", "LinearModel", "NodeLoads", "NodeStates", "PluginBranch",
            "PluginFlutter", "PluginForceElement", "SurfaceAttachment", "UserStructure", "attach_surfaces",
-           "attachment_maps", "body", "card_attachment", "card_structure", "card_surfaces", "linear_model",
-           "linearize_structure", "marker", "node", "node_states", "register_force_element", "solve_dynamic",
-           "station_jacobians", "station_states"]
+           "attachment_maps", "body", "linear_model", "linearize_structure", "marker", "node", "node_states",
+           "register_force_element", "solve_dynamic", "station_jacobians", "station_states"]

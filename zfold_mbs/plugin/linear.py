@@ -32,7 +32,7 @@ and :func:`attachment_maps` (``zfold_mbs.plugin.stations.attached_lattice``)
 turns these into N_q1, N_v (Eq. 13) and P_out (Eq. 16-17). A structure with its
 own analytic node Jacobians passes them in a :class:`UserStructure`
 (``linear_model(structure=...)``): the card wing does
-(``zfold_mbs.plugin.card_wing.card_structure``). With the speed-free linear UVLM of the reference lattice
+(``zfold_mbs.coupling.card_wing.card_structure``). With the speed-free linear UVLM of the reference lattice
 (``aero.linear``) they form the primitive set P of ``analyses.descriptor``
 (C1 <- P_out C1, D1 <- P_out D1, Ddot1 <- P_out Ddot1), whose pencil is Eq. (20-21).
 
@@ -259,7 +259,7 @@ def attachment_maps(att: Attachment, node_du_dq: np.ndarray, node_dtheta_dq: np.
     The node Jacobians come from :func:`linearize_structure` (finite differences of
     Exudyn's node outputs along the basis) or from the user's own structural model
     (the card wing passes the analytic ones of its Lie-group basis,
-    ``zfold_mbs.plugin.card_wing.card_structure``).
+    ``zfold_mbs.coupling.card_wing.card_structure``).
     """
     du, dth = station_jacobians(att, node_du_dq, node_dtheta_dq)
     return attached_lattice(att.stations, att.maps, att.r0, att.R0, du, dth, att.mirror, lattice=att.lattice)

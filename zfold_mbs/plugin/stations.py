@@ -29,7 +29,7 @@ stations of lifting surfaces on the carrier nodes of a MainSystem
 (:func:`station_map`, with the span fraction in place of the arc length) and
 ``zfold_mbs.plugin.linear.attachment_maps`` turns carrier-node Jacobians into the
 linear maps (:func:`attached_lattice`); the card wing is one such user
-(``zfold_mbs.plugin.card_wing``).
+(``zfold_mbs.coupling.card_wing``).
 
 Normal-flow input (Eq. 13, 67, 68). At control point p with panel normal
 n = a / |a|, a = d1 x d2 from the panel-corner diagonals (exactly the normal of
@@ -187,7 +187,7 @@ def attached_lattice(stations, maps, r0: np.ndarray, R0: np.ndarray, du_dq: np.n
     Structure-independent: any structure that gives its carrier stations as
     reference poses and global first-order Jacobians can use it. The Exudyn plugin
     does (``zfold_mbs.plugin.linear.attachment_maps``), and through it the card wing
-    (``zfold_mbs.plugin.card_wing``).
+    (``zfold_mbs.coupling.card_wing``).
 
     Parameters
     ----------

@@ -88,7 +88,7 @@ import exudyn.itemInterface as eii
 
 from zfold_mbs.plugin.stations import _place
 from zfold_mbs.plugin.attach import Attachment, NodeStates, station_states
-from zfold_mbs.plugin.card_wing import card_attachment
+from zfold_mbs.coupling.card_wing import card_attachment
 from zfold_mbs.plugin.time_domain import NodeLoads, PluginForceElement
 from zfold_mbs.structure.basis import StructuralModel, structural_model
 from zfold_mbs.structure.beams import SECTION_TO_NODE

@@ -7,7 +7,7 @@ analytic station Jacobians (``attachment_maps``), as ``coupled_model`` builds th
 import numpy as np
 import pytest
 
-from zfold_mbs.plugin.card_wing import card_attachment
+from zfold_mbs.coupling.card_wing import card_attachment
 from zfold_mbs.plugin.linear import attachment_maps
 from zfold_mbs.structure.basis import structural_model
 from zfold_mbs.card import load_card

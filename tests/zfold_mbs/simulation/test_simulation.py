@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from zfold_mbs.plugin.card_wing import card_attachment
+from zfold_mbs.coupling.card_wing import card_attachment
 from zfold_mbs.plugin.linear import attachment_maps
 from zfold_mbs.structure.basis import structural_model
 from zfold_mbs.structure.beams import SECTION_TO_NODE

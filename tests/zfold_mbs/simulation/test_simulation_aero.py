@@ -12,7 +12,7 @@ import exudyn as exu
 
 from zfold_mbs.plugin.force_element import merge_maps, pullback, station_kinematics
 from zfold_mbs.plugin.stations import place_stations
-from zfold_mbs.plugin.card_wing import card_attachment
+from zfold_mbs.coupling.card_wing import card_attachment
 from zfold_mbs.plugin.linear import attachment_maps
 from zfold_mbs.structure.basis import structural_model
 from zfold_mbs.card import load_card

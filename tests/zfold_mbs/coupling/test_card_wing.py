@@ -18,7 +18,7 @@ from analyses.descriptor import PRIMITIVE_NAMES
 from zfold_mbs.card import load_card
 from zfold_mbs.coupling.primitives import coupled_model, wake_settings
 from zfold_mbs.plugin import attach_surfaces, linear_model
-from zfold_mbs.plugin.card_wing import card_surfaces
+from zfold_mbs.coupling.card_wing import card_surfaces
 
 
 @pytest.mark.parametrize("fold_deg", [0.0, 30.0])
@@ -49,7 +49,7 @@ def test_plugin_force_element_equals_the_bare_element_on_beam_stations():
 
     from zfold_mbs.plugin.force_element import UVLMForceElement
     from zfold_mbs.plugin import node_states
-    from zfold_mbs.plugin.card_wing import card_attachment
+    from zfold_mbs.coupling.card_wing import card_attachment
     from zfold_mbs.plugin.time_domain import PluginForceElement
     from zfold_mbs.structure.basis import structural_model
     from zfold_mbs.structure.builder import build_structure
@@ -80,7 +80,7 @@ def test_card_stations_ride_on_their_nodes_and_the_fast_paths_keep_the_general_f
     ``zfold_mbs.plugin.attach`` (indexing through station_node, lever arms R_n d_i) on a random
     state they agree to round-off."""
     from zfold_mbs.plugin import NodeStates, station_states
-    from zfold_mbs.plugin.card_wing import card_attachment
+    from zfold_mbs.coupling.card_wing import card_attachment
     from zfold_mbs.structure.builder import build_structure
     from scipy.spatial.transform import Rotation
 
