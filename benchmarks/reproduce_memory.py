@@ -4,7 +4,7 @@ Usage: OMP_NUM_THREADS=1 python benchmarks/reproduce_memory.py [--workers N] [--
        [--tree DIR] [--compare-commit DIR] [--repeat K] [--interval S]
 
 Runs ``python -m zfold_mbs.app.cli reproduce --out DIR`` (a fresh DIR, so the
-stage cache ``DIR/.cache`` is empty, and the default 2 dask workers unless
+stage cache ``DIR/.cache`` is empty, and the default 2 side-by-side stages unless
 ``--workers``) with ``PYTHONPATH`` set to the tree under test, and samples the
 process tree every ``--interval`` seconds (``/proc/<pid>/status``: VmRSS and
 VmHWM, via psutil for the tree). Prints, in MiB:
@@ -13,8 +13,9 @@ VmHWM, via psutil for the tree). Prints, in MiB:
   stage's run (the stage resets its process's high-water mark at its start,
   ``/proc/self/clear_refs`` 5, and reads VmHWM at its end), the resident size
   left when it ended, and the process id;
-* per process (client: the command, which also holds the local dask scheduler
-  and the nannies; worker-N: the dask worker processes; others by name): the
+* per process (client: the command; worker-N: the processes that ran stages,
+  a fresh one per stage, or dask worker processes for a tree that runs its
+  stages on a local dask cluster; others by name): the
   peak (the largest sampled VmHWM / VmRSS);
 * the sum of the per-process peaks and the peak of the simultaneous sum of all
   resident sizes (the machine's need);
