@@ -215,24 +215,11 @@ def _run_concurrently(stages, needs, cached, finish, previous, card_path, out_di
         _run_on_dask(stages, needs, cached, finish, previous, card_path, out_dir, workers, scheduler, bar)
 
 
-def _run_in_processes(stages, needs, cached, finish, previous, card_path, out_dir, workers, bar) -> None:
-    """Submit every stage whose needs are done to `workers` local processes, one fresh process per stage.
-
-    A stage process exits after its stage (``max_tasks_per_child=1``), so no stage inherits the
-    memory of another: a long-lived worker that runs stage after stage grows without bound in
-    native (non-Python) memory (measured on ``zfold reproduce``, 2 dask workers: 6.8 GiB in one
-    worker, 0.8 GiB for the largest stage in a process of its own; benchmarks/reproduce_memory.py).
-    Of the stages ready together the costlier starts first.
-    """
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-
+def _schedule(stages, needs, cached, finish, submit, wait_first, bar) -> None:
+    """Submit every stage whose needs are done (of the ready ones the costlier first) and finish
+    stages as they complete. ``submit(stage) -> future``; ``wait_first(futures) -> finished``."""
     done: set[str] = set()
     running: dict = {}  # future -> (stage, cache file)
-    saved = {k: os.environ.get(k) for k in ONE_BLAS_THREAD}
-    os.environ.update(ONE_BLAS_THREAD)  # inherited by the stage processes at their start
-    pool = ProcessPoolExecutor(max_workers=max(int(workers), 2), mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_stage_process_init, max_tasks_per_child=1)
     try:
         while len(done) < len(stages):
             busy = {st.name for st, _ in running.values()}
@@ -244,14 +231,12 @@ def _run_in_processes(stages, needs, cached, finish, previous, card_path, out_di
                     finish(stage, cfile, out, 0.0, True)
                     done.add(stage.name)
                     continue
-                fut = pool.submit(_timed, stage.run, card_path, out_dir, previous(stage))
-                running[fut] = (stage, cfile)
+                running[submit(stage)] = (stage, cfile)
             if not running:
                 continue
             if bar is not None:
                 bar.set_postfix_str(", ".join(st.name for st, _ in running.values()))
-            finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
-            for fut in finished:
+            for fut in wait_first(list(running)):
                 stage, cfile = running.pop(fut)
                 out, seconds = fut.result()  # a stage's exception is re-raised here
                 finish(stage, cfile, out, seconds, False)
@@ -259,6 +244,28 @@ def _run_in_processes(stages, needs, cached, finish, previous, card_path, out_di
     finally:
         for fut in running:
             fut.cancel()
+
+
+def _run_in_processes(stages, needs, cached, finish, previous, card_path, out_dir, workers, bar) -> None:
+    """The stages on `workers` local processes, one fresh process per stage.
+
+    A stage process exits after its stage (``max_tasks_per_child=1``), so no stage inherits the
+    memory of another: a long-lived worker that runs stage after stage grows without bound in
+    native (non-Python) memory (measured on ``zfold reproduce``, 2 dask workers: 6.8 GiB in one
+    worker, 0.8 GiB for the largest stage in a process of its own; benchmarks/reproduce_memory.py).
+    """
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    saved = {k: os.environ.get(k) for k in ONE_BLAS_THREAD}
+    os.environ.update(ONE_BLAS_THREAD)  # inherited by the stage processes at their start
+    pool = ProcessPoolExecutor(max_workers=max(int(workers), 2), mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_stage_process_init, max_tasks_per_child=1)
+    try:
+        _schedule(stages, needs, cached, finish,
+                  lambda stage: pool.submit(_timed, stage.run, card_path, out_dir, previous(stage)),
+                  lambda futures: wait(futures, return_when=FIRST_COMPLETED)[0], bar)
+    finally:
         pool.shutdown(wait=True, cancel_futures=True)
         for k, v in saved.items():
             if v is None:
@@ -268,44 +275,18 @@ def _run_in_processes(stages, needs, cached, finish, previous, card_path, out_di
 
 
 def _run_on_dask(stages, needs, cached, finish, previous, card_path, out_dir, workers, scheduler, bar) -> None:
-    """Submit every stage whose needs are done to the cluster; finish stages as their tasks complete."""
+    """The stages as tasks on the dask cluster at `scheduler`."""
     from distributed import wait
 
     from zfold_mbs.studies.engine import Engine
 
-    done: set[str] = set()
-    running: dict = {}  # future -> (stage, cache file)
     with Engine(workers=max(int(workers), 2), scheduler=scheduler) as engine:
         client = engine.client
-        try:
-            while len(done) < len(stages):
-                for stage in stages:
-                    if stage.name in done or any(st.name == stage.name for st, _ in running.values()):
-                        continue
-                    if not all(n in done for n in needs[stage.name]):
-                        continue
-                    cfile, out = cached(stage)
-                    if out is not None:
-                        finish(stage, cfile, out, 0.0, True)
-                        done.add(stage.name)
-                        continue
-                    fut = client.submit(_timed, stage.run, card_path, out_dir, previous(stage),
-                                        key=f"zfold-stage-{stage.name}-{uuid.uuid4().hex[:8]}", pure=False,
-                                        retries=0, priority=float(stage.cost))
-                    running[fut] = (stage, cfile)
-                if not running:
-                    continue
-                if bar is not None:
-                    bar.set_postfix_str(", ".join(st.name for st, _ in running.values()))
-                finished, _ = wait(list(running), return_when="FIRST_COMPLETED")
-                for fut in finished:
-                    stage, cfile = running.pop(fut)
-                    out, seconds = fut.result()  # a stage's exception is re-raised here
-                    finish(stage, cfile, out, seconds, False)
-                    done.add(stage.name)
-        finally:
-            if running:
-                client.cancel(list(running))
+        _schedule(stages, needs, cached, finish,
+                  lambda stage: client.submit(_timed, stage.run, card_path, out_dir, previous(stage),
+                                              key=f"zfold-stage-{stage.name}-{uuid.uuid4().hex[:8]}", pure=False,
+                                              retries=0, priority=float(stage.cost)),
+                  lambda futures: wait(futures, return_when="FIRST_COMPLETED").done, bar)
 
 
 def _write_outputs(out_dir: Path, title: str, card_path: Path, stages: list[Stage],

@@ -128,3 +128,22 @@ def test_concurrent_stages_each_run_in_a_fresh_process_with_serial_engines(tmp_p
     pids = {study.results[n]["pid"] for n in names}
     assert len(pids) == 4 and os.getpid() not in pids
     assert [study.results[n]["engine_distributed"] for n in names] == [False] * 4
+
+
+def test_concurrent_stages_on_a_dask_scheduler_match_the_sequential_run(tmp_path):
+    """The same meeting stages as tasks on a dask cluster given by address (``--scheduler``)."""
+    from distributed import LocalCluster
+
+    _pickle_by_value()
+    card = tmp_path / "c.toml"
+    card.write_text("x = 3.0")
+    stages = [Stage("meet1", "Meet 1", _rendezvous, needs=()),
+              Stage("sq", "Square", _square, needs=()),
+              Stage("meet2", "Meet 2", _rendezvous, needs=(), cost=5.0),
+              Stage("dbl", "Double", _double_of_sq, needs=("sq",))]
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        conc = run_study(card, tmp_path / "conc", stages, "t", progress=False, workers=2,
+                         scheduler=cluster.scheduler_address)
+    assert conc.results["dbl"] == {"y": 18.0, "seen": ["sq"]}
+    assert conc.results["meet1"]["x"] == conc.results["meet2"]["x"] == 3.0
+    assert list(conc.results) == ["meet1", "sq", "meet2", "dbl"]
