@@ -22,11 +22,12 @@ from zfold_mbs.plugin.attach import Attachment, NodeStates, attach_surfaces, nod
 # the function zfold_mbs.plugin.flutter.flutter is not re-exported: it would shadow its module
 from zfold_mbs.plugin.flutter import PluginBranch, PluginFlutter
 from zfold_mbs.plugin.linear import (LinearModel, UserStructure, attachment_maps, linear_model, linearize_structure,
-                                    station_jacobians)
+                                    modal_damping, station_jacobians)
 from zfold_mbs.plugin.surface import Carrier, LiftingSurface, SurfaceAttachment, body, marker, node
 from zfold_mbs.plugin.time_domain import NodeLoads, PluginForceElement, register_force_element, solve_dynamic
 
 __all__ = ["Attachment", "Carrier", "LiftingSurface", "LinearModel", "NodeLoads", "NodeStates", "PluginBranch",
            "PluginFlutter", "PluginForceElement", "SurfaceAttachment", "UserStructure", "attach_surfaces",
-           "attachment_maps", "body", "linear_model", "linearize_structure", "marker", "node", "node_states",
+           "attachment_maps", "body", "linear_model", "linearize_structure", "marker", "modal_damping", "node",
+           "node_states",
            "register_force_element", "solve_dynamic", "station_jacobians", "station_states"]

@@ -14,7 +14,9 @@ x = Phi q of the constraint nullspace N (C N = 0, orthonormal, from Exudyn):
 * ``basis=Phi``: the user's own matrix (its columns must satisfy C Phi = 0).
 
 Then M_s = Phi^T M Phi, K_s = Phi^T K Phi, C_s = Phi^T D Phi (Eq. 23 with the
-user's damping; ``damping=`` adds a matrix in q, e.g. modal damping).
+user's damping; ``damping=`` adds a matrix in q, ``modal_damping=zeta`` adds
+:func:`modal_damping`: C = M_s X diag(2 zeta_k omega_k) X^T M_s on the
+mass-normalized modes X of (K_s, M_s)).
 
 Attachment Jacobians. The first variation of every carrier node, du_n = J_u q and
 dtheta_n = J_th q (global small rotation: R_n(q) = (I + hat(dtheta_n)) R_n0), is
@@ -64,7 +66,7 @@ from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.plugin.attach import Attachment, node_states
 
 __all__ = ["LinearModel", "UserStructure", "attachment_maps", "linear_model", "linearize_structure",
-           "station_jacobians"]
+           "modal_damping", "station_jacobians"]
 
 _LG_TYPES = ("RigidBodyRotVecLG", "RigidBodyRotVecDataLG")
 
@@ -265,10 +267,49 @@ def attachment_maps(att: Attachment, node_du_dq: np.ndarray, node_dtheta_dq: np.
     return attached_lattice(att.stations, att.maps, att.r0, att.R0, du, dth, att.mirror, lattice=att.lattice)
 
 
+def _modal_damping(Ms: np.ndarray, Ks: np.ndarray, ratio) -> np.ndarray:
+    Ms, Ks = 0.5 * (Ms + Ms.T), 0.5 * (Ks + Ks.T)
+    lam, X = sla.eigh(Ks, Ms)                       # X^T M_s X = I, ascending omega^2
+    zeta = np.broadcast_to(np.asarray(ratio, dtype=float), lam.shape) if np.ndim(ratio) == 0 \
+        else np.asarray(ratio, dtype=float)
+    if zeta.shape != lam.shape or not np.all(np.isfinite(zeta)) or np.any(zeta < 0):
+        raise InputError(f"modal damping ratio: expected a finite ratio >= 0 or one per mode ({lam.size}), "
+                         f"got {ratio!r}")
+    omega = np.sqrt(np.clip(lam, 0.0, None))        # rigid-body modes (omega = 0) stay undamped
+    MX = Ms @ X
+    C = MX @ np.diag(2.0 * zeta * omega) @ MX.T
+    return 0.5 * (C + C.T)
+
+
+def modal_damping(structure, ratio) -> np.ndarray:
+    """Modal damping matrix in q: C = M_s X diag(2 zeta_k omega_k) X^T M_s.
+
+    X are the mass-normalized modes of (K_s, M_s) (X^T M_s X = I, X^T K_s X =
+    diag(omega_k^2), ascending), so with it the still-air structure
+    M_s q'' + C q' + K_s q = 0 has the eigenvalues -zeta_k omega_k +- i omega_k
+    sqrt(1 - zeta_k^2). Pass it as ``damping=`` of :func:`linear_model` (added to
+    Exudyn's Phi^T D Phi), or use ``modal_damping=zeta`` there, which does the same
+    in one linearization.
+
+    Parameters
+    ----------
+    structure : UserStructure or LinearModel (its ``structure``)
+    ratio : float or (n_q,) array   zeta_k >= 0 [-], one for all modes or one per mode (ascending omega)
+
+    Returns
+    -------
+    (n_q, n_q) array [N s/m in q units]
+    """
+    us = structure.structure if isinstance(structure, LinearModel) else structure
+    if not isinstance(us, UserStructure):
+        raise InputError(f"modal_damping: expected a UserStructure or LinearModel, got {type(structure).__name__}")
+    return _modal_damping(us.M_s, us.K_s, ratio)
+
+
 def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
                         coordinates: Sequence | None = None, basis: np.ndarray | None = None,
                         labels: Sequence[str] | None = None, groups: Mapping[str, Sequence] | None = None,
-                        damping: np.ndarray | None = None, simulation_settings=None,
+                        damping: np.ndarray | None = None, modal_damping=None, simulation_settings=None,
                         fd_step: float = 1e-6) -> UserStructure:
     """Linearize the user's MainSystem and the attachment about the reference (module docstring).
 
@@ -281,7 +322,9 @@ def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
     basis : (n, n_q) array, optional   the user's basis of the constrained motion
     labels : names of q (default mode1.., x<index>.., q1..)
     groups : {name: labels or indices of q} for participation/energy shares (default: one per label)
-    damping : (n_q, n_q) array, optional   added to Phi^T D Phi (e.g. modal damping in q)
+    damping : (n_q, n_q) array, optional   added to Phi^T D Phi (any damping matrix in q)
+    modal_damping : float or (n_q,) array, optional   modal ratio zeta: adds :func:`modal_damping`
+        of (K_s, M_s) (on top of ``damping`` and Phi^T D Phi)
     simulation_settings : exu.SimulationSettings passed to ``ComputeLinearizedSystem``
     fd_step : largest coordinate change of the attachment differences [m or rad]
     """
@@ -295,6 +338,8 @@ def linearize_structure(mbs, att: Attachment, *, modes: int | None = None,
         if extra.shape != Cs.shape or not np.all(np.isfinite(extra)):
             raise InputError(f"damping: expected a finite ({Phi.shape[1]}, {Phi.shape[1]}) matrix, got {extra.shape}")
         Cs = Cs + extra
+    if modal_damping is not None:
+        Cs = Cs + _modal_damping(Ms, Ks, modal_damping)
     lam = sla.eigh(0.5 * (Ks + Ks.T), 0.5 * (Ms + Ms.T), eigvals_only=True)
     freqs = np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
     if groups is None:
@@ -394,7 +439,8 @@ def linear_model(mbs, att: Attachment, *, density: float, wake: WakeSettings,
     density : float [kg/m^3]
     wake : aero.linear.WakeSettings   transported rows N_w and row length dx [m]
     structure : UserStructure, optional   reuse a linearization (else :func:`linearize_structure`
-        with ``basis_kw``: modes, coordinates, basis, labels, groups, simulation_settings)
+        with ``basis_kw``: modes, coordinates, basis, labels, groups, damping, modal_damping,
+        simulation_settings, fd_step)
     wake_order : int, optional        also build the balanced reduced wake of this order
     aero_from : LinearModel, optional reuse its linear UVLM when its lattice is this one (corners,
         ring vertices, control points within 1e-9 reference chord; same wake and

@@ -142,3 +142,31 @@ def test_time_domain_neutral_speed_matches_the_descriptor(responses):
         return fa + (fb - fa) * (-ga) / (gb - ga)
 
     assert zero(sa.real, sb.real) == pytest.approx(zero(la.real, lb.real), rel=1e-2)
+
+
+def _still_air_eigenvalues(us):
+    """Eigenvalues of M_s s^2 + C_s s + K_s (first-order companion form, dense)."""
+    n = us.n_q
+    A = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-np.linalg.solve(us.M_s, us.K_s), -np.linalg.solve(us.M_s, us.C_s)]])
+    lam = np.linalg.eigvals(A)
+    lam = lam[lam.imag > 0]
+    return lam[np.argsort(lam.imag)]
+
+
+def test_modal_damping_gives_the_modal_ratio_on_the_still_air_structure(wing):
+    from zfold_mbs.plugin import linearize_structure, modal_damping
+
+    w, lm, _ = wing
+    us0 = lm.structure
+    assert np.abs(us0.C_s).max() < 1e-12 * np.abs(us0.K_s).max()     # the example has no Exudyn damping
+    zeta = np.array([0.01, 0.02, 0.03, 0.05, 0.1, 0.2])
+    us = linearize_structure(w.mbs, w.attachment, modes=ex.MODES, modal_damping=zeta)
+    np.testing.assert_allclose(us.C_s, modal_damping(lm, zeta), rtol=0, atol=1e-10 * np.abs(us.C_s).max())
+    omega = 2 * np.pi * us0.frequencies_hz
+    expected = -zeta * omega + 1j * omega * np.sqrt(1 - zeta**2)
+    lam = _still_air_eigenvalues(us)
+    np.testing.assert_allclose(lam, expected, rtol=1e-10)
+    # the modal basis is mass-normalized: C_s is diag(2 zeta omega) up to the round-off
+    # non-diagonality of Exudyn's K_s in its own modes
+    np.testing.assert_allclose(us.C_s, np.diag(2 * zeta * omega), rtol=0, atol=1e-7 * np.abs(us.C_s).max())

@@ -185,3 +185,29 @@ def test_chordwise_refinement_moves_the_uvlm_towards_theodorsen(reference, uvlm_
     U_T, w_T, _ = reference
     assert 0.0 < res.flutter_speed / U8 - 1.0 < 0.015
     assert abs(res.flutter_frequency - w_T) < 0.75 * abs(w8 - w_T)
+
+
+def test_modal_damping_in_physical_coordinates_matches_a_hand_built_matrix():
+    """q = (z, theta) is not a modal basis: C = M X diag(2 zeta omega) X^T M against the
+    two-degree-of-freedom section's own modes, and the still-air eigenvalues."""
+    from zfold_mbs.plugin import linearize_structure, modal_damping
+
+    ts = ex.build(10, span_panels=4)
+    us = linearize_structure(ts.mbs, ts.attachment, coordinates=ts.coordinates, modal_damping=0.03)
+    M, K = us.M_s, us.K_s
+    # 2x2 generalized eigenproblem by hand: det(K - w^2 M) = 0
+    a = np.linalg.det(M)
+    b = -(K[0, 0] * M[1, 1] + K[1, 1] * M[0, 0] - K[0, 1] * M[1, 0] - K[1, 0] * M[0, 1])
+    c = np.linalg.det(K)
+    w2 = np.sort([(-b - np.sqrt(b * b - 4 * a * c)) / (2 * a), (-b + np.sqrt(b * b - 4 * a * c)) / (2 * a)])
+    X = np.stack([np.array([-(K[0, 1] - l * M[0, 1]), K[0, 0] - l * M[0, 0]]) for l in w2], axis=1)
+    X = X / np.sqrt(np.einsum("ik,ij,jk->k", X, M, X))
+    C = M @ X @ np.diag(2 * 0.03 * np.sqrt(w2)) @ X.T @ M
+    np.testing.assert_allclose(us.C_s, C, rtol=1e-10, atol=1e-12 * np.abs(C).max())
+    np.testing.assert_allclose(modal_damping(us, 0.03), C, rtol=1e-10, atol=1e-12 * np.abs(C).max())
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]])
+    lam = np.linalg.eigvals(A)
+    lam = lam[lam.imag > 0]
+    lam = lam[np.argsort(lam.imag)]
+    w = np.sqrt(w2)
+    np.testing.assert_allclose(lam, -0.03 * w + 1j * w * np.sqrt(1 - 0.03**2), rtol=1e-10)
