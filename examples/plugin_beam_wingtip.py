@@ -72,7 +72,8 @@ def _node(mbs, position, R, lie: bool) -> int:
 
 
 def build(n_elements: int = 8, chord_panels: int = 6, span_panels: int = 12, tip_panels: int = 4,
-          hinge_stiffness: float = HINGE_STIFFNESS, lie_group: bool = False) -> WingWithTip:
+          hinge_stiffness: float = HINGE_STIFFNESS, lie_group: bool = False,
+          inboard_spacing: str = "uniform", tip_spacing: str = "tip") -> WingWithTip:
     """The Exudyn model and its two attached surfaces.
 
     ``lie_group``: Lie-group rotation-vector nodes (NodeRigidBodyRotVecLG) instead of Euler
@@ -118,9 +119,10 @@ def build(n_elements: int = 8, chord_panels: int = 6, span_panels: int = 12, tip
     mbs.AddObject(eii.ObjectConnectorRigidBodySpringDamper(markerNumbers=[ma, mb], stiffness=k6,
                                                             damping=np.zeros((6, 6))))
     inboard = LiftingSurface(root_leading_edge=(0.0, 0.0, 0.0), span=(0.0, SPAN_IN, 0.0), chord=CHORD,
-                             chord_panels=chord_panels, span_panels=span_panels, name="inboard")
+                             chord_panels=chord_panels, span_panels=span_panels, span_spacing=inboard_spacing,
+                             name="inboard")
     wingtip = LiftingSurface(root_leading_edge=(0.0, SPAN_IN, 0.0), span=(0.0, SPAN_TIP, 0.0), chord=CHORD,
-                             chord_panels=chord_panels, span_panels=tip_panels, span_spacing="tip",
+                             chord_panels=chord_panels, span_panels=tip_panels, span_spacing=tip_spacing,
                              name="wingtip")
     b = tip["bodyNumber"]
     att = attach_surfaces(mbs, [SurfaceAttachment(inboard, carriers=tuple(nodes)),

@@ -72,7 +72,8 @@ def section_properties() -> dict:
             "k_h": m * (SIGMA * OMEGA_THETA) ** 2, "k_theta": i_theta * OMEGA_THETA**2}
 
 
-def build(aspect_ratio: float, chord_panels: int = 8, span_panels: int = 12) -> TypicalSection:
+def build(aspect_ratio: float, chord_panels: int = 8, span_panels: int = 12,
+          span_spacing: str = "tip") -> TypicalSection:
     """The Exudyn typical section of full-span aspect ratio ``aspect_ratio`` with its surface attached."""
     p = section_properties()
     half = 0.5 * aspect_ratio * CHORD
@@ -97,7 +98,7 @@ def build(aspect_ratio: float, chord_panels: int = 8, span_panels: int = 12) -> 
         else:
             mbs.AddObject(eii.CoordinateConstraint(markerNumbers=[mg, mj]))
     surface = LiftingSurface(root_leading_edge=(0.0, 0.0, 0.0), span=(0.0, half, 0.0), chord=CHORD,
-                             chord_panels=chord_panels, span_panels=span_panels, span_spacing="tip",
+                             chord_panels=chord_panels, span_panels=span_panels, span_spacing=span_spacing,
                              name="wing")
     att = attach_surfaces(mbs, SurfaceAttachment(surface, carriers=(body(b, (0.0, -0.5 * half, 0.0)),
                                                                      body(b, (0.0, 0.5 * half, 0.0)))),

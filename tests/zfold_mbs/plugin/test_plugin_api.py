@@ -158,3 +158,21 @@ def test_docs_snippet_runs_on_the_typical_section():
     f_doc, f_ex = ns["element"].histories()["force"], el.histories()["force"]
     assert np.abs(f_ex).max() > 1.0
     np.testing.assert_allclose(f_doc, f_ex, rtol=0, atol=1e-9 * np.abs(f_ex).max())
+
+
+def test_bare_integers_are_node_carriers():
+    """A plain int (or numpy integer, or Exudyn NodeIndex) in ``carriers`` is node(n); it is
+    never read as a body or marker number."""
+    surf = LiftingSurface((0, 0, 0), (0, 2.0, 0), chord=1.0, chord_panels=2, span_panels=2)
+    sa = SurfaceAttachment(surf, [3, np.int64(4), exu.NodeIndex(5)])
+    assert sa.carriers == (node(3), node(4), node(5))
+    sc, mbs, b = _rigid_wing()
+    n0 = b["nodeNumber"]
+    n1 = mbs.AddNode(eii.NodeRigidBodyEP(referenceCoordinates=[0.3, 2.0, 0.2, 1.0, 0.0, 0.0, 0.0]))
+    surf = LiftingSurface((0.0, 1.0, 0.2), (0, 1.0, 0), chord=1.0, chord_panels=2, span_panels=2)
+    bare = attach_surfaces(mbs, SurfaceAttachment(surf, (int(n0), int(n1))))
+    explicit = attach_surfaces(mbs, SurfaceAttachment(surf, (node(n0), node(n1))))
+    np.testing.assert_array_equal(bare.nodes, [int(n0), int(n1)])
+    np.testing.assert_allclose(bare.r0, explicit.r0, rtol=0, atol=0)
+    np.testing.assert_allclose(bare.offsets, explicit.offsets, rtol=0, atol=0)
+    np.testing.assert_allclose(bare.eta, [0.0, 1.0], atol=1e-15)
