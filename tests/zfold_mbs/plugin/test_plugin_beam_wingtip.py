@@ -170,3 +170,20 @@ def test_modal_damping_gives_the_modal_ratio_on_the_still_air_structure(wing):
     # the modal basis is mass-normalized: C_s is diag(2 zeta omega) up to the round-off
     # non-diagonality of Exudyn's K_s in its own modes
     np.testing.assert_allclose(us.C_s, np.diag(2 * zeta * omega), rtol=0, atol=1e-7 * np.abs(us.C_s).max())
+
+
+def test_docs_damping_snippets_run_on_the_beam_wingtip():
+    """docs/plugin.md's modal-damping and linearize_structure snippets (its second and third
+    code blocks) on this example's MainSystem: the still-air damping ratios are the ones asked for."""
+    import re
+
+    from zfold_mbs.plugin import linear_model
+
+    blocks = re.findall(r"```python\n(.*?)```", (_PATH.parents[1] / "docs" / "plugin.md").read_text(), re.S)
+    w = ex.build()
+    ratios = {1: np.full(8, 0.02), 2: np.array([0.01] * 4 + [0.03] * 4)}
+    for k, zeta in ratios.items():
+        ns = {"mbs": w.mbs, "att": w.attachment, "wake": ex.wake(), "linear_model": linear_model}
+        exec(compile(blocks[k], "docs/plugin.md", "exec"), ns)
+        lam = _still_air_eigenvalues(ns["model"].structure)
+        np.testing.assert_allclose(-lam.real / np.abs(lam), zeta, rtol=1e-9)
