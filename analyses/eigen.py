@@ -52,6 +52,7 @@ __all__ = [
     "DenseEigenSolver",
     "phase_gauge",
     "TargetedSolver",
+    "bordered_newton",
 ]
 
 
@@ -383,6 +384,60 @@ def phase_gauge(E: np.ndarray, v_prev: np.ndarray, w_prev: np.ndarray,
     return v_new * ph, w_new * ph
 
 
+def bordered_newton(evaluate, lam0, X0, C, *, tol: float = 1e-14, maxiter: int = 50,
+                    floor: float | None = 1e-10, inner: str = "dot"):
+    """Newton's method on the bordered systems [T(lam_j) x_j = 0, c_j^H x_j = 1], j = 1..m, together.
+
+    Each step solves, per active j,
+
+        [ T(lam)   T'(lam) x ] [dx  ]     [ T(lam) x    ]
+        [ c^H      0         ] [dlam] = - [ c^H x - 1   ]
+
+    evaluate(lam, X, idx) -> (T, TX, dTX) : for the active rows idx (lam = lam[idx], (k,);
+        X = X[idx], (k, n)) the stacks T(lam_j) (k, n, n), T(lam_j) x_j (k, n) and T'(lam_j) x_j (k, n).
+    lam0 : (m,) start values; X0 : (m, n) start vectors; C : (m, n) border vectors.
+    tol : converged at |dlam| / max(1, |lam|) <= tol.
+    floor : also converged when the step is at most `floor` and no longer halves (the rounding
+        floor of an ill-conditioned eigenvalue); None: only `tol`.
+    inner : how c^H x is formed: 'dot' (one BLAS product per row) or 'sum' (the elementwise
+        products summed, one stacked operation); the same value, rounded differently.
+
+    Returns (lam (m,), X (m, n), converged (m,) bool); a row stops iterating once converged.
+    """
+    lam = np.array(lam0, dtype=complex).ravel()
+    X = np.array(X0, dtype=complex).reshape(lam.size, -1)
+    Ch = np.asarray(C).conj().reshape(X.shape)
+    if inner not in ("dot", "sum"):
+        raise AnalysisInputError(f"inner: expected 'dot' or 'sum', got {inner!r}")
+    m, n = X.shape
+    ok = np.zeros(m, bool)
+    step_prev = np.full(m, np.inf)
+    idx = np.arange(m)
+    for _ in range(maxiter):
+        x = X[idx]
+        T, TX, dTX = evaluate(lam[idx], x, idx)
+        J = np.zeros((idx.size, n + 1, n + 1), complex)
+        J[:, :n, :n], J[:, :n, n], J[:, n, :n] = T, dTX, Ch[idx]
+        if inner == "sum":
+            border = np.sum(Ch[idx] * x, axis=1) - 1.0
+        else:
+            border = np.array([Ch[i] @ X[i] for i in idx]) - 1.0
+        rhs = -np.concatenate([TX, border[:, None]], axis=1)
+        d = np.linalg.solve(J, rhs[..., None])[..., 0]
+        X[idx] += d[:, :n]
+        lam[idx] += d[:, n]
+        step = np.abs(d[:, n]) / np.maximum(1.0, np.abs(lam[idx]))
+        conv = step <= tol
+        if floor is not None:
+            conv |= (step <= floor) & (step >= 0.5 * step_prev[idx])
+        ok[idx[conv]] = True
+        step_prev[idx] = step
+        idx = idx[~conv]
+        if not idx.size:
+            break
+    return lam, X, ok
+
+
 class TargetedSolver:
     """Eigenpairs near targets via the structural Schur complement T(lam) (n_q x n_q).
 
@@ -401,7 +456,7 @@ class TargetedSolver:
     formed or factored, the pencil is applied through
     :class:`analyses.structured_pencil.StructuredPencil` (E sparse).
 
-    Newton's method on the bordered system [T(lam) x = 0, c^H x = 1] gives
+    Newton's method on the bordered system [T(lam) x = 0, c^H x = 1] (:func:`bordered_newton`) gives
     (lam, x); the left null vector y of T(lam) follows from an SVD. The
     descriptor vectors are rebuilt from the block rows of Eq. (21):
 
@@ -497,30 +552,20 @@ class TargetedSolver:
 
     def _newton(self, sigma, U, eff, tol, maxiter, x0=None):
         lam = complex(sigma)
-        T, Y1 = self._T(lam, U, eff)
+        first = self._T(lam, U, eff)
         if x0 is None:
-            _, _, Vh = np.linalg.svd(T)
+            _, _, Vh = np.linalg.svd(first[0])
             x = Vh[-1].conj()
         else:
             x = np.asarray(x0, dtype=complex) / np.linalg.norm(x0)
-        c = x.copy()
-        n = x.size
-        step_prev = np.inf
-        for it in range(maxiter):
-            if it:
-                T, Y1 = self._T(lam, U, eff)
-            J = np.zeros((n + 1, n + 1), complex)
-            J[:n, :n], J[:n, n], J[n, :n] = T, self._dT_times(lam, U, eff, Y1, x), c.conj()
-            rhs = -np.concatenate([T @ x, [c.conj() @ x - 1.0]])
-            d = np.linalg.solve(J, rhs)
-            x, lam = x + d[:n], lam + d[n]
-            step = abs(d[n]) / max(1.0, abs(lam))
-            # converged, or stagnating at the rounding floor of an ill-conditioned eigenvalue
-            # (quadratic convergence has stopped while the step is already tiny)
-            if step <= tol or (step <= 1e-10 and step >= 0.5 * step_prev):
-                return lam, True
-            step_prev = step
-        return lam, False
+        pending = [first]
+
+        def evaluate(l, X, idx):
+            T, Y1 = pending.pop() if pending else self._T(l[0], U, eff)
+            return T[None], (T @ X[0])[None], self._dT_times(l[0], U, eff, Y1, X[0])[None]
+
+        lam, _, ok = bordered_newton(evaluate, [lam], x[None], x[None], tol=tol, maxiter=maxiter)
+        return lam[0], bool(ok[0])
 
     def solve(self, U: float, targets: Sequence[complex], *, guesses: np.ndarray | None = None,
               tol: float = 1e-14, maxiter: int = 50) -> EigenResult:
@@ -581,46 +626,29 @@ class TargetedSolver:
         return T - U**2 * (P @ G), (P, dP, G)
 
     def _newton_many(self, sigma, U, eff, tol, maxiter, X0):
-        # the bordered Newton of _newton for all targets at once (structured path): the
-        # evaluations of T and T' x and the (n_q + 1) solves are stacked array operations
+        # bordered_newton for all targets at once (structured path): the evaluations of T,
+        # T x and T' x are stacked array operations
         Me, Ce, _ = eff
         lam = np.array(sigma, dtype=complex)
-        m, n = lam.size, self.prims.n_q
         T, aux = self._T_many(lam, U, eff)
         if X0 is None:
             X = np.linalg.svd(T)[2][:, -1, :].conj()
         else:
             X = np.asarray(X0, dtype=complex).T.copy()
             X /= np.linalg.norm(X, axis=1, keepdims=True)
-        C = X.copy()
-        ok = np.zeros(m, bool)
-        step_prev = np.full(m, np.inf)
-        idx = np.arange(m)
+        pending = [(T, aux)]
         Gv = self.pencil.Gv
-        for it in range(maxiter):
-            if it:
-                T, aux = self._T_many(lam[idx], U, eff)
-            x, l = X[idx], lam[idx]
+
+        def evaluate(l, x, idx):
+            T, aux = pending.pop() if pending else self._T_many(l, U, eff)
             dTx = 2 * l[:, None] * (x @ Me.T) + x @ Ce.T
             if aux is not None:
                 P, dP, G = aux
                 Gx = np.einsum("mkj,mj->mk", G, x)
                 dTx = dTx - U**2 * (np.einsum("mik,mk->mi", dP, Gx) + np.einsum("mik,mk->mi", P, x @ Gv.T))
-            J = np.zeros((idx.size, n + 1, n + 1), complex)
-            J[:, :n, :n], J[:, :n, n], J[:, n, :n] = T, dTx, C[idx].conj()
-            rhs = -np.concatenate([np.einsum("mij,mj->mi", T, x),
-                                   (np.sum(C[idx].conj() * x, axis=1) - 1.0)[:, None]], axis=1)
-            d = np.linalg.solve(J, rhs[..., None])[..., 0]
-            X[idx] += d[:, :n]
-            lam[idx] += d[:, n]
-            step = np.abs(d[:, n]) / np.maximum(1.0, np.abs(lam[idx]))
-            # converged, or stagnating at the rounding floor (as in _newton)
-            conv = (step <= tol) | ((step <= 1e-10) & (step >= 0.5 * step_prev[idx]))
-            ok[idx[conv]] = True
-            step_prev[idx] = step
-            idx = idx[~conv]
-            if not idx.size:
-                break
+            return T, np.einsum("mij,mj->mi", T, x), dTx
+
+        lam, _, ok = bordered_newton(evaluate, lam, X, X.copy(), tol=tol, maxiter=maxiter, inner="sum")
         return lam, ok
 
     def _null_vectors(self, lam, U, eff):

@@ -46,16 +46,16 @@ FlutterStudy.to_dict() / to_json()   the ``zfold flutter --json`` document
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Mapping
 
 import numpy as np
 
 from analyses.descriptor import Primitives, assemble, project_wake
-from analyses.eigen import TargetedSolver
+from analyses.eigen import TargetedSolver, bordered_newton
 from analyses.eigen import residuals as pair_residuals
-from analyses.flutter import CrossingRule, FlutterResult, NeutralPoint
-from analyses.participation import energy_shares, participation, state_groups
+from analyses.flutter import FlutterResult, NeutralPoint
+from analyses.participation import state_groups
 from analyses.sensitivity import branch_tangent, dlambda_dprimitive
 from analyses.tracking import Stepper, TrackedBranches, track_branches
 from zfold_mbs.card import Card
@@ -64,6 +64,7 @@ from zfold_mbs.errors import InputError, SolverError
 from zfold_mbs.flutter.resolution import study_resolution
 from zfold_mbs.flutter.rule import INERT_DAMPING, ROWS_PER_WAVELENGTH, crossings, name_branches
 from zfold_mbs.io import to_json
+from zfold_mbs.plugin.flutter import PluginBranch, branch_records
 
 __all__ = ["BranchSummary", "DENSE_REFINE_MAX", "FlutterStudy", "INERT_DAMPING", "ROWS_PER_WAVELENGTH", "check_card",
            "flutter_study", "full_order_neutral", "primitive_derivatives"]
@@ -72,37 +73,26 @@ DENSE_REFINE_MAX = 120  # descriptor states above which a reduced-wake refinemen
 
 
 @dataclass(frozen=True)
-class BranchSummary:
-    """One tracked branch of a flutter study.
+class BranchSummary(PluginBranch):
+    """One tracked branch of a flutter study: the plugin's branch record
+    (:class:`zfold_mbs.plugin.flutter.PluginBranch`, built by ``branch_records``) and the card study's extras.
 
     Attributes
     ----------
-    label : 'L', 'H', or the ancestor coordinate (e.g. 'T1.1') for the other branches
-    branch : index into ``FlutterStudy.result.tracked``
-    ancestor : structural coordinate with the largest strain-energy share at the first speed
+    branch, ancestor, frequency_first, neutral_speed, neutral_frequency, evaluation_speed :
+        as in ``PluginBranch`` (ancestor: structural coordinate with the largest strain-energy
+        share at the first speed; evaluation_speed: V_j0, else the speed of max Re lam / |lam|)
     status : 'crossing' (accepted neutral point), 'stable' (no crossing in the sweep),
         'inert' (no damping at all, see module docstring) or 'unresolved' (crossing
         outside the wake resolution)
-    frequency_first : Im lam at the first speed [rad/s]
-    neutral_speed : first destabilizing neutral speed V_j0 [m/s] or None
-    neutral_frequency : Im lam at V_j0 [rad/s] or None
-    evaluation_speed : speed of the shares [m/s]: V_j0, else the speed of max Re lam / |lam|
     participation : Eq. (33) shares {B1.., J12.., wake}, summing to 1
     energy : Eq. (34) shares {B1.., J12..}, summing to 1
+    label : 'L', 'H', or the ancestor coordinate (e.g. 'T1.1') for the other branches
     tangent_offset : dV_j0 / d eps_A [m/s] or None (``tangents=True`` and a crossing)
     tangent_fold : dV_j0 / d phi [m/s per rad] or None (also None without hinges)
     """
 
     label: str
-    branch: int
-    ancestor: str
-    status: str
-    frequency_first: float
-    neutral_speed: float | None
-    neutral_frequency: float | None
-    evaluation_speed: float
-    participation: Mapping[str, float]
-    energy: Mapping[str, float]
     tangent_offset: float | None = None
     tangent_fold: float | None = None
 
@@ -219,22 +209,8 @@ def _divergence(prims: Primitives, grid: np.ndarray, generator=None) -> dict:
 
 
 # ----------------------------------------------------------------------------
-# shares
+# residuals
 # ----------------------------------------------------------------------------
-def _shares(stepper: Stepper, coupled: CoupledModel, v: np.ndarray, w: np.ndarray):
-    """Eq. (33) participation with the stepper's speed-independent E (sparse on the structured
-    path) and Eq. (34) energy shares of the displacement part of v."""
-    prims = stepper.prims
-    groups = state_groups(prims.blocks, prims.partitions, wake=prims.n_w > 0)
-    part = participation(stepper.E, v, w, groups).as_dict()
-    q = v[prims.blocks.slice("q")]
-    stiff = {name: coupled.structure.block_stiffness[name] for name in prims.partitions}
-    if prims.n_q != coupled.structure.n_q:
-        raise InputError("structure: primitives and structural model have different coordinates")
-    energy = energy_shares(q, stiff).as_dict()
-    return part, energy
-
-
 def _neutral_residuals(stepper: Stepper, p: NeutralPoint):
     """Eq. (22) residuals of a neutral pair, without an n x n array on the structured path."""
     lam, V, W = np.array([p.eigenvalue]), p.right[:, None], p.left[:, None]
@@ -242,12 +218,6 @@ def _neutral_residuals(stepper: Stepper, p: NeutralPoint):
         return stepper.targeted.pair_residuals(p.speed, lam, V, W)
     pen = assemble(stepper.prims, p.speed)
     return pair_residuals(pen.E, pen.L, lam, V, W)
-
-
-def _ancestor(coupled: CoupledModel, v: np.ndarray, n_q: int) -> str:
-    q = v[:n_q]
-    e = np.real(np.conj(q) * (coupled.structure.K_s @ q))
-    return coupled.structure.labels[int(np.argmax(e))]
 
 
 # ----------------------------------------------------------------------------
@@ -410,33 +380,25 @@ def _summaries(coupled: CoupledModel, stepper: Stepper, result: FlutterResult, s
                dP: Mapping[str, Mapping]) -> tuple[tuple, list]:
     """Step 5: one BranchSummary per tracked branch (labels, shares at the evaluation point, tangents)
     and the Eq. (22) residuals of the neutral pairs."""
-    prims, tracked, neutral = stepper.prims, result.tracked, result.neutral
+    prims, neutral = stepper.prims, result.neutral
+    if prims.n_q != coupled.structure.n_q:
+        raise InputError("structure: primitives and structural model have different coordinates")
+    st = coupled.structure
+    groups = state_groups(prims.blocks, prims.partitions, wake=prims.n_w > 0)
+    stiff = {name: st.block_stiffness[name] for name in prims.partitions}
+    records = branch_records(result.tracked, neutral, status, stepper.E, groups, stiff, st.K_s, st.labels)
     label_of = {j: lab for lab, j in result.labels.items()}
-    summaries, neutral_res, used = [], [], set(result.labels)
-    for j in range(tracked.n_branches):
-        lam0, v0, _ = tracked.pair(j, 0)
-        anc = _ancestor(coupled, v0, prims.n_q)
-        label = label_of.get(j)
+    summaries, used = [], set(result.labels)
+    for r in records:
+        label = label_of.get(r.branch)
         if label is None:  # the ancestor names the branch; a repeated ancestor gets its index
-            label = anc if anc not in used else f"{anc}#{j}"
+            label = r.ancestor if r.ancestor not in used else f"{r.ancestor}#{r.branch}"
             used.add(label)
-        p = neutral.get(j)
-        if p is not None:
-            U, v, w = p.speed, p.right, p.left
-            neutral_res.append(_neutral_residuals(stepper, p))
-        else:
-            k = int(np.nanargmax(CrossingRule.damping_ratio(tracked, j)))
-            U = float(tracked.speeds[k])
-            _, v, w = tracked.pair(j, k)
-        part, energy = _shares(stepper, coupled, v, w)
+        p = neutral.get(r.branch)
         tan = _tangents(stepper, p, dP) if p is not None else {}
-        summaries.append(BranchSummary(
-            label=label, branch=j, ancestor=anc, status=status[j],
-            frequency_first=float(lam0.imag),
-            neutral_speed=None if p is None else p.speed,
-            neutral_frequency=None if p is None else abs(p.frequency),
-            evaluation_speed=float(U), participation=part, energy=energy,
-            tangent_offset=tan.get("offset"), tangent_fold=tan.get("fold")))
+        summaries.append(BranchSummary(**{f.name: getattr(r, f.name) for f in fields(PluginBranch)}, label=label,
+                                       tangent_offset=tan.get("offset"), tangent_fold=tan.get("fold")))
+    neutral_res = [_neutral_residuals(stepper, neutral[j]) for j in sorted(neutral)]
     return tuple(summaries), neutral_res
 
 
@@ -479,7 +441,7 @@ def full_order_neutral(study: FlutterStudy, label: str | None = None, *, tol: fl
 
     Starting from the reduced-model neutral pair of branch `label` (default:
     the controlling branch), solves Re lam(U) = 0 by secant iteration on U,
-    with lam(U) from Newton on the bordered full-order Schur complement
+    with lam(U) from ``analyses.eigen.bordered_newton`` on the full-order Schur complement
     (:func:`_full_schur`). This validates the wake reduction at the point that
     matters (the neutral crossing) at the cost of a few sparse solves.
 
@@ -500,18 +462,16 @@ def full_order_neutral(study: FlutterStudy, label: str | None = None, *, tol: fl
     state = {"lam": complex(p.eigenvalue), "x": x}
 
     def lam_at(U):
-        lam, x = state["lam"], state["x"]
-        n = x.size
-        for _ in range(maxiter):
-            Tm, dT = T(lam, U)
-            J = np.zeros((n + 1, n + 1), complex)
-            J[:n, :n], J[:n, n], J[n, :n] = Tm, dT @ x, c.conj()
-            d = np.linalg.solve(J, -np.concatenate([Tm @ x, [c.conj() @ x - 1.0]]))
-            x, lam = x + d[:n], lam + d[n]
-            if abs(d[n]) <= tol * abs(lam):
-                state.update(lam=lam, x=x)
-                return lam
-        raise SolverError(f"full-order Newton did not converge near lam = {lam} at U = {U}")
+        def evaluate(lam, X, idx):
+            Tm, dT = T(lam[0], U)
+            return Tm[None], (Tm @ X[0])[None], (dT @ X[0])[None]
+
+        lam, X, ok = bordered_newton(evaluate, [state["lam"]], state["x"][None], c[None], tol=tol,
+                                     maxiter=maxiter, floor=None)
+        if not ok[0]:
+            raise SolverError(f"full-order Newton did not converge near lam = {lam[0]} at U = {U}")
+        state.update(lam=lam[0], x=X[0])
+        return lam[0]
 
     U0, U1 = p.speed, p.speed * (1 + 1e-4)
     g0, g1 = lam_at(U0).real, lam_at(U1).real

@@ -27,13 +27,13 @@ from typing import Mapping
 import numpy as np
 
 from analyses.eigen import TargetedSolver
-from analyses.flutter import INERT_DAMPING, CrossingRule, FlutterResult, flutter_analysis
+from analyses.flutter import INERT_DAMPING, CrossingRule, FlutterResult, NeutralPoint, flutter_analysis
 from analyses.participation import energy_shares, participation, state_groups
-from analyses.tracking import Stepper
+from analyses.tracking import Stepper, TrackedBranches
 from zfold_mbs.errors import InputError
 from zfold_mbs.plugin.linear import LinearModel
 
-__all__ = ["PluginBranch", "PluginFlutter", "flutter"]
+__all__ = ["PluginBranch", "PluginFlutter", "branch_records", "flutter"]
 
 
 @dataclass(frozen=True)
@@ -84,6 +84,41 @@ class PluginFlutter:
                              for b in self.branches]}
 
 
+def branch_records(tracked: TrackedBranches, neutral: Mapping[int, NeutralPoint], status: Mapping[int, str],
+                   E, groups, stiffness: Mapping[str, np.ndarray], K_s: np.ndarray, labels) -> tuple:
+    """One :class:`PluginBranch` per tracked branch.
+
+    tracked : the tracked branches; neutral : branch -> its accepted NeutralPoint (status 'crossing');
+    status : branch -> 'crossing', 'stable', 'inert', ...; E : the pencil's E (dense or sparse);
+    groups : Eq. (33) state groups (``analyses.participation.state_groups``);
+    stiffness : Eq. (34) stiffness blocks {group: K restricted to the group} over the q coordinates;
+    K_s : (n_q, n_q) structural stiffness and labels : its n_q coordinate labels (the ancestor).
+
+    The ancestor is the coordinate with the largest strain-energy share of the first-speed pair;
+    the shares are taken at the neutral point, else at the speed of the largest damping ratio
+    Re lam / |lam| over the sweep.
+    """
+    n_q = K_s.shape[0]
+    out = []
+    for j in range(tracked.n_branches):
+        lam0, v0, _ = tracked.pair(j, 0)
+        q0 = v0[:n_q]
+        anc = labels[int(np.argmax(np.real(np.conj(q0) * (K_s @ q0))))]
+        p = neutral.get(j)
+        if p is not None:
+            U, v, w = p.speed, p.right, p.left
+        else:
+            k = int(np.nanargmax(CrossingRule.damping_ratio(tracked, j)))
+            U = float(tracked.speeds[k])
+            _, v, w = tracked.pair(j, k)
+        out.append(PluginBranch(branch=j, ancestor=anc, status=status[j], frequency_first=float(lam0.imag),
+                                neutral_speed=None if p is None else p.speed,
+                                neutral_frequency=None if p is None else abs(p.frequency),
+                                evaluation_speed=float(U), participation=participation(E, v, w, groups).as_dict(),
+                                energy=energy_shares(v[:n_q], stiffness).as_dict()))
+    return tuple(out)
+
+
 def flutter(model: LinearModel, speeds, *, full_order: bool = True, n_branches: int | None = None,
             **track_kw) -> PluginFlutter:
     """Track branches over ``speeds`` [m/s] and find neutral speeds and the flutter speed.
@@ -111,31 +146,11 @@ def flutter(model: LinearModel, speeds, *, full_order: bool = True, n_branches: 
     stepper = Stepper(prims, "targeted", solver, generator=gen)
     us = model.structure
     groups = state_groups(prims.blocks, us.groups, wake=prims.n_w > 0)
-    stiff = us.block_stiffness
-    branches, fastest = [], None
-    for j in range(tracked.n_branches):
-        lam0, v0, _ = tracked.pair(j, 0)
-        q0 = v0[: prims.n_q]
-        anc = us.labels[int(np.argmax(np.real(np.conj(q0) * (us.K_s @ q0))))]
-        zeta = tracked.eigenvalues[j].real / np.abs(tracked.eigenvalues[j])
-        inert = rule.is_inert(tracked, j)
-        p = result.neutral.get(j)
-        if p is not None and not inert:
-            U, v, w = p.speed, p.right, p.left
-            status = "crossing"
-            if fastest is None or p.speed < fastest.speed:
-                fastest = p
-        else:
-            k = int(np.nanargmax(zeta))
-            U = float(tracked.speeds[k])
-            _, v, w = tracked.pair(j, k)
-            status = "inert" if inert else "stable"
-        part = participation(stepper.E, v, w, groups).as_dict()
-        energy = energy_shares(v[: prims.n_q], stiff).as_dict()
-        branches.append(PluginBranch(branch=j, ancestor=anc, status=status, frequency_first=float(lam0.imag),
-                                     neutral_speed=p.speed if status == "crossing" else None,
-                                     neutral_frequency=abs(p.frequency) if status == "crossing" else None,
-                                     evaluation_speed=float(U), participation=part, energy=energy))
-    return PluginFlutter(model=model, full_order=full_order, result=result, branches=tuple(branches),
+    status = {j: "inert" if rule.is_inert(tracked, j) else ("crossing" if j in result.neutral else "stable")
+              for j in range(tracked.n_branches)}
+    neutral = {j: p for j, p in result.neutral.items() if status[j] == "crossing"}
+    branches = branch_records(tracked, neutral, status, stepper.E, groups, us.block_stiffness, us.K_s, us.labels)
+    fastest = min((neutral[j] for j in sorted(neutral)), key=lambda p: p.speed, default=None)
+    return PluginFlutter(model=model, full_order=full_order, result=result, branches=branches,
                          flutter_speed=None if fastest is None else fastest.speed,
                          flutter_frequency=None if fastest is None else abs(fastest.frequency))
