@@ -75,6 +75,14 @@ def _pickle_by_value():
     cloudpickle.register_pickle_by_value(sys.modules[__name__])
 
 
+def _meeting_stages():
+    """Two stages that wait for each other, an independent one, and one that needs it."""
+    return [Stage("meet1", "Meet 1", _rendezvous, needs=()),
+            Stage("sq", "Square", _square, needs=()),
+            Stage("meet2", "Meet 2", _rendezvous, needs=(), cost=5.0),
+            Stage("dbl", "Double", _double_of_sq, needs=("sq",))]
+
+
 def test_concurrent_stages_run_side_by_side_and_match_the_sequential_run(tmp_path):
     """Two independent stages meet (each waits for the other's flag file, so a sequential run
     could not finish them); a stage with ``needs`` sees exactly those results; results and
@@ -82,10 +90,7 @@ def test_concurrent_stages_run_side_by_side_and_match_the_sequential_run(tmp_pat
     _pickle_by_value()
     card = tmp_path / "c.toml"
     card.write_text("x = 3.0")
-    stages = [Stage("meet1", "Meet 1", _rendezvous, needs=()),
-              Stage("sq", "Square", _square, needs=()),
-              Stage("meet2", "Meet 2", _rendezvous, needs=(), cost=5.0),
-              Stage("dbl", "Double", _double_of_sq, needs=("sq",))]
+    stages = _meeting_stages()
     conc = run_study(card, tmp_path / "conc", stages, "t", progress=False, workers=2)
     seq = run_study(card, tmp_path / "seq", [stages[1], Stage("dbl", "Double", _double_of_sq, needs=("sq",))],
                     "t", progress=False)
@@ -137,10 +142,7 @@ def test_concurrent_stages_on_a_dask_scheduler_match_the_sequential_run(tmp_path
     _pickle_by_value()
     card = tmp_path / "c.toml"
     card.write_text("x = 3.0")
-    stages = [Stage("meet1", "Meet 1", _rendezvous, needs=()),
-              Stage("sq", "Square", _square, needs=()),
-              Stage("meet2", "Meet 2", _rendezvous, needs=(), cost=5.0),
-              Stage("dbl", "Double", _double_of_sq, needs=("sq",))]
+    stages = _meeting_stages()
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         conc = run_study(card, tmp_path / "conc", stages, "t", progress=False, workers=2,
                          scheduler=cluster.scheduler_address)
