@@ -39,7 +39,7 @@ from zfold_mbs.simulation.manoeuvre import InitialState
 from zfold_mbs.simulation.response_fit import matrix_pencil
 from zfold_mbs.simulation.run import RunSettings, Simulation
 
-__all__ = ["CrossCheck", "FlutterReference", "crosscheck_card", "reference_eigenpair", "run_crosscheck", "flutter_reference", "pencil_eigenvalues", "free_response"]
+__all__ = ["CrossCheck", "FlutterReference", "crosscheck_card", "reference_eigenpair", "separable_root", "run_crosscheck", "flutter_reference", "pencil_eigenvalues", "free_response"]
 
 
 def crosscheck_card(card: Card, fold_deg: float | None = None, vectors_per_family: int = 3,
@@ -123,6 +123,25 @@ class CrossCheck:
     @property
     def growth_error(self) -> float:
         return self.fitted.real / self.reference.real - 1.0
+
+
+def separable_root(lam: np.ndarray, max_frequency: float = 15.0, separation: float = 0.25) -> int:
+    """Index of the least-damped aerodynamically damped structural root below ``max_frequency``
+    [rad/s] that a few-second record separates from its neighbours.
+
+    Structural roots: Im lam > 0.5 rad/s and damping ratio below 0.3 (the wake roots are more
+    damped); aerodynamically damped: Re lam < -1e-3 1/s (a mode the air does not touch has
+    Re lam = 0 without structural damping); separable: the nearest other structural root at
+    least ``separation`` away in relative frequency.
+    """
+    osc = np.flatnonzero((lam.imag > 0.5) & (-lam.real < 0.3 * np.abs(lam)))
+    cand = []
+    for j in osc:
+        if lam[j].real < -1e-3 and lam[j].imag < max_frequency:
+            others = lam[osc[osc != j]].imag
+            if np.min(np.abs(others / lam[j].imag - 1.0)) >= separation:
+                cand.append(j)
+    return int(max(cand, key=lambda i: lam[i].real))
 
 
 def reference_eigenpair(model, speed: float, flutter: FlutterReference, damped: bool = False):

@@ -12,7 +12,7 @@ import numpy as np
 
 from zfold_mbs.card import load_card
 from zfold_mbs.coupling.primitives import coupled_model
-from zfold_mbs.simulation.crosscheck import crosscheck_card, free_response, pencil_eigenvalues
+from zfold_mbs.simulation.crosscheck import crosscheck_card, free_response, pencil_eigenvalues, separable_root
 from zfold_mbs.simulation.manoeuvre import InitialState
 from zfold_mbs.simulation.response_fit import matrix_pencil
 from zfold_mbs.simulation.run import ModalDamping, RunSettings, Simulation, generalized_alpha_amplification
@@ -124,14 +124,7 @@ def test_damped_free_response_in_air_matches_the_damped_descriptor_eigenvalue():
     U = 5.0
     lam, V = pencil_eigenvalues(model.full, U, damped=False)
     lam_d, _ = pencil_eigenvalues(model.full, U, damped=True)
-    osc = np.flatnonzero((lam.imag > 0.5) & (-lam.real < 0.3 * np.abs(lam)))  # structural branches
-    cand = []
-    for j in osc:
-        if lam[j].real < -1e-3 and lam[j].imag < 15.0:
-            others = lam[osc[osc != j]].imag
-            if np.min(np.abs(others / lam[j].imag - 1.0)) >= 0.25:
-                cand.append(j)
-    j = max(cand, key=lambda i: lam[i].real)
+    j = separable_root(lam)
     ref = complex(lam[j])
     ref_d = complex(lam_d[np.argmin(np.abs(lam_d - ref))])
     shift = ref_d - ref

@@ -17,7 +17,7 @@ import pytest
 
 from zfold_mbs.card import load_card
 from zfold_mbs.coupling.primitives import coupled_model
-from zfold_mbs.simulation.crosscheck import crosscheck_card, free_response, pencil_eigenvalues, run_crosscheck
+from zfold_mbs.simulation.crosscheck import crosscheck_card, free_response, pencil_eigenvalues, run_crosscheck, separable_root
 
 CARD = "models/zfold_baseline.toml"
 
@@ -33,14 +33,7 @@ def test_free_response_matches_least_damped_aeroelastic_eigenvalue_short():
     model = coupled_model(card, reduce=False)
     U = 5.0
     lam, V = pencil_eigenvalues(model.full, U, damped=False)
-    osc = np.flatnonzero((lam.imag > 0.5) & (-lam.real < 0.3 * np.abs(lam)))  # structural branches
-    cand = []
-    for j in osc:
-        if lam[j].real < -1e-3 and lam[j].imag < 15.0:
-            others = lam[osc[osc != j]].imag
-            if np.min(np.abs(others / lam[j].imag - 1.0)) >= 0.25:
-                cand.append(j)
-    j = max(cand, key=lambda i: lam[i].real)
+    j = separable_root(lam)
     ref = complex(lam[j])
     res, fit, _ = free_response(card, model, U, ref, V[:, j], duration=4.5, skip=0.5)
     got = fit.nearest(ref)
