@@ -393,7 +393,8 @@ class Simulation:
         fold = s.fold if s.fold is not None else FoldSchedule.fixed(card.configuration.fold)
         if s.fold is not None and fold.t_start + 0.0 > s.duration:
             raise InputError(f"fold schedule: starts at {fold.t_start} s, after the end of the run ({s.duration} s)")
-        n_steps = step_plan(card, s, fold, self.fold_max_dt)[2]
+        plan = step_plan(card, s, fold, self.fold_max_dt)   # before any building: refuse a run of hours
+        n_steps = plan[2]
         if n_steps > s.max_steps:
             raise InputError(f"duration: {s.duration:g} s at speed {s.speed:g} m/s takes {n_steps:.3g} structural "
                              f"steps, more than max_steps = {s.max_steps} (--max-steps N allows it)")
@@ -410,7 +411,7 @@ class Simulation:
         self.attachment: Attachment = card_attachment(st)   # station i = node i = beam station i
         self._loads = NodeLoads(st.mbs, self.attachment.nodes)
         self.air = s.speed > 0
-        self.dt_aero, self.substeps, self.n_steps = step_plan(card, s, fold, self.fold_max_dt)
+        self.dt_aero, self.substeps, self.n_steps = plan
         self.dt = self.dt_aero / self.substeps
         self.freestream = s.speed * np.array([math.cos(s.alpha), 0.0, math.sin(s.alpha)])
         geometry = s.geometry if s.geometry != "auto" else ("linear" if fold.is_fixed else "exact")
